@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.16)
+# C must be enabled as well as C++: Debian's PCL pulls in VTK, whose MPI target
+# needs the C compiler at configure time.
+project(semap VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(SEMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SEMAP_BUILD_BENCH "Build the benchmark programs" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search octree registration features filters)
+find_package(Boost 1.70 REQUIRED COMPONENTS program_options)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(lib)
+add_subdirectory(apps)
+
+if(SEMAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,97 @@
+#include "cli.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "semap/error.hpp"
+
+namespace semap::cli {
+
+bool Parse(const Command& command, po::options_description& options,
+           const po::positional_options_description& positional, int argc, char** argv,
+           po::variables_map& vm) {
+  po::options_description common("Common options");
+  common.add_options()
+      ("help,h", "print this help and exit")
+      ("quiet,q", po::bool_switch(), "no progress line on stderr")
+      ("config", po::value<std::string>()->value_name("FILE"),
+       "read options from FILE (\"key = value\" lines, as written to config.ini); "
+       "command-line flags override it");
+  po::options_description all;
+  all.add(options).add(common);
+
+  try {
+    po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
+    if (vm.count("help")) {
+      std::cout << "Usage: " << command.synopsis << "\n\n" << all << "\n";
+      if (!command.examples.empty()) std::cout << "Examples:\n" << command.examples << "\n";
+      return false;
+    }
+    if (vm.count("config")) {
+      const std::string path = vm["config"].as<std::string>();
+      std::ifstream in(path);
+      if (!in) throw UsageError("--config", "cannot open " + path);
+      // Unknown keys in the file are an error: a typo must not be ignored.
+      po::store(po::parse_config_file(in, options, false), vm);
+    }
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw UsageError(command.name, std::string(e.what()) + " (see semap " + command.name +
+                                       " --help)");
+  }
+  return true;
+}
+
+void PrintError(const std::string& message) { std::cerr << "semap: " << message << std::endl; }
+
+Progress::Progress(std::string what, int total, bool quiet)
+    : what_(std::move(what)),
+      total_(total),
+      quiet_(quiet),
+      tty_(isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
+
+namespace {
+std::string Line(const std::string& what, int done, int total, double elapsed_s) {
+  const double rate = elapsed_s > 0 ? done / elapsed_s : 0.0;
+  char buf[160];
+  if (done < total && rate > 0) {
+    std::snprintf(buf, sizeof buf, "%s %d/%d  %.1f %s/s  ETA %.0f s", what.c_str(), done, total,
+                  rate, what.c_str(), (total - done) / rate);
+  } else {
+    std::snprintf(buf, sizeof buf, "%s %d/%d  %.1f %s/s  %.1f s", what.c_str(), done, total,
+                  rate, what.c_str(), elapsed_s);
+  }
+  return buf;
+}
+}  // namespace
+
+void Progress::Update(int done) {
+  done_ = done;
+  if (quiet_) return;
+  const auto now = std::chrono::steady_clock::now();
+  const double since_draw = std::chrono::duration<double>(now - last_draw_).count();
+  // On a terminal redraw in place; in a log, one line every 5 s.
+  if (since_draw < (tty_ ? 0.2 : 5.0)) return;
+  last_draw_ = now;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  if (tty_) {
+    std::cerr << "\r" << Line(what_, done, total_, elapsed) << "\033[K" << std::flush;
+  } else {
+    std::cerr << Line(what_, done, total_, elapsed) << "\n";
+  }
+}
+
+void Progress::Finish() {
+  if (quiet_) return;
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  std::cerr << (tty_ ? "\r" : "") << Line(what_, done_, total_, elapsed) << (tty_ ? "\033[K" : "")
+            << "\n";
+}
+
+}  // namespace semap::cli

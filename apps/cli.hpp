@@ -1,0 +1,58 @@
+// Shared command-line plumbing of the semap executable: option parsing with
+// --help/--config, usage errors, and the progress line on stderr.
+#pragma once
+
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <string>
+
+namespace semap::cli {
+
+namespace po = boost::program_options;
+
+/// Exit codes of every subcommand.
+enum ExitCode { kOk = 0, kRuntimeError = 1, kUsageError = 2 };
+
+struct Command {
+  std::string name;      ///< "map", "synth", "eval semantic", ...
+  std::string synopsis;  ///< one line: "semap map SEQ_DIR [options]"
+  std::string examples;  ///< lines printed after the options by --help
+};
+
+/// Parses argv (argv[0] is the subcommand) against `options` and the
+/// positional arguments; adds --help, --quiet and --config FILE (a
+/// Boost.ProgramOptions "key = value" file; command-line flags override it).
+/// Returns false when --help was printed. Throws UsageError on bad usage.
+bool Parse(const Command& command, po::options_description& options,
+           const po::positional_options_description& positional, int argc, char** argv,
+           po::variables_map& vm);
+
+/// Prints "semap: <message>" to stderr.
+void PrintError(const std::string& message);
+
+/// A progress line on stderr ("frames 120/630  48.1 frames/s  ETA 10 s"),
+/// redrawn at most every 0.2 s; silent when quiet or when stderr is not a
+/// terminal, except for the final line.
+class Progress {
+ public:
+  Progress(std::string what, int total, bool quiet);
+  void Update(int done);
+  void Finish();
+
+ private:
+  std::string what_;
+  int total_;
+  bool quiet_;
+  bool tty_;
+  int done_ = 0;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_draw_;
+};
+
+/// Subcommand entry points (argv[0] is the subcommand name).
+int RunMap(int argc, char** argv);
+int RunSynth(int argc, char** argv);
+int RunEval(int argc, char** argv);
+int RunGrid(int argc, char** argv);
+
+}  // namespace semap::cli

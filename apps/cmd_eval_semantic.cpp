@@ -1,0 +1,11 @@
+// TEMPORARY development placeholder, replaced by the real subcommand.
+#include "cli.hpp"
+
+namespace semap::cli {
+
+int RunEvalSemantic(int, char**) {
+  PrintError("not built yet");
+  return kRuntimeError;
+}
+
+}  // namespace semap::cli

@@ -1,0 +1,56 @@
+// semap: semantic 3D maps from RGB-D sequences and neural-network labels.
+// This file only dispatches subcommands and maps errors to exit codes.
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "cli.hpp"
+#include "semap/error.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "Usage: semap <command> [options]\n"
+    "\n"
+    "Commands:\n"
+    "  map SEQ_DIR --out DIR     build per-label clouds and a labeled map of a sequence\n"
+    "  synth OUT_DIR             render a synthetic labeled sequence with ground truth\n"
+    "  eval semantic|trajectory  score a map against ground truth, or a trajectory\n"
+    "  grid MAP_DIR              project a map to a 2D occupancy grid (ROS map_server)\n"
+    "\n"
+    "  semap <command> --help    options and examples of a command\n"
+    "  semap --version\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace semap::cli;
+  if (argc < 2) {
+    std::cerr << kUsage;
+    return kUsageError;
+  }
+  const std::string command = argv[1];
+  if (command == "--help" || command == "-h" || command == "help") {
+    std::cout << kUsage;
+    return kOk;
+  }
+  if (command == "--version") {
+    std::cout << "semap " << SEMAP_VERSION << "\n";
+    return kOk;
+  }
+  try {
+    if (command == "map") return RunMap(argc - 1, argv + 1);
+    if (command == "synth") return RunSynth(argc - 1, argv + 1);
+    if (command == "eval") return RunEval(argc - 1, argv + 1);
+    if (command == "grid") return RunGrid(argc - 1, argv + 1);
+    PrintError("unknown command '" + command + "'");
+    std::cerr << kUsage;
+    return kUsageError;
+  } catch (const semap::UsageError& e) {
+    PrintError(e.what());
+    return kUsageError;
+  } catch (const std::exception& e) {
+    PrintError(e.what());
+    return kRuntimeError;
+  }
+}

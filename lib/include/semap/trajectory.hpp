@@ -1,0 +1,33 @@
+// Stamped camera poses and the TUM trajectory format
+// ("timestamp tx ty tz qx qy qz qw", camera-to-world T_W_C, '#' comments).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace semap {
+
+struct StampedPose {
+  double timestamp = 0.0;                              ///< [s]
+  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();  ///< camera to world
+};
+
+/// Poses in increasing timestamp order.
+using Trajectory = std::vector<StampedPose>;
+
+/// Reads a TUM trajectory; sorts by time. Throws InputError (file:line) on a
+/// malformed line, a non-finite value, a zero quaternion or a repeated time.
+Trajectory ReadTumTrajectory(const std::string& path);
+
+/// Writes a TUM trajectory atomically (9 significant digits).
+void WriteTumTrajectory(const std::string& path, const Trajectory& trajectory);
+
+/// Pose at time t: linear interpolation of the translation and slerp of the
+/// rotation between the two neighbouring poses. A time within `max_gap_s` of
+/// the first or last pose takes that pose. nullopt outside the trajectory.
+std::optional<Eigen::Isometry3d> InterpolatePose(const Trajectory& trajectory, double t,
+                                                 double max_gap_s = 0.02);
+
+}  // namespace semap

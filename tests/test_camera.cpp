@@ -1,0 +1,59 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "semap/camera.hpp"
+#include "semap/error.hpp"
+
+namespace semap {
+namespace {
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("semap_test_" + name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+TEST(Camera, LoadsYamlAndKeepsDefaults) {
+  const auto path = WriteTemp("camera.yaml", "# test\nfx: 600\nfy: 601.5\ncx: 320\ncy: 240\ndepth_scale: 1000\n");
+  const Intrinsics k = LoadIntrinsics(path);
+  EXPECT_DOUBLE_EQ(k.fx, 600.0);
+  EXPECT_DOUBLE_EQ(k.fy, 601.5);
+  EXPECT_EQ(k.width, 640);
+  EXPECT_DOUBLE_EQ(k.depth_scale, 1000.0);
+}
+
+TEST(Camera, RejectsUnknownKeyWithLine) {
+  const auto path = WriteTemp("camera_bad.yaml", "fx: 600\nfoo: 1\n");
+  try {
+    LoadIntrinsics(path);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_NE(std::string(e.what()).find("foo"), std::string::npos);
+  }
+}
+
+TEST(Camera, RejectsInvalidIntrinsics) {
+  EXPECT_THROW(LoadIntrinsics(WriteTemp("camera_neg.yaml", "fx: -1\n")), InputError);
+  EXPECT_THROW(LoadIntrinsics(WriteTemp("camera_nan.yaml", "fy: abc\n")), InputError);
+  Intrinsics k;
+  k.cx = 1000;
+  EXPECT_THROW(Validate(k), UsageError);
+}
+
+TEST(Camera, PresetsAndRoundTrip) {
+  EXPECT_DOUBLE_EQ(IntrinsicsPreset("fr1").fx, 517.3);
+  EXPECT_THROW(IntrinsicsPreset("fr9"), UsageError);
+  const auto path = (std::filesystem::temp_directory_path() / "semap_test_rt.yaml").string();
+  const Intrinsics k = IntrinsicsPreset("fr3");
+  SaveIntrinsics(path, k);
+  const Intrinsics back = LoadIntrinsics(path);
+  EXPECT_DOUBLE_EQ(back.fx, k.fx);
+  EXPECT_DOUBLE_EQ(back.cy, k.cy);
+  EXPECT_DOUBLE_EQ(back.depth_scale, k.depth_scale);
+}
+
+}  // namespace
+}  // namespace semap
