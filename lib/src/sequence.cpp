@@ -163,6 +163,7 @@ Sequence OpenTum(const std::string& dir, const SequenceOptions& options) {
   const auto depth = ReadTimedPathList(depth_list);
   const auto pairs = AssociateByTime(color, depth, options.max_dt_s);
   seq.unmatched_color = static_cast<int>(color.size() - pairs.size());
+  for (const auto& c : color) seq.color_timestamps.push_back(c.timestamp);
   for (const auto& [ci, di] : pairs) {
     FrameEntry f;
     f.timestamp = color[ci].timestamp;
@@ -245,6 +246,9 @@ Sequence OpenSequence(const std::string& dir, const SequenceOptions& options) {
     throw InputError((fs::path(dir) / "rgb.txt").string(),
                      "missing: not a TUM (rgb.txt, depth.txt), 7-Scenes (frame-*.color.png) or "
                      "Redwood (color/, depth/) sequence");
+  }
+  if (seq.color_timestamps.empty()) {
+    for (const auto& f : seq.frames) seq.color_timestamps.push_back(f.timestamp);
   }
   if (seq.frames.empty()) {
     throw InputError(dir, "no color frame has a depth frame within " + std::to_string(options.max_dt_s) +

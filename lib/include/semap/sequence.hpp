@@ -38,6 +38,7 @@ struct Sequence {
   std::vector<FrameEntry> frames;         ///< in time order
   std::optional<Trajectory> groundtruth;  ///< camera-to-world, if the layout has one
   int unmatched_color = 0;                ///< color images with no depth within max_dt
+  std::vector<double> color_timestamps;   ///< times of all color images, matched or not [s]
 };
 
 struct SequenceOptions {

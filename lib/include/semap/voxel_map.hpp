@@ -59,6 +59,8 @@ class VoxelMap {
   std::vector<Eigen::Vector3f> sum_;     ///< sum of positions [m]
   std::vector<Eigen::Vector3f> rgb_sum_; ///< sum of colors
   std::vector<uint32_t> count_;
+  std::vector<uint32_t> stamp_;  ///< Insert() call that last reported the voxel
+  uint32_t insert_stamp_ = 0;
 };
 
 }  // namespace semap
