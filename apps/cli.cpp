@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <algorithm>
 #include <fstream>
+#include <sstream>
 #include <iostream>
 
 #include "semap/error.hpp"
@@ -92,6 +94,46 @@ void Progress::Finish() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   std::cerr << (tty_ ? "\r" : "") << Line(what_, done_, total_, elapsed) << (tty_ ? "\033[K" : "")
             << "\n";
+}
+
+}  // namespace semap::cli
+
+namespace semap::cli {
+
+std::string ConfigText(const po::variables_map& vm, const std::vector<std::string>& skip) {
+  std::ostringstream out;
+  out.precision(10);
+  out << "# semap configuration; read back with --config FILE\n";
+  for (const auto& [key, value] : vm) {
+    if (std::find(skip.begin(), skip.end(), key) != skip.end() || value.empty()) continue;
+    const boost::any& v = value.value();
+    if (const auto* s = boost::any_cast<std::string>(&v)) {
+      out << key << " = " << *s << "\n";
+    } else if (const auto* i = boost::any_cast<int>(&v)) {
+      out << key << " = " << *i << "\n";
+    } else if (const auto* d = boost::any_cast<double>(&v)) {
+      out << key << " = " << *d << "\n";
+    } else if (const auto* b = boost::any_cast<bool>(&v)) {
+      if (*b) out << key << " = true\n";
+    } else if (const auto* list = boost::any_cast<std::vector<std::string>>(&v)) {
+      for (const auto& item : *list) out << key << " = " << item << "\n";
+    }
+  }
+  return out.str();
+}
+
+std::vector<std::string> SplitList(const std::vector<std::string>& values) {
+  std::vector<std::string> items;
+  for (const auto& value : values) {
+    std::stringstream in(value);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+      item.erase(0, item.find_first_not_of(" \t"));
+      item.erase(item.find_last_not_of(" \t") + 1);
+      if (!item.empty()) items.push_back(item);
+    }
+  }
+  return items;
 }
 
 }  // namespace semap::cli

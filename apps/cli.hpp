@@ -5,6 +5,7 @@
 #include <boost/program_options.hpp>
 #include <chrono>
 #include <string>
+#include <vector>
 
 namespace semap::cli {
 
@@ -54,5 +55,17 @@ int RunMap(int argc, char** argv);
 int RunSynth(int argc, char** argv);
 int RunEval(int argc, char** argv);
 int RunGrid(int argc, char** argv);
+
+}  // namespace semap::cli
+
+namespace semap::cli {
+
+/// The options set in `vm` (from the command line or --config) as a
+/// --config file: "key = value" lines, one per value. Options named in
+/// `skip` are left out.
+std::string ConfigText(const po::variables_map& vm, const std::vector<std::string>& skip);
+
+/// Splits repeated and comma-separated list flags ("--keep a,b --keep c").
+std::vector<std::string> SplitList(const std::vector<std::string>& values);
 
 }  // namespace semap::cli

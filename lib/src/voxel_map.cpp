@@ -1,5 +1,6 @@
 #include "semap/voxel_map.hpp"
 
+#include <climits>
 #include <cmath>
 
 #include "semap/error.hpp"
@@ -13,7 +14,7 @@ constexpr int kAxisBits = 21;
 constexpr int64_t kAxisOffset = int64_t{1} << (kAxisBits - 1);
 constexpr uint64_t kAxisMask = (uint64_t{1} << kAxisBits) - 1;
 
-/// 21 bits per axis: +-2^20 voxels (+-10 km at 1 cm).
+/// 21 bits per axis of block coordinates.
 uint64_t Pack(const VoxelKey& k) {
   return ((static_cast<uint64_t>(k.x() + kAxisOffset) & kAxisMask) << (2 * kAxisBits)) |
          ((static_cast<uint64_t>(k.y() + kAxisOffset) & kAxisMask) << kAxisBits) |
@@ -34,95 +35,133 @@ uint64_t Hash(uint64_t key) {
 
 VoxelMap::VoxelMap(double voxel_m) : voxel_m_(voxel_m), inv_voxel_(static_cast<float>(1.0 / voxel_m)) {
   if (!(voxel_m > 0) || !std::isfinite(voxel_m)) throw UsageError("--voxel", "must be a positive size in m");
-  slots_key_.assign(1 << 16, kEmpty);
-  slots_index_.assign(1 << 16, 0);
+  slots_key_.assign(1 << 12, kEmpty);
+  slots_block_.assign(1 << 12, 0);
 }
 
+namespace {
+/// floor() without the libm call (x86-64 without SSE4.1 has no inline floor).
+inline int FastFloor(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i));
+}
+}  // namespace
+
 VoxelKey VoxelMap::KeyOf(const Eigen::Vector3f& p_W) const {
-  return VoxelKey(static_cast<int>(std::floor(p_W.x() * inv_voxel_)),
-                  static_cast<int>(std::floor(p_W.y() * inv_voxel_)),
-                  static_cast<int>(std::floor(p_W.z() * inv_voxel_)));
+  return VoxelKey(FastFloor(p_W.x() * inv_voxel_), FastFloor(p_W.y() * inv_voxel_), FastFloor(p_W.z() * inv_voxel_));
 }
 
 Eigen::Vector3f VoxelMap::CenterOf(const VoxelKey& key) const {
   return (key.cast<float>() + Eigen::Vector3f::Constant(0.5f)) * static_cast<float>(voxel_m_);
 }
 
-int64_t VoxelMap::Find(const VoxelKey& key) const {
-  const uint64_t packed = Pack(key);
+namespace {
+
+// Block of a voxel key (arithmetic shift floors negative keys) and the
+// voxel's index inside it.
+inline VoxelKey BlockOf(const VoxelKey& key, int bits) {
+  return VoxelKey(key.x() >> bits, key.y() >> bits, key.z() >> bits);
+}
+inline int LocalOf(const VoxelKey& key, int bits) {
+  const int mask = (1 << bits) - 1;
+  return ((key.x() & mask) << (2 * bits)) | ((key.y() & mask) << bits) | (key.z() & mask);
+}
+
+}  // namespace
+
+const int32_t* VoxelMap::FindBlock(const VoxelKey& block) const {
+  const uint64_t packed = Pack(block);
   const size_t mask = slots_key_.size() - 1;
   for (size_t i = Hash(packed) & mask;; i = (i + 1) & mask) {
-    if (slots_key_[i] == packed) return slots_index_[i];
-    if (slots_key_[i] == kEmpty) return -1;
+    if (slots_key_[i] == packed) return &block_voxels_[static_cast<size_t>(slots_block_[i]) * kBlockVoxels];
+    if (slots_key_[i] == kEmpty) return nullptr;
   }
 }
 
-uint32_t VoxelMap::FindOrAdd(const VoxelKey& key) {
-  // Keep the load factor under 1/2 so probes stay short.
-  if (2 * (count_.size() + 1) > slots_key_.size()) {
+int32_t* VoxelMap::FindOrAddBlock(const VoxelKey& block) {
+  const size_t blocks = block_voxels_.size() / kBlockVoxels;
+  if (2 * (blocks + 1) > slots_key_.size()) {  // load factor < 1/2
     std::vector<uint64_t> old_keys(slots_key_.size() * 2, kEmpty);
-    std::vector<uint32_t> old_index(slots_key_.size() * 2, 0);
+    std::vector<uint32_t> old_blocks(slots_key_.size() * 2, 0);
     old_keys.swap(slots_key_);
-    old_index.swap(slots_index_);
+    old_blocks.swap(slots_block_);
     const size_t mask = slots_key_.size() - 1;
     for (size_t s = 0; s < old_keys.size(); ++s) {
       if (old_keys[s] == kEmpty) continue;
       size_t i = Hash(old_keys[s]) & mask;
       while (slots_key_[i] != kEmpty) i = (i + 1) & mask;
       slots_key_[i] = old_keys[s];
-      slots_index_[i] = old_index[s];
+      slots_block_[i] = old_blocks[s];
     }
   }
-  const uint64_t packed = Pack(key);
+  const uint64_t packed = Pack(block);
   const size_t mask = slots_key_.size() - 1;
   size_t i = Hash(packed) & mask;
   for (; slots_key_[i] != kEmpty; i = (i + 1) & mask) {
-    if (slots_key_[i] == packed) return slots_index_[i];
+    if (slots_key_[i] == packed) return &block_voxels_[static_cast<size_t>(slots_block_[i]) * kBlockVoxels];
   }
-  const uint32_t index = static_cast<uint32_t>(count_.size());
   slots_key_[i] = packed;
-  slots_index_[i] = index;
-  keys_.push_back(key);
-  sum_.push_back(Eigen::Vector3f::Zero());
-  rgb_sum_.push_back(Eigen::Vector3f::Zero());
-  count_.push_back(0);
-  stamp_.push_back(0);
-  return index;
+  slots_block_[i] = static_cast<uint32_t>(blocks);
+  block_voxels_.resize((blocks + 1) * kBlockVoxels, -1);
+  return &block_voxels_[blocks * kBlockVoxels];
+}
+
+int64_t VoxelMap::Find(const VoxelKey& key) const {
+  const int32_t* block = FindBlock(BlockOf(key, kBlockBits));
+  return block ? block[LocalOf(key, kBlockBits)] : -1;
+}
+
+uint32_t VoxelMap::FindOrAdd(const VoxelKey& key) {
+  int32_t& slot = FindOrAddBlock(BlockOf(key, kBlockBits))[LocalOf(key, kBlockBits)];
+  if (slot < 0) {
+    slot = static_cast<int32_t>(voxels_.size());
+    keys_.push_back(key);
+    voxels_.emplace_back();
+  }
+  return static_cast<uint32_t>(slot);
 }
 
 void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched) {
   if (touched) touched->clear();
   ++insert_stamp_;
-  // Neighbouring pixels mostly fall into the same voxel: remember the last
-  // one to skip most hash lookups.
-  VoxelKey last_key(INT32_MIN, INT32_MIN, INT32_MIN);
-  uint32_t last_index = 0;
+  // Consecutive pixels mostly fall into the same voxel and block: remember
+  // the last block so that most points need no hashing.
+  VoxelKey last_block(INT32_MIN, INT32_MIN, INT32_MIN);
+  size_t last_block_offset = 0;
   for (const auto& p : points_W.points) {
     const Eigen::Vector3f pos(p.x, p.y, p.z);
     const VoxelKey key = KeyOf(pos);
-    uint32_t index = last_index;
-    if (key != last_key) {
-      index = FindOrAdd(key);
-      last_key = key;
-      last_index = index;
-      // A per-voxel stamp marks voxels already reported in this call, so the
-      // cost stays proportional to the points inserted, not to the map.
-      if (touched && stamp_[index] != insert_stamp_) {
-        stamp_[index] = insert_stamp_;
-        touched->push_back(index);
-      }
+    const VoxelKey block = BlockOf(key, kBlockBits);
+    if (block != last_block) {
+      last_block_offset = static_cast<size_t>(FindOrAddBlock(block) - block_voxels_.data());
+      last_block = block;
     }
-    sum_[index] += pos;
-    rgb_sum_[index] += Eigen::Vector3f(p.r, p.g, p.b);
-    ++count_[index];
+    int32_t& slot = block_voxels_[last_block_offset + LocalOf(key, kBlockBits)];
+    if (slot < 0) {
+      slot = static_cast<int32_t>(voxels_.size());
+      keys_.push_back(key);
+      voxels_.emplace_back();
+    }
+    Voxel& voxel = voxels_[static_cast<size_t>(slot)];
+    // A per-voxel stamp marks voxels already reported in this call, so the
+    // cost stays proportional to the points inserted, not to the map.
+    if (touched && voxel.stamp != insert_stamp_) {
+      voxel.stamp = insert_stamp_;
+      touched->push_back(static_cast<uint32_t>(slot));
+    }
+    voxel.sum += pos;
+    voxel.rgb_sum += Eigen::Vector3f(p.r, p.g, p.b);
+    ++voxel.count;
   }
 }
 
-Eigen::Vector3f VoxelMap::Position(uint32_t index) const { return sum_[index] / static_cast<float>(count_[index]); }
+Eigen::Vector3f VoxelMap::Position(uint32_t index) const {
+  return voxels_[index].sum / static_cast<float>(voxels_[index].count);
+}
 
 pcl::PointXYZRGB VoxelMap::Point(uint32_t index) const {
   const Eigen::Vector3f pos = Position(index);
-  const Eigen::Vector3f rgb = rgb_sum_[index] / static_cast<float>(count_[index]);
+  const Eigen::Vector3f rgb = voxels_[index].rgb_sum / static_cast<float>(voxels_[index].count);
   pcl::PointXYZRGB p;
   p.x = pos.x(), p.y = pos.y(), p.z = pos.z();
   p.r = static_cast<uint8_t>(std::lround(rgb.x()));

@@ -4,6 +4,7 @@
 // with the number of frames. Voxel (i, j, k) covers
 // [i*voxel_m, (i+1)*voxel_m) x ... ; voxels are numbered densely in insertion
 // order (0 .. size()-1) and never move, so per-voxel data can live in arrays.
+// Voxels are grouped in blocks of 8^3 for locality (as voxblox/KinectFusion).
 #pragma once
 
 #include <Eigen/Core>
@@ -22,8 +23,8 @@ class VoxelMap {
   explicit VoxelMap(double voxel_m);
 
   double voxel_m() const { return voxel_m_; }
-  size_t size() const { return count_.size(); }
-  bool empty() const { return count_.empty(); }
+  size_t size() const { return voxels_.size(); }
+  bool empty() const { return voxels_.empty(); }
 
   VoxelKey KeyOf(const Eigen::Vector3f& p_W) const;
   /// Centre of the voxel `key` [m].
@@ -40,26 +41,38 @@ class VoxelMap {
   /// Mean position [m], mean color and number of points of voxel `index`.
   Eigen::Vector3f Position(uint32_t index) const;
   pcl::PointXYZRGB Point(uint32_t index) const;
-  uint32_t Count(uint32_t index) const { return count_[index]; }
+  uint32_t Count(uint32_t index) const { return voxels_[index].count; }
   const VoxelKey& Key(uint32_t index) const { return keys_[index]; }
 
   /// All voxels as points (mean position and color).
   ColorCloud ToCloud() const;
 
  private:
+  static constexpr int kBlockBits = 3;  ///< blocks of 8 x 8 x 8 voxels
+  static constexpr int kBlockVoxels = 1 << (3 * kBlockBits);
+
+  struct Voxel {
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();      ///< sum of positions [m]
+    Eigen::Vector3f rgb_sum = Eigen::Vector3f::Zero();  ///< sum of colors
+    uint32_t count = 0;
+    uint32_t stamp = 0;  ///< Insert() call that last reported the voxel
+  };
+
+  /// First voxel slot of the block holding `key`, or nullptr / a new block.
+  const int32_t* FindBlock(const VoxelKey& block) const;
+  int32_t* FindOrAddBlock(const VoxelKey& block);
   uint32_t FindOrAdd(const VoxelKey& key);
 
   double voxel_m_;
   float inv_voxel_;
-  // Open-addressing hash table (linear probing) of packed keys -> index.
+  // Blocks in an open-addressing hash table (linear probing); each block is
+  // a dense array of 512 voxel indices (-1 = empty), so consecutive pixels
+  // of a frame, which fall into the same block, need no hashing.
   std::vector<uint64_t> slots_key_;
-  std::vector<uint32_t> slots_index_;
-  // Per-voxel data, indexed by voxel number.
+  std::vector<uint32_t> slots_block_;
+  std::vector<int32_t> block_voxels_;  ///< block * 512 + local -> voxel or -1
   std::vector<VoxelKey> keys_;
-  std::vector<Eigen::Vector3f> sum_;     ///< sum of positions [m]
-  std::vector<Eigen::Vector3f> rgb_sum_; ///< sum of colors
-  std::vector<uint32_t> count_;
-  std::vector<uint32_t> stamp_;  ///< Insert() call that last reported the voxel
+  std::vector<Voxel> voxels_;
   uint32_t insert_stamp_ = 0;
 };
 

@@ -1,0 +1,23 @@
+// The files of a `semap map` result: per-label clouds, the merged labeled
+// map, classes.txt, poses.txt, labels_selected.csv, profile.csv and
+// summary.json. Every file is written atomically into an OutputDir.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "semap/atomic_file.hpp"
+#include "semap/pipeline.hpp"
+
+namespace semap {
+
+/// Fixed palette color of class index `label` (cycles after 20 colors).
+std::array<uint8_t, 3> PaletteColor(int label);
+
+/// Writes everything but the configuration file. `config_text` is the
+/// configuration as written to config.ini, embedded in summary.json.
+void WriteMapOutputs(const OutputDir& out, const MapResult& result, const HysteresisMapper& mapper,
+                     const MapConfig& config, const std::string& config_text);
+
+}  // namespace semap

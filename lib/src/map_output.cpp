@@ -1,0 +1,136 @@
+#include "semap/map_output.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "semap/export.hpp"
+
+namespace semap {
+
+std::array<uint8_t, 3> PaletteColor(int label) {
+  // Tableau 20: distinct, readable on white and black backgrounds.
+  static constexpr std::array<std::array<uint8_t, 3>, 20> kPalette = {{
+      {31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},   {148, 103, 189},
+      {140, 86, 75},   {227, 119, 194}, {127, 127, 127}, {188, 189, 34},  {23, 190, 207},
+      {174, 199, 232}, {255, 187, 120}, {152, 223, 138}, {255, 152, 150}, {197, 176, 213},
+      {196, 156, 148}, {247, 182, 210}, {199, 199, 199}, {219, 219, 141}, {158, 218, 229},
+  }};
+  return kPalette[static_cast<size_t>(label) % kPalette.size()];
+}
+
+namespace {
+
+nlohmann::json Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
+
+std::string Csv(const std::string& field) {
+  if (field.find_first_of(",\"") == std::string::npos) return field;
+  std::string quoted = "\"";
+  for (char c : field) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+}  // namespace
+
+void WriteMapOutputs(const OutputDir& out, const MapResult& result, const HysteresisMapper& mapper,
+                     const MapConfig& config, const std::string& config_text) {
+  const auto start = std::chrono::steady_clock::now();
+  const VoxelMap& map = mapper.map();
+  const LabelClouds& clouds = mapper.label_clouds();
+  nlohmann::json labels_json = nlohmann::json::array();
+  pcl::PointCloud<pcl::PointXYZRGBL> merged;
+  std::string classes;
+
+  for (int l = 0; l < static_cast<int>(result.label_names.size()); ++l) {
+    const std::string& name = result.label_names[l];
+    const ColorCloud cloud = clouds.Extract(l, map);
+    SavePcd(out.Path("labels/" + FileNameOf(name) + ".pcd"), cloud);
+    SavePly(out.Path("labels/" + FileNameOf(name) + ".ply"), cloud);
+    classes += name + "\n";
+
+    const auto color = PaletteColor(l);
+    Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      const Eigen::Vector3f p = cloud.points[i].getVector3fMap();
+      lo = i ? lo.cwiseMin(p) : p;
+      hi = i ? hi.cwiseMax(p) : p;
+      pcl::PointXYZRGBL q;
+      q.x = p.x(), q.y = p.y(), q.z = p.z();
+      q.r = color[0], q.g = color[1], q.b = color[2], q.a = 255;
+      q.label = static_cast<uint32_t>(l);
+      merged.push_back(q);
+    }
+    const LabelStats& stats = mapper.label_stats()[l];
+    nlohmann::json entry = {{"label", name},
+                            {"file", "labels/" + FileNameOf(name) + ".pcd"},
+                            {"points", cloud.size()},
+                            {"frames_added", stats.frames_added},
+                            {"cycles", stats.cycles},
+                            {"crops", stats.crops}};
+    entry["bbox_min_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(lo);
+    entry["bbox_max_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(hi);
+    labels_json.push_back(entry);
+  }
+  SavePcd(out.Path("map.pcd"), merged);
+  SavePly(out.Path("map.ply"), merged);
+  WriteTextAtomic(out.Path("classes.txt"), classes);
+  WriteTumTrajectory(out.Path("poses.txt"), result.poses);
+
+  WriteFileAtomic(out.Path("labels_selected.csv"), [&](std::ostream& os) {
+    os << "label,summed_probability,selected\n";
+    char buf[64];
+    for (const auto& s : result.ranking) {
+      std::snprintf(buf, sizeof buf, "%.6f", s.summed_probability);
+      os << Csv(s.name) << "," << buf << "," << (s.selected ? 1 : 0) << "\n";
+    }
+  });
+
+  WriteFileAtomic(out.Path("profile.csv"), [&](std::ostream& os) {
+    os << "timestamp";
+    for (const auto& name : result.label_names) os << "," << Csv(name) << "," << Csv(name + " open");
+    os << "\n";
+    char buf[64];
+    for (const auto& row : result.profile) {
+      std::snprintf(buf, sizeof buf, "%.6f", row.timestamp);
+      os << buf;
+      for (Eigen::Index l = 0; l < row.probabilities.size(); ++l) {
+        std::snprintf(buf, sizeof buf, ",%.6f,%d", row.probabilities[l], row.open[l] ? 1 : 0);
+        os << buf;
+      }
+      os << "\n";
+    }
+  });
+
+  const double write_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::json summary;
+  summary["semap_version"] = SEMAP_VERSION;
+  summary["method"] = "hysteresis";
+  summary["labels"] = labels_json;
+  summary["map"] = {{"voxels", map.size()}, {"voxel_m", map.voxel_m()}, {"merged_points", merged.size()}};
+  summary["frames"] = {{"associated", result.frames_total},
+                       {"integrated", result.frames_integrated},
+                       {"skipped_without_pose", result.frames_without_pose},
+                       {"color_without_depth", result.unmatched_color}};
+  summary["time_ms"] = {{"decode_wait", result.decode_wait_ms}, {"cloud", result.cloud_ms},
+                        {"integrate", result.integrate_ms},   {"labels", result.labels_ms},
+                        {"mapping_total", result.total_ms},   {"write_outputs", write_ms}};
+  summary["frames_per_s"] = result.total_ms > 0 ? 1000.0 * result.frames_integrated / result.total_ms : 0.0;
+  summary["config"] = {{"voxel_m", config.voxel_m},
+                       {"max_dt_s", config.max_dt_s},
+                       {"min_depth_m", config.cloud.min_depth_m},
+                       {"max_depth_m", config.cloud.max_depth_m},
+                       {"stride", config.cloud.stride},
+                       {"top_n", config.preselect.top_n},
+                       {"keep", config.preselect.keep},
+                       {"drop", config.preselect.drop},
+                       {"th1", config.hysteresis.th1},
+                       {"th2", config.hysteresis.th2},
+                       {"crop", ToString(config.hysteresis.crop)},
+                       {"crop_when", ToString(config.hysteresis.crop_when)},
+                       {"config_ini", config_text}};
+  WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
+}
+
+}  // namespace semap
