@@ -1,0 +1,148 @@
+#include <gtest/gtest.h>
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <filesystem>
+
+#include "semap/atomic_file.hpp"
+#include "semap/error.hpp"
+#include "semap/export.hpp"
+#include "test_util.hpp"
+
+namespace semap {
+namespace {
+
+pcl::PointCloud<pcl::PointXYZRGBL> Sample() {
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  for (int i = 0; i < 5; ++i) {
+    pcl::PointXYZRGBL p;
+    p.x = 0.1f * i, p.y = -0.2f * i, p.z = 1.5f + i;
+    p.r = static_cast<uint8_t>(10 * i), p.g = 200, p.b = static_cast<uint8_t>(255 - i);
+    p.label = static_cast<uint32_t>(i * 3);
+    cloud.push_back(p);
+  }
+  return cloud;
+}
+
+template <typename PointT>
+void ExpectSame(const pcl::PointCloud<pcl::PointXYZRGBL>& a, const pcl::PointCloud<PointT>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_FLOAT_EQ(a[i].x, b[i].x);
+    EXPECT_FLOAT_EQ(a[i].z, b[i].z);
+    EXPECT_EQ(a[i].r, b[i].r);
+    EXPECT_EQ(a[i].b, b[i].b);
+    EXPECT_EQ(a[i].label, b[i].label);
+  }
+}
+
+TEST(Export, PclReadsOurFiles) {
+  // PCL's own readers are the oracle for the files viewers will open.
+  test::TempDir dir("export_pcl");
+  const auto cloud = Sample();
+  SavePcd(dir / "c.pcd", cloud);
+  SavePly(dir / "c.ply", cloud);
+  pcl::PointCloud<pcl::PointXYZRGBL> back;
+  ASSERT_EQ(pcl::io::loadPCDFile(dir / "c.pcd", back), 0);
+  ExpectSame(cloud, back);
+  ASSERT_EQ(pcl::io::loadPLYFile(dir / "c.ply", back), 0);
+  ExpectSame(cloud, back);
+  // And ours reads what PCL writes (ascii and binary).
+  pcl::io::savePCDFileASCII(dir / "pcl_ascii.pcd", cloud);
+  pcl::io::savePCDFileBinary(dir / "pcl_bin.pcd", cloud);
+  pcl::PointCloud<pcl::PointXYZRGBL> ours;
+  LoadCloud(dir / "pcl_ascii.pcd", ours);
+  ExpectSame(cloud, ours);
+  LoadCloud(dir / "pcl_bin.pcd", ours);
+  ExpectSame(cloud, ours);
+}
+
+TEST(Export, PcdAndPlyRoundTrip) {
+  test::TempDir dir("export");
+  const auto cloud = Sample();
+  SavePcd(dir / "c.pcd", cloud);
+  SavePly(dir / "c.ply", cloud);
+  pcl::PointCloud<pcl::PointXYZRGBL> back;
+  LoadCloud(dir / "c.pcd", back);
+  ExpectSame(cloud, back);
+  LoadCloud(dir / "c.ply", back);
+  ExpectSame(cloud, back);
+  EXPECT_NE(test::ReadText(dir / "c.pcd").find("DATA binary"), std::string::npos);
+  EXPECT_NE(test::ReadText(dir / "c.ply").find("binary_little_endian"), std::string::npos);
+  // Coordinates only, into a labelled type: label reads back as written.
+  pcl::PointCloud<pcl::PointXYZL> xyzl;
+  LoadCloud(dir / "c.pcd", xyzl);
+  EXPECT_EQ(xyzl[4].label, 12u);
+}
+
+TEST(Export, EmptyCloudsAreValidFiles) {
+  test::TempDir dir("export_empty");
+  SavePcd(dir / "e.pcd", pcl::PointCloud<pcl::PointXYZRGB>());
+  SavePly(dir / "e.ply", pcl::PointCloud<pcl::PointXYZRGB>());
+  pcl::PointCloud<pcl::PointXYZRGB> back;
+  back.resize(3);
+  LoadCloud(dir / "e.pcd", back);
+  EXPECT_TRUE(back.empty());
+  LoadCloud(dir / "e.ply", back);
+  EXPECT_TRUE(back.empty());
+}
+
+TEST(Export, LoadErrorsNameTheFile) {
+  test::TempDir dir("export_bad");
+  test::WriteText(dir / "bad.pcd", "garbage\n");
+  test::WriteText(dir / "short.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                                     "WIDTH 5\nHEIGHT 1\nPOINTS 5\nDATA binary\n0123456789");
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  EXPECT_THROW(LoadCloud(dir / "short.pcd", xyz), InputError);
+  pcl::PointCloud<pcl::PointXYZL> cloud;
+  try {
+    LoadCloud(dir / "bad.pcd", cloud);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), dir / "bad.pcd");
+  }
+  EXPECT_THROW(LoadCloud(dir / "missing.pcd", cloud), InputError);
+  EXPECT_THROW(LoadCloud(dir / "x.obj", cloud), InputError);
+}
+
+TEST(AtomicFile, FailedWriteLeavesNoFile) {
+  test::TempDir dir("atomic");
+  EXPECT_THROW(WriteFileAtomic(dir / "f.txt",
+                               [](std::ostream& out) {
+                                 out << "half";
+                                 throw Error("interrupted");
+                               }),
+               Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "f.txt"));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0);
+  WriteTextAtomic(dir / "f.txt", "whole");
+  EXPECT_EQ(test::ReadText(dir / "f.txt"), "whole");
+}
+
+TEST(OutputDir, StagedUntilCommitAndProtectsForeignDirs) {
+  test::TempDir dir("outdir");
+  {
+    OutputDir out(dir / "result");
+    WriteTextAtomic(out.Path("a/b.txt"), "x");
+    EXPECT_FALSE(std::filesystem::exists(dir / "result"));
+  }  // not committed: nothing stays
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0);
+  {
+    OutputDir out(dir / "result");
+    WriteTextAtomic(out.Path("summary.json"), "{}");
+    out.Commit();
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "result/summary.json"));
+  {
+    OutputDir again(dir / "result");  // a previous result may be replaced
+    WriteTextAtomic(again.Path("summary.json"), "{\"v\":2}");
+    again.Commit();
+  }
+  EXPECT_EQ(test::ReadText(dir / "result/summary.json"), "{\"v\":2}");
+  test::WriteText(dir / "foreign/file.txt", "keep me");
+  EXPECT_THROW(OutputDir(dir / "foreign"), UsageError);
+}
+
+}  // namespace
+}  // namespace semap

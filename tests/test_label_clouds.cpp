@@ -1,0 +1,115 @@
+#include <gtest/gtest.h>
+
+#include "semap/error.hpp"
+#include "semap/label_clouds.hpp"
+#include "semap/voxel_map.hpp"
+
+namespace semap {
+namespace {
+
+ColorCloud Cloud(const std::vector<Eigen::Vector3f>& points) {
+  ColorCloud cloud;
+  for (const auto& p : points) {
+    pcl::PointXYZRGB q;
+    q.x = p.x(), q.y = p.y(), q.z = p.z();
+    q.r = 100, q.g = 50, q.b = 0;
+    cloud.push_back(q);
+  }
+  return cloud;
+}
+
+TEST(VoxelMap, InsertMeansAndTouched) {
+  VoxelMap map(0.1);
+  std::vector<uint32_t> touched;
+  map.Insert(Cloud({{0.01f, 0.01f, 0.01f}, {0.03f, 0.05f, 0.07f}, {0.25f, 0, 0}, {-0.01f, 0, 0}}), &touched);
+  ASSERT_EQ(map.size(), 3u);  // (0,0,0) twice, (2,0,0), (-1,0,0)
+  EXPECT_EQ(touched, (std::vector<uint32_t>{0, 1, 2}));
+  EXPECT_TRUE(map.Position(0).isApprox(Eigen::Vector3f(0.02f, 0.03f, 0.04f)));
+  EXPECT_EQ(map.Count(0), 2u);
+  EXPECT_EQ(map.Key(2), VoxelKey(-1, 0, 0));
+  EXPECT_EQ(map.Find(VoxelKey(2, 0, 0)), 1);
+  EXPECT_EQ(map.Find(VoxelKey(3, 0, 0)), -1);
+  // A second frame touching known voxels reports each once.
+  map.Insert(Cloud({{0.26f, 0, 0}, {0.27f, 0, 0}, {0.05f, 0.05f, 0.05f}}), &touched);
+  EXPECT_EQ(touched, (std::vector<uint32_t>{1, 0}));
+  EXPECT_EQ(map.size(), 3u);
+  EXPECT_THROW(VoxelMap(0.0), UsageError);
+}
+
+TEST(VoxelMap, ManyVoxelsAcrossBlocksAndNegativeKeys) {
+  VoxelMap map(0.01);
+  std::vector<Eigen::Vector3f> points;
+  for (int i = -60; i < 60; ++i) {
+    for (int j = -60; j < 60; ++j) points.emplace_back(i * 0.01f + 0.005f, j * 0.01f + 0.005f, -0.5f);
+  }
+  map.Insert(Cloud(points));
+  EXPECT_EQ(map.size(), 120u * 120u);
+  for (int i = -60; i < 60; i += 7) {
+    const int64_t v = map.Find(map.KeyOf({i * 0.01f + 0.005f, 0.005f, -0.5f}));
+    ASSERT_GE(v, 0);
+    EXPECT_NEAR(map.Position(static_cast<uint32_t>(v)).x(), i * 0.01f + 0.005f, 1e-5);
+  }
+}
+
+TEST(LabelClouds, AddAndCropAabb) {
+  VoxelMap map(0.1);
+  std::vector<uint32_t> touched;
+  // A row of 10 voxels along x, centres 0.05 .. 0.95.
+  std::vector<Eigen::Vector3f> row;
+  for (int i = 0; i < 10; ++i) row.emplace_back(i * 0.1f + 0.05f, 0.05f, 0.05f);
+  map.Insert(Cloud(row), &touched);
+  LabelClouds clouds(70);  // more than 64 labels: two words per voxel
+  clouds.Add(0, touched, map);
+  clouds.Add(65, touched, map);
+  EXPECT_EQ(clouds.PointCount(0), 10u);
+  EXPECT_EQ(clouds.PointCount(65), 10u);
+  // Box over x in [0.3, 0.62]: voxels 3, 4, 5 for label 0 only.
+  CropRegion region;
+  region.min = {0.3f, -1, -1};
+  region.max = {0.62f, 1, 1};
+  EXPECT_EQ(clouds.Crop({0}, region, map), 3u);
+  EXPECT_EQ(clouds.PointCount(0), 7u);
+  EXPECT_EQ(clouds.PointCount(65), 10u);
+  EXPECT_FALSE(clouds.Contains(4, 0));
+  EXPECT_TRUE(clouds.Contains(4, 65));
+  EXPECT_EQ(clouds.Extract(0, map).size(), 7u);
+  // Re-adding restores the members.
+  clouds.Add(0, touched, map);
+  EXPECT_EQ(clouds.PointCount(0), 10u);
+}
+
+TEST(LabelClouds, CropObbInCameraFrame) {
+  VoxelMap map(0.1);
+  std::vector<uint32_t> touched;
+  // Points on the world x axis; the camera frame is rotated 90 deg about z
+  // and shifted, so the box [0, 0.33] on the camera y axis selects x in
+  // [1, 1.33] in the world.
+  std::vector<Eigen::Vector3f> row;
+  for (int i = 0; i < 20; ++i) row.emplace_back(i * 0.1f + 0.05f, 0.05f, 0.05f);
+  map.Insert(Cloud(row), &touched);
+  LabelClouds clouds(1);
+  clouds.Add(0, touched, map);
+  Eigen::Isometry3f T_W_C = Eigen::Isometry3f::Identity();
+  T_W_C.linear() = Eigen::AngleAxisf(-M_PI / 2, Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  T_W_C.translation() = Eigen::Vector3f(1.0f, 0, 0);
+  // Camera-frame corners of the box: y from 0 to 0.33.
+  const ColorCloud box_C = Cloud({{-0.2f, 0.0f, -1}, {0.2f, 0.33f, 1}});
+  const CropRegion region = BoundingRegion(box_C, T_W_C);
+  EXPECT_EQ(clouds.Crop({0}, region, map), 3u);  // centres 1.05 1.15 1.25
+  EXPECT_FALSE(clouds.Contains(10, 0));
+  EXPECT_FALSE(clouds.Contains(12, 0));
+  EXPECT_TRUE(clouds.Contains(13, 0));
+  EXPECT_TRUE(clouds.Contains(9, 0));
+  EXPECT_TRUE(clouds.Contains(14, 0));
+}
+
+TEST(LabelClouds, EmptyRegionAndEmptyLabels) {
+  VoxelMap map(0.1);
+  LabelClouds clouds(3);
+  CropRegion region = BoundingRegion(ColorCloud(), Eigen::Isometry3f::Identity());
+  EXPECT_EQ(clouds.Crop({0, 1, 2}, region, map), 0u);
+  EXPECT_TRUE(clouds.Extract(1, map).empty());
+}
+
+}  // namespace
+}  // namespace semap

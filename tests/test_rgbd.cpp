@@ -1,0 +1,81 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "semap/error.hpp"
+#include "semap/rgbd.hpp"
+#include "test_util.hpp"
+
+namespace semap {
+namespace {
+
+Intrinsics Small() { return Intrinsics{100.0, 200.0, 1.5, 1.0, 4, 3, 1000.0}; }
+
+TEST(BackProject, HandComputedPixels) {
+  cv::Mat depth(3, 4, CV_16UC1, cv::Scalar(0));
+  depth.at<uint16_t>(0, 0) = 2000;  // u=0 v=0, 2 m
+  depth.at<uint16_t>(2, 3) = 500;   // u=3 v=2, 0.5 m
+  cv::Mat color(3, 4, CV_8UC3, cv::Scalar(10, 20, 30));
+  ColorCloud cloud;
+  BackProject(depth, color, Small(), BackProjectConfig{}, cloud);
+  ASSERT_EQ(cloud.size(), 2u);
+  // x = (u - cx) z / fx, y = (v - cy) z / fy
+  EXPECT_FLOAT_EQ(cloud[0].z, 2.0f);
+  EXPECT_FLOAT_EQ(cloud[0].x, (0 - 1.5f) * 2.0f / 100.0f);
+  EXPECT_FLOAT_EQ(cloud[0].y, (0 - 1.0f) * 2.0f / 200.0f);
+  EXPECT_FLOAT_EQ(cloud[1].x, (3 - 1.5f) * 0.5f / 100.0f);
+  EXPECT_FLOAT_EQ(cloud[1].y, (2 - 1.0f) * 0.5f / 200.0f);
+  EXPECT_EQ(cloud[0].r, 30);  // BGR -> r
+  EXPECT_EQ(cloud[0].b, 10);
+}
+
+TEST(BackProject, DepthRangeAndStride) {
+  cv::Mat depth(3, 4, CV_16UC1, cv::Scalar(1000));
+  depth.at<uint16_t>(1, 1) = 9000;  // 9 m: beyond max
+  depth.at<uint16_t>(0, 1) = 50;    // 5 cm: below min
+  ColorCloud cloud;
+  BackProject(depth, cv::Mat(), Small(), BackProjectConfig{}, cloud);
+  EXPECT_EQ(cloud.size(), 10u);
+  BackProjectConfig strided;
+  strided.stride = 2;  // pixels (0,0) (2,0) (0,2) (2,2)
+  BackProject(depth, cv::Mat(), Small(), strided, cloud);
+  EXPECT_EQ(cloud.size(), 4u);
+  BackProjectConfig bad;
+  bad.max_depth_m = 0.05;
+  EXPECT_THROW(Validate(bad), UsageError);
+}
+
+TEST(BackProject, EmptyDepth) {
+  ColorCloud cloud;
+  BackProject(cv::Mat(), cv::Mat(), Small(), BackProjectConfig{}, cloud);
+  EXPECT_TRUE(cloud.empty());
+}
+
+TEST(LoadRgbd, RejectsBadImages) {
+  test::TempDir dir("rgbd");
+  const Intrinsics k = Small();
+  cv::imwrite(dir / "c.png", cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
+  cv::imwrite(dir / "d16.png", cv::Mat(3, 4, CV_16UC1, cv::Scalar(1000)));
+  cv::imwrite(dir / "d8.png", cv::Mat(3, 4, CV_8UC1, cv::Scalar(10)));
+  cv::imwrite(dir / "dbig.png", cv::Mat(6, 8, CV_16UC1, cv::Scalar(10)));
+  test::WriteText(dir / "corrupt.png", "not a png");
+  FrameEntry ok{0, 0, dir / "c.png", dir / "d16.png"};
+  EXPECT_EQ(LoadRgbd(ok, k).depth.type(), CV_16UC1);
+  auto expect_error = [&](FrameEntry e, const std::string& file, const std::string& words) {
+    try {
+      LoadRgbd(e, k);
+      ADD_FAILURE() << "no error for " << file;
+    } catch (const InputError& error) {
+      EXPECT_EQ(error.path(), file);
+      EXPECT_NE(std::string(error.what()).find(words), std::string::npos) << error.what();
+    }
+  };
+  expect_error({0, 0, dir / "c.png", dir / "d8.png"}, dir / "d8.png", "8-bit");
+  expect_error({0, 0, dir / "c.png", dir / "dbig.png"}, dir / "dbig.png", "8x6");
+  expect_error({0, 0, dir / "c.png", dir / "corrupt.png"}, dir / "corrupt.png", "cannot decode");
+  expect_error({0, 0, dir / "c.png", dir / "missing.png"}, dir / "missing.png", "missing");
+  expect_error({0, 0, dir / "corrupt.png", dir / "d16.png"}, dir / "corrupt.png", "cannot decode");
+}
+
+}  // namespace
+}  // namespace semap
