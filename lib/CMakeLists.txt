@@ -10,7 +10,7 @@ target_compile_definitions(semap_core PUBLIC SEMAP_VERSION="${PROJECT_VERSION}")
 # PCL components (io, registration, kdtree) are private to the sources.
 target_link_libraries(semap_core
   PUBLIC Eigen3::Eigen opencv_core pcl_common
-  PRIVATE opencv_imgproc opencv_imgcodecs pcl_io pcl_kdtree pcl_search pcl_octree
+  PRIVATE opencv_imgproc opencv_imgcodecs pcl_kdtree pcl_search pcl_octree
           pcl_registration pcl_features pcl_filters
           nlohmann_json::nlohmann_json Threads::Threads)
 # pcl_common's interface does not carry PCL's include dirs on Debian; add them
