@@ -1,11 +1,95 @@
-// TEMPORARY development placeholder, replaced by the real subcommand.
+// semap eval semantic: per-class precision / recall / IoU of a labeled map
+// against a synthetic sequence's ground truth.
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
 #include "cli.hpp"
+#include "semap/atomic_file.hpp"
+#include "semap/error.hpp"
+#include "semap/export.hpp"
+#include "semap/metrics.hpp"
 
 namespace semap::cli {
 
-int RunEvalSemantic(int, char**) {
-  PrintError("not built yet");
-  return kRuntimeError;
+int RunEvalSemantic(int argc, char** argv) {
+  const Command command{
+      "eval semantic", "semap eval semantic --pred OUT_DIR --gt SEQ_DIR [options]",
+      "  semap synth /tmp/seq && semap map /tmp/seq --out /tmp/map\n"
+      "  semap eval semantic --pred /tmp/map --gt /tmp/seq\n"
+      "  semap eval semantic --pred /tmp/map --gt /tmp/seq --tolerance 0.05 --json /tmp/scores.json\n"};
+  std::string pred_dir, gt_dir, json_path;
+  double tolerance_m = 0.03;
+  po::options_description options("Semantic evaluation options");
+  options.add_options()
+      ("pred", po::value(&pred_dir)->required()->value_name("OUT_DIR"),
+       "output of semap map (map.pcd + classes.txt)")
+      ("gt", po::value(&gt_dir)->required()->value_name("SEQ_DIR"),
+       "sequence with ground truth (gt_labels.pcd + gt_classes.txt, written by semap synth)")
+      ("tolerance", po::value(&tolerance_m)->default_value(tolerance_m),
+       "voxel size of the comparison; a voxel matches within its 3x3x3 neighbourhood [m]")
+      ("json", po::value(&json_path)->value_name("FILE"), "also write the scores as JSON");
+  po::positional_options_description positional;
+  po::variables_map vm;
+  if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
+  if (!(tolerance_m > 0.0)) throw UsageError("--tolerance", "must be positive");
+
+  namespace fs = std::filesystem;
+  const std::string pred_cloud_path = (fs::path(pred_dir) / "map.pcd").string();
+  const std::string pred_classes_path = (fs::path(pred_dir) / "classes.txt").string();
+  const std::string gt_cloud_path = (fs::path(gt_dir) / "gt_labels.pcd").string();
+  const std::string gt_classes_path = (fs::path(gt_dir) / "gt_classes.txt").string();
+  const std::vector<std::string> pred_classes = ReadClassList(pred_classes_path);
+  const std::vector<std::string> gt_classes = ReadClassList(gt_classes_path);
+  pcl::PointCloud<pcl::PointXYZL> pred, gt;
+  LoadCloud(pred_cloud_path, pred);
+  LoadCloud(gt_cloud_path, gt);
+  for (const auto& [cloud, classes, path] :
+       {std::tie(pred, pred_classes, pred_cloud_path), std::tie(gt, gt_classes, gt_cloud_path)}) {
+    for (const pcl::PointXYZL& p : cloud) {
+      if (p.label >= classes.size()) {
+        throw InputError(path, "label " + std::to_string(p.label) + " has no line in the class list (" +
+                                   std::to_string(classes.size()) + " classes)");
+      }
+    }
+  }
+
+  const SemanticScores scores = EvaluateSemantic(pred, pred_classes, gt, gt_classes, tolerance_m);
+
+  std::printf("%-20s %10s %10s %9s %9s %9s\n", "class", "predicted", "gt", "precision", "recall", "IoU");
+  for (const ClassScore& s : scores.classes) {
+    std::printf("%-20s %10zu %10zu %9.3f %9.3f %9.3f\n", s.name.c_str(), s.predicted_voxels, s.gt_voxels,
+                s.precision, s.recall, s.iou);
+  }
+  std::printf("mean IoU %.3f over %d classes (tolerance %.3f m)\n", scores.mean_iou, scores.scored_classes,
+              scores.tolerance_m);
+  for (const std::string& name : scores.unmatched_predicted) {
+    std::printf("predicted class '%s' has no ground truth\n", name.c_str());
+  }
+
+  if (!json_path.empty()) {
+    nlohmann::json j;
+    j["pred"] = pred_dir;
+    j["gt"] = gt_dir;
+    j["tolerance_m"] = scores.tolerance_m;
+    j["mean_iou"] = scores.mean_iou;
+    j["scored_classes"] = scores.scored_classes;
+    j["unmatched_predicted"] = scores.unmatched_predicted;
+    j["ignored_points"] = scores.ignored_points;
+    j["classes"] = nlohmann::json::array();
+    for (const ClassScore& s : scores.classes) {
+      j["classes"].push_back({{"name", s.name},
+                              {"predicted_voxels", s.predicted_voxels},
+                              {"gt_voxels", s.gt_voxels},
+                              {"precision", s.precision},
+                              {"recall", s.recall},
+                              {"iou", s.iou}});
+    }
+    WriteTextAtomic(json_path, j.dump(2) + "\n");
+  }
+  return kOk;
 }
 
 }  // namespace semap::cli

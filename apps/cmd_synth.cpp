@@ -1,11 +1,91 @@
-// TEMPORARY development placeholder, replaced by the real subcommand.
+// semap synth: renders a synthetic labeled RGB-D sequence with ground truth.
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+
 #include "cli.hpp"
+#include "semap/atomic_file.hpp"
+#include "semap/error.hpp"
+#include "semap/synth.hpp"
 
 namespace semap::cli {
 
-int RunSynth(int, char**) {
-  PrintError("not built yet");
-  return kRuntimeError;
+namespace {
+
+/// "640x480" -> width, height. Throws UsageError("--size").
+void ParseSize(const std::string& text, int& width, int& height) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) {
+    throw UsageError("--size", "expected WIDTHxHEIGHT, e.g. 640x480, got '" + text + "'");
+  }
+  width = w;
+  height = h;
+}
+
+}  // namespace
+
+int RunSynth(int argc, char** argv) {
+  const Command command{
+      "synth", "semap synth OUT_DIR [options]",
+      "  semap synth /tmp/office                      # 360 degree spin, 63 frames, 640x480\n"
+      "  semap synth /tmp/walk --trajectory walk      # 300-frame hand-held walk\n"
+      "  semap synth data/sample --size 320x240 --seed 1\n"
+      "  semap synth /tmp/kitchen --scene kitchen --frames 30\n"};
+  SynthConfig config;
+  std::string out_dir, size = "640x480";
+  po::options_description options("Synth options");
+  options.add_options()
+      ("out", po::value(&out_dir)->required()->value_name("OUT_DIR"), "output sequence directory")
+      ("scene", po::value(&config.scene)->default_value(config.scene), "scene: office | kitchen")
+      ("trajectory", po::value(&config.trajectory)->default_value(config.trajectory),
+       "camera path: spin (360 degree turn on the spot) | walk (hand-held 6-DoF loop)")
+      ("frames", po::value(&config.frames)->default_value(0),
+       "number of frames (0 = trajectory default: spin 63, walk 300)")
+      ("size", po::value(&size)->default_value(size), "image size WIDTHxHEIGHT [px]")
+      ("seed", po::value(&config.seed)->default_value(config.seed), "random seed")
+      ("gt-voxel", po::value(&config.gt_voxel_m)->default_value(config.gt_voxel_m),
+       "ground-truth surface voxel size [m]");
+  po::positional_options_description positional;
+  positional.add("out", 1);
+  po::variables_map vm;
+  if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
+  ParseSize(size, config.width, config.height);
+  if (vm.count("frames") && !vm["frames"].defaulted() && config.frames < 1) {
+    throw UsageError("--frames", "must be at least 1");
+  }
+  Validate(config);
+
+  OutputDir out(out_dir);
+  const int frames = config.frames > 0 ? config.frames : DefaultFrames(config.trajectory);
+  Progress progress("frames", frames, vm["quiet"].as<bool>());
+  const SynthReport report =
+      WriteSynthSequence(out.Path(""), config, [&](int done, int) { progress.Update(done); });
+  progress.Finish();
+
+  nlohmann::json summary;
+  summary["generator"] = "semap synth " SEMAP_VERSION;
+  summary["scene"] = config.scene;
+  summary["trajectory"] = config.trajectory;
+  summary["frames"] = report.frames;
+  summary["size"] = {report.width, report.height};
+  summary["seed"] = config.seed;
+  summary["gt_voxel_m"] = config.gt_voxel_m;
+  summary["gt_points"] = report.gt_points;
+  summary["detections"] = report.detections;
+  summary["classes"] = report.classes;
+  summary["time_ms"] = {{"render_per_frame", report.render_ms / report.frames},
+                        {"sensor_per_frame", report.sensor_ms / report.frames},
+                        {"write_per_frame", report.write_ms / report.frames},
+                        {"total", report.total_ms}};
+  WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
+  out.Commit();
+  std::printf("synthetic sequence: %s (%d frames %dx%d, %zu ground-truth points, render %.1f ms/frame)\n",
+              out.final_dir().c_str(), report.frames, report.width, report.height, report.gt_points,
+              report.render_ms / report.frames);
+  return kOk;
 }
 
 }  // namespace semap::cli
