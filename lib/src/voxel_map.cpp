@@ -102,8 +102,8 @@ int32_t* VoxelMap::FindOrAddBlock(const VoxelKey& block) {
   }
   slots_key_[i] = packed;
   slots_block_[i] = static_cast<uint32_t>(blocks);
-  block_voxels_.resize((blocks + 1) * kBlockVoxels, -1);
-  return &block_voxels_[blocks * kBlockVoxels];
+  // A chunk holds a whole number of blocks, so a block's slots are contiguous.
+  return &block_voxels_[block_voxels_.Append(kBlockVoxels, -1)];
 }
 
 int64_t VoxelMap::Find(const VoxelKey& key) const {
@@ -114,9 +114,9 @@ int64_t VoxelMap::Find(const VoxelKey& key) const {
 uint32_t VoxelMap::FindOrAdd(const VoxelKey& key) {
   int32_t& slot = FindOrAddBlock(BlockOf(key, kBlockBits))[LocalOf(key, kBlockBits)];
   if (slot < 0) {
-    slot = static_cast<int32_t>(voxels_.size());
-    keys_.push_back(key);
-    voxels_.emplace_back();
+    Voxel voxel;
+    voxel.key = key;
+    slot = static_cast<int32_t>(voxels_.Append(1, voxel));
   }
   return static_cast<uint32_t>(slot);
 }
@@ -127,20 +127,20 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
   // Consecutive pixels mostly fall into the same voxel and block: remember
   // the last block so that most points need no hashing.
   VoxelKey last_block(INT32_MIN, INT32_MIN, INT32_MIN);
-  size_t last_block_offset = 0;
+  int32_t* last_slots = nullptr;  // stable: chunks never move
   for (const auto& p : points_W.points) {
     const Eigen::Vector3f pos(p.x, p.y, p.z);
     const VoxelKey key = KeyOf(pos);
     const VoxelKey block = BlockOf(key, kBlockBits);
     if (block != last_block) {
-      last_block_offset = static_cast<size_t>(FindOrAddBlock(block) - block_voxels_.data());
+      last_slots = FindOrAddBlock(block);
       last_block = block;
     }
-    int32_t& slot = block_voxels_[last_block_offset + LocalOf(key, kBlockBits)];
+    int32_t& slot = last_slots[LocalOf(key, kBlockBits)];
     if (slot < 0) {
-      slot = static_cast<int32_t>(voxels_.size());
-      keys_.push_back(key);
-      voxels_.emplace_back();
+      Voxel fresh;
+      fresh.key = key;
+      slot = static_cast<int32_t>(voxels_.Append(1, fresh));
     }
     Voxel& voxel = voxels_[static_cast<size_t>(slot)];
     // A per-voxel stamp marks voxels already reported in this call, so the
@@ -169,6 +169,11 @@ pcl::PointXYZRGB VoxelMap::Point(uint32_t index) const {
   p.b = static_cast<uint8_t>(std::lround(rgb.z()));
   p.a = 255;
   return p;
+}
+
+size_t VoxelMap::MemoryBytes() const {
+  return slots_key_.size() * (sizeof(uint64_t) + sizeof(uint32_t)) + block_voxels_.capacity() * sizeof(int32_t) +
+         voxels_.capacity() * sizeof(Voxel);
 }
 
 ColorCloud VoxelMap::ToCloud() const {

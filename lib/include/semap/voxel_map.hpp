@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "semap/rgbd.hpp"
@@ -24,7 +25,9 @@ class VoxelMap {
 
   double voxel_m() const { return voxel_m_; }
   size_t size() const { return voxels_.size(); }
-  bool empty() const { return voxels_.empty(); }
+  /// Bytes held by the map's tables [B].
+  size_t MemoryBytes() const;
+  bool empty() const { return voxels_.size() == 0; }
 
   VoxelKey KeyOf(const Eigen::Vector3f& p_W) const;
   /// Centre of the voxel `key` [m].
@@ -42,7 +45,7 @@ class VoxelMap {
   Eigen::Vector3f Position(uint32_t index) const;
   pcl::PointXYZRGB Point(uint32_t index) const;
   uint32_t Count(uint32_t index) const { return voxels_[index].count; }
-  const VoxelKey& Key(uint32_t index) const { return keys_[index]; }
+  const VoxelKey& Key(uint32_t index) const { return voxels_[index].key; }
 
   /// All voxels as points (mean position and color).
   ColorCloud ToCloud() const;
@@ -56,11 +59,37 @@ class VoxelMap {
     Eigen::Vector3f rgb_sum = Eigen::Vector3f::Zero();  ///< sum of colors
     uint32_t count = 0;
     uint32_t stamp = 0;  ///< Insert() call that last reported the voxel
+    VoxelKey key = VoxelKey::Zero();
   };
 
-  /// First voxel slot of the block holding `key`, or nullptr / a new block.
-  const int32_t* FindBlock(const VoxelKey& block) const;
+  /// An array that grows in fixed chunks: elements never move and growth
+  /// never copies (a std::vector's doubling copy dominated integration).
+  template <typename T, int kChunkBits>
+  class Chunked {
+   public:
+    size_t size() const { return size_; }
+    T& operator[](size_t i) { return chunks_[i >> kChunkBits][i & kMask]; }
+    const T& operator[](size_t i) const { return chunks_[i >> kChunkBits][i & kMask]; }
+    /// Appends `n` copies of `value`; returns the index of the first.
+    size_t Append(size_t n, const T& value) {
+      const size_t first = size_;
+      for (size_t k = 0; k < n; ++k) {
+        if ((size_ & kMask) == 0) chunks_.emplace_back(new T[kMask + 1]);
+        chunks_.back()[size_ & kMask] = value;
+        ++size_;
+      }
+      return first;
+    }
+    size_t capacity() const { return chunks_.size() * (kMask + 1); }
+
+   private:
+    static constexpr size_t kMask = (size_t{1} << kChunkBits) - 1;
+    std::vector<std::unique_ptr<T[]>> chunks_;
+    size_t size_ = 0;
+  };
+
   int32_t* FindOrAddBlock(const VoxelKey& block);
+  const int32_t* FindBlock(const VoxelKey& block) const;
   uint32_t FindOrAdd(const VoxelKey& key);
 
   double voxel_m_;
@@ -70,9 +99,8 @@ class VoxelMap {
   // of a frame, which fall into the same block, need no hashing.
   std::vector<uint64_t> slots_key_;
   std::vector<uint32_t> slots_block_;
-  std::vector<int32_t> block_voxels_;  ///< block * 512 + local -> voxel or -1
-  std::vector<VoxelKey> keys_;
-  std::vector<Voxel> voxels_;
+  Chunked<int32_t, 20> block_voxels_;  ///< block * 512 + local -> voxel or -1
+  Chunked<Voxel, 16> voxels_;
   uint32_t insert_stamp_ = 0;
 };
 
