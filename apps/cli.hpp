@@ -4,6 +4,7 @@
 
 #include <boost/program_options.hpp>
 #include <chrono>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,15 @@ struct Command {
 bool Parse(const Command& command, po::options_description& options,
            const po::positional_options_description& positional, int argc, char** argv,
            po::variables_map& vm);
+
+/// An option bound to `field` whose default is the field's current value,
+/// shown in --help as written ("0.4", not "0.40000000000000002").
+template <typename T>
+po::typed_value<T>* Bound(T* field) {
+  std::ostringstream text;
+  text << *field;
+  return po::value(field)->default_value(*field, text.str());
+}
 
 /// Prints "semap: <message>" to stderr.
 void PrintError(const std::string& message);

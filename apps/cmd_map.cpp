@@ -56,7 +56,7 @@ int RunMap(int argc, char** argv) {
       ("sequence", po::value(&sequence_dir)->required()->value_name("DIR"),
        "recorded sequence (TUM rgb.txt/depth.txt, 7-Scenes or Redwood layout)")
       ("out,o", po::value(&out_dir)->required()->value_name("DIR"), "output directory (created or replaced)")
-      ("poses", po::value(&poses)->default_value(poses)->value_name("SRC"),
+      ("poses", Bound(&poses)->value_name("SRC"),
        "camera poses: 'groundtruth' (groundtruth.txt of the sequence) or a TUM trajectory FILE")
       ("labels", po::value(&labels_path)->value_name("FILE"), "per-frame label probabilities [SEQ/labels.csv]")
       ("camera", po::value<std::string>()->value_name("NAME"),
@@ -68,22 +68,22 @@ int RunMap(int argc, char** argv) {
       ("width", po::value<int>(), "image width [px]")
       ("height", po::value<int>(), "image height [px]")
       ("depth-scale", po::value<double>(), "depth units per metre (TUM 5000, mm 1000)")
-      ("top-n", po::value(&config.preselect.top_n)->default_value(config.preselect.top_n),
+      ("top-n", Bound(&config.preselect.top_n),
        "keep the N labels with the largest summed probability (Sec. III-B)")
       ("keep", po::value(&keep)->composing()->value_name("LABELS"), "labels always kept (repeat or comma-separate)")
       ("drop", po::value(&drop)->composing()->value_name("LABELS"), "labels removed by hand (repeat or comma-separate)")
-      ("th1", po::value(&config.hysteresis.th1)->default_value(config.hysteresis.th1),
+      ("th1", Bound(&config.hysteresis.th1),
        "probability that opens a label's cycle (Algorithm 1)")
-      ("th2", po::value(&config.hysteresis.th2)->default_value(config.hysteresis.th2),
+      ("th2", Bound(&config.hysteresis.th2),
        "probability the label must exceed to stay in its cycle; <= th1")
-      ("crop", po::value(&crop)->default_value(crop), "crop box: aabb (world axes), obb (camera axes), none")
-      ("crop-when", po::value(&crop_when)->default_value(crop_when),
+      ("crop", Bound(&crop), "crop box: aabb (world axes), obb (camera axes), none")
+      ("crop-when", Bound(&crop_when),
        "exit: crop when a cycle ends (paper text); always: on every frame outside a cycle (Algorithm 1)")
-      ("voxel", po::value(&config.voxel_m)->default_value(config.voxel_m), "voxel size of the clouds [m]")
-      ("stride", po::value(&config.cloud.stride)->default_value(config.cloud.stride), "use every N-th pixel")
-      ("min-depth", po::value(&config.cloud.min_depth_m)->default_value(config.cloud.min_depth_m), "[m]")
-      ("max-depth", po::value(&config.cloud.max_depth_m)->default_value(config.cloud.max_depth_m), "[m]")
-      ("max-dt", po::value(&config.max_dt_s)->default_value(config.max_dt_s),
+      ("voxel", Bound(&config.voxel_m), "voxel size of the clouds [m]")
+      ("stride", Bound(&config.cloud.stride), "use every N-th pixel")
+      ("min-depth", Bound(&config.cloud.min_depth_m), "[m]")
+      ("max-depth", Bound(&config.cloud.max_depth_m), "[m]")
+      ("max-dt", Bound(&config.max_dt_s),
        "time window matching depth, labels and poses to color frames [s]");
   po::positional_options_description positional;
   positional.add("sequence", 1);
