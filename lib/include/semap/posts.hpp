@@ -1,0 +1,153 @@
+// The posts method (Sec. IV-B, IV-E, IV-F of "An Efficient Probability-Based
+// Method of Fusing Mapping Data with Neural Network Object Detection Labels"):
+// every detector box casts beams from the camera centre into the voxel map of
+// the world frame W; the first occupied voxel becomes a post (position, label,
+// score). Same-label posts closer than post_merge_m are merged; posts that later
+// frames see without a supporting detection are weakened and removed.
+// Distances in metres, poses T_W_C camera-to-world, pixels as in camera.hpp.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "semap/detections.hpp"
+#include "semap/influence.hpp"
+#include "semap/rgbd.hpp"
+#include "semap/voxel_map.hpp"
+
+namespace semap {
+
+struct PostsConfig {
+  int beams = 1;                 ///< K: a K x K grid of beams per box (1 = the box centre)
+  double box_shrink = 0.2;       ///< share of the box width/height trimmed on each side for K > 1 [0, 0.5)
+  double max_range_m = 8.0;      ///< beam walk length before falling back to the frame's depth [m]
+  double post_merge_m = 0.0;     ///< same-label posts closer than this merge; 0 = one map voxel [m]
+  double decay = 0.0;            ///< strength lost per unsupported observation (0 = keep all) [0, 1]
+  double remove_below = 0.25;    ///< a post whose strength falls below this is removed [0, 1]
+  double depth_tolerance_m = 0.05;  ///< |depth - post depth| for "the surface is there" [m]
+  double min_depth_m = 0.1;      ///< depth readings used by fallback and decay [m]
+  double max_depth_m = 8.0;      ///< [m]
+  InfluenceConfig influence;     ///< labeling of map points (Sec. IV-C)
+};
+
+/// Throws UsageError naming the flag (--beams, --box-shrink, --max-range,
+/// --post-merge, --post-decay, ...). Also validates `influence`.
+void Validate(const PostsConfig& config);
+
+/// A stored post: 32 bytes. Top-k alternatives live in a side table of
+/// PostMap, the frame timestamp in its per-frame table.
+struct Post {
+  Eigen::Vector3f position_W = Eigen::Vector3f::Zero();  ///< mean of merged positions [m]
+  float score_max = 0.0f;   ///< max detector score of merged detections
+  float score_sum = 0.0f;   ///< sum of scores (mean = score_sum / count)
+  float strength = 1.0f;    ///< 1 when supported, times (1 - decay) per unsupported view
+  uint32_t frame = 0;       ///< index of the last frame that placed or merged it
+  uint16_t label = 0;       ///< index into PostMap::labels()
+  uint16_t count = 1;       ///< merged posts (saturates at 65535)
+  float score_mean() const { return score_sum / count; }
+};
+static_assert(sizeof(Post) <= 32, "a post must fit in 32 bytes");
+
+/// Counts of one AddFrame call or, summed, of a sequence.
+struct PostsReport {
+  int64_t boxes = 0;          ///< detections processed
+  int64_t beams_cast = 0;
+  int64_t map_hits = 0;       ///< beams that hit an occupied voxel within max_range_m
+  int64_t depth_fallbacks = 0;///< beams placed by the frame's own depth
+  int64_t no_post = 0;        ///< beams with neither a hit nor valid depth
+  int64_t posts_placed = 0;   ///< new posts
+  int64_t merged = 0;         ///< beams merged into an existing post
+  int64_t weakened = 0;       ///< unsupported observations of a post
+  int64_t removed = 0;        ///< posts removed by decay
+  PostsReport& operator+=(const PostsReport& o);
+};
+
+/// Amanatides-Woo voxel traversal from `origin_W` along `direction_W` (any
+/// length > 0): visits every voxel the ray passes through, in order, starting
+/// with the origin's voxel, up to ray length max_range_m. Returns the index of
+/// the first occupied voxel or -1. `visited` (optional) receives the keys.
+int64_t CastBeam(const VoxelMap& map_W, const Eigen::Vector3d& origin_W, const Eigen::Vector3d& direction_W,
+                 double max_range_m, std::vector<VoxelKey>* visited = nullptr);
+
+/// Pixels (u, v) of the beams of a box: the centre for K = 1, else a K x K
+/// grid of cell centres of the box trimmed by box_shrink on each side.
+std::vector<Eigen::Vector2d> BeamPixels(const Detection& box, int beams, double box_shrink);
+
+class PostMap {
+ public:
+  /// `voxel_m` is the map's voxel (default merge distance). `labels` may fix
+  /// the first label indices; new detection labels are appended.
+  PostMap(const PostsConfig& config, double voxel_m, std::vector<std::string> labels = {});
+
+  /// One frame (after the frame's cloud is in `map_W`): decay of existing posts
+  /// this frame observes without support, then beam casting and merging of the
+  /// frame's detections.
+  PostsReport AddFrame(const VoxelMap& map_W, const RgbdImage& frame, const Eigen::Isometry3d& T_W_C,
+                       const Intrinsics& intrinsics, const std::vector<Detection>& detections);
+
+  const std::vector<Post>& posts() const { return posts_; }
+  size_t size() const { return posts_.size(); }
+  const std::vector<std::string>& labels() const { return labels_; }
+  /// Timestamp [s] of the frame a post names (0 for a frame AddFrame never saw).
+  double FrameTimestamp(const Post& post) const {
+    return post.frame < frame_timestamps_.size() ? frame_timestamps_[post.frame] : 0.0;
+  }
+  /// Top-k alternatives (label index, score) of the best detection merged into post i.
+  std::vector<std::pair<uint16_t, float>> Alternatives(size_t i) const;
+  const PostsConfig& config() const { return config_; }
+  const PostsReport& total() const { return total_; }
+  /// Bytes held per post by the map (posts, merge grid, side table).
+  double MemoryBytesPerPost() const;
+
+  /// Adds one post (a beam's result) and merges it; returns true when merged.
+  /// Public for tests and tools.
+  bool AddPost(const Eigen::Vector3f& position_W, uint16_t label, float score, uint32_t frame,
+               const std::vector<std::pair<uint16_t, float>>& alternatives = {});
+  /// Label index of `name`, added when new.
+  uint16_t LabelIndex(const std::string& name);
+
+ private:
+  uint64_t CellKey(const Eigen::Vector3f& p_W) const;
+  void RemovePost(uint32_t i);
+  void Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& intrinsics,
+             const std::vector<Detection>& detections, PostsReport& report);
+
+  PostsConfig config_;
+  double merge_m_;
+  std::vector<Post> posts_;
+  std::vector<std::string> labels_;
+  std::unordered_map<std::string, uint16_t> label_index_;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;  ///< merge grid, cell = merge_m
+  std::unordered_map<uint32_t, std::vector<std::pair<uint16_t, float>>> alternatives_;
+  std::vector<double> frame_timestamps_;
+  PostsReport total_;
+};
+
+/// Posts as influence sources: weight = mean score x strength.
+InfluencePosts ToInfluencePosts(const PostMap& posts);
+
+/// Labels map points by post influence (Sec. IV-C); labels index posts.labels().
+Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const PostMap& posts,
+                     const InfluenceConfig& config);
+
+/// posts.csv: header "x,y,z,label,score_max,score_mean,count,strength,timestamp[,label2,score2,...]".
+void WritePostsCsv(const std::string& path, const PostMap& posts);
+/// posts.pcd (ASCII, PCL-readable): FIELDS x y z label score count; label =
+/// index into posts.labels(), score = mean score.
+void WritePostsPcd(const std::string& path, const PostMap& posts);
+
+/// One row of posts.csv as read back.
+struct PostRecord {
+  Eigen::Vector3f position_W = Eigen::Vector3f::Zero();
+  std::string label;
+  float score_max = 0, score_mean = 0, strength = 1;
+  int count = 1;
+  double timestamp = 0;
+};
+/// Throws InputError with file and line on malformed rows.
+std::vector<PostRecord> ReadPostsCsv(const std::string& path);
+
+}  // namespace semap

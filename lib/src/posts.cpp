@@ -1,0 +1,442 @@
+#include "semap/posts.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <ostream>
+#include <sstream>
+
+#include "semap/atomic_file.hpp"
+#include "semap/error.hpp"
+
+namespace semap {
+namespace {
+
+constexpr int kAxisBits = 21;
+constexpr int64_t kAxisOffset = int64_t{1} << (kAxisBits - 1);
+constexpr uint64_t kAxisMask = (uint64_t{1} << kAxisBits) - 1;
+
+uint64_t PackCell(int64_t x, int64_t y, int64_t z) {
+  return ((static_cast<uint64_t>(x + kAxisOffset) & kAxisMask) << (2 * kAxisBits)) |
+         ((static_cast<uint64_t>(y + kAxisOffset) & kAxisMask) << kAxisBits) |
+         (static_cast<uint64_t>(z + kAxisOffset) & kAxisMask);
+}
+
+/// Frame depth at pixel (u, v) rounded to the nearest pixel [m]; 0 when there
+/// is no reading in [min_depth_m, max_depth_m] or the pixel is outside.
+double DepthAt(const cv::Mat& depth, const Intrinsics& k, double u, double v, double min_m, double max_m) {
+  if (depth.empty() || depth.type() != CV_16UC1) return 0.0;
+  const long ui = std::lround(u), vi = std::lround(v);
+  if (ui < 0 || vi < 0 || ui >= depth.cols || vi >= depth.rows) return 0.0;
+  const double z = depth.at<uint16_t>(static_cast<int>(vi), static_cast<int>(ui)) / k.depth_scale;
+  return (z >= min_m && z <= max_m) ? z : 0.0;
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields;
+  std::stringstream ss(line);
+  std::string field;
+  while (std::getline(ss, field, ',')) fields.push_back(field);
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+double ParseDouble(const std::string& text, const std::string& path, int line, const std::string& what) {
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v)) {
+    throw InputError(path, line, what + " is not a finite number: '" + text + "'");
+  }
+  return v;
+}
+
+}  // namespace
+
+PostsReport& PostsReport::operator+=(const PostsReport& o) {
+  boxes += o.boxes;
+  beams_cast += o.beams_cast;
+  map_hits += o.map_hits;
+  depth_fallbacks += o.depth_fallbacks;
+  no_post += o.no_post;
+  posts_placed += o.posts_placed;
+  merged += o.merged;
+  weakened += o.weakened;
+  removed += o.removed;
+  return *this;
+}
+
+void Validate(const PostsConfig& c) {
+  if (c.beams < 1 || c.beams > 64) throw UsageError("--beams", "must be in 1..64");
+  if (!(c.box_shrink >= 0.0 && c.box_shrink < 0.5)) throw UsageError("--box-shrink", "must be in [0, 0.5)");
+  if (!(c.max_range_m > 0.0) || !std::isfinite(c.max_range_m)) throw UsageError("--max-range", "must be > 0");
+  if (!(c.post_merge_m >= 0.0) || !std::isfinite(c.post_merge_m)) throw UsageError("--post-merge", "must be >= 0");
+  if (!(c.decay >= 0.0 && c.decay <= 1.0)) throw UsageError("--post-decay", "must be in [0, 1]");
+  if (!(c.remove_below >= 0.0 && c.remove_below <= 1.0)) throw UsageError("--post-remove-below", "must be in [0, 1]");
+  if (!(c.depth_tolerance_m > 0.0)) throw UsageError("--depth-tolerance", "must be > 0");
+  if (!(c.min_depth_m >= 0.0 && c.min_depth_m < c.max_depth_m)) {
+    throw UsageError("--min-depth", "must be >= 0 and below --max-depth");
+  }
+  Validate(c.influence);
+}
+
+int64_t CastBeam(const VoxelMap& map_W, const Eigen::Vector3d& origin_W, const Eigen::Vector3d& direction_W,
+                 double max_range_m, std::vector<VoxelKey>* visited) {
+  const double norm = direction_W.norm();
+  if (!(norm > 0.0) || !origin_W.allFinite() || !direction_W.allFinite()) return -1;
+  const Eigen::Vector3d d = direction_W / norm;
+  const double voxel = map_W.voxel_m();
+  VoxelKey key = map_W.KeyOf(origin_W.cast<float>());
+  // Amanatides & Woo: t_max = ray length at which the next boundary on each
+  // axis is crossed, t_delta = ray length per voxel on that axis.
+  Eigen::Vector3i step;
+  Eigen::Vector3d t_max, t_delta;
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] > 0) {
+      step[a] = 1;
+      t_max[a] = ((key[a] + 1) * voxel - origin_W[a]) / d[a];
+      t_delta[a] = voxel / d[a];
+    } else if (d[a] < 0) {
+      step[a] = -1;
+      t_max[a] = (key[a] * voxel - origin_W[a]) / d[a];
+      t_delta[a] = -voxel / d[a];
+    } else {
+      step[a] = 0;
+      t_max[a] = t_delta[a] = std::numeric_limits<double>::infinity();
+    }
+  }
+  while (true) {
+    if (visited) visited->push_back(key);
+    const int64_t index = map_W.Find(key);
+    if (index >= 0) return index;
+    int axis = 0;
+    if (t_max[1] < t_max[axis]) axis = 1;
+    if (t_max[2] < t_max[axis]) axis = 2;
+    if (t_max[axis] > max_range_m) return -1;
+    key[axis] += step[axis];
+    t_max[axis] += t_delta[axis];
+  }
+}
+
+std::vector<Eigen::Vector2d> BeamPixels(const Detection& box, int beams, double box_shrink) {
+  std::vector<Eigen::Vector2d> pixels;
+  if (beams <= 1) {
+    pixels.emplace_back(0.5 * (box.x_min + box.x_max), 0.5 * (box.y_min + box.y_max));
+    return pixels;
+  }
+  const double w = box.x_max - box.x_min, h = box.y_max - box.y_min;
+  const double x0 = box.x_min + box_shrink * w, y0 = box.y_min + box_shrink * h;
+  const double cw = (1.0 - 2.0 * box_shrink) * w / beams, ch = (1.0 - 2.0 * box_shrink) * h / beams;
+  for (int j = 0; j < beams; ++j)
+    for (int i = 0; i < beams; ++i) pixels.emplace_back(x0 + (i + 0.5) * cw, y0 + (j + 0.5) * ch);
+  return pixels;
+}
+
+PostMap::PostMap(const PostsConfig& config, double voxel_m, std::vector<std::string> labels)
+    : config_(config), merge_m_(config.post_merge_m > 0.0 ? config.post_merge_m : voxel_m) {
+  Validate(config_);
+  if (!(merge_m_ > 0.0)) throw UsageError("--voxel", "must be > 0");
+  for (const std::string& name : labels) LabelIndex(name);
+}
+
+uint16_t PostMap::LabelIndex(const std::string& name) {
+  const auto it = label_index_.find(name);
+  if (it != label_index_.end()) return it->second;
+  if (labels_.size() >= 65535) throw Error("posts: more than 65535 labels");
+  const uint16_t index = static_cast<uint16_t>(labels_.size());
+  labels_.push_back(name);
+  label_index_.emplace(name, index);
+  return index;
+}
+
+uint64_t PostMap::CellKey(const Eigen::Vector3f& p_W) const {
+  const double inv = 1.0 / merge_m_;
+  return PackCell(static_cast<int64_t>(std::floor(p_W.x() * inv)), static_cast<int64_t>(std::floor(p_W.y() * inv)),
+                  static_cast<int64_t>(std::floor(p_W.z() * inv)));
+}
+
+bool PostMap::AddPost(const Eigen::Vector3f& position_W, uint16_t label, float score, uint32_t frame,
+                      const std::vector<std::pair<uint16_t, float>>& alternatives) {
+  // Sec. IV-E/F: the nearest same-label post closer than merge_m absorbs the new one.
+  const double inv = 1.0 / merge_m_;
+  const int64_t cx = static_cast<int64_t>(std::floor(position_W.x() * inv));
+  const int64_t cy = static_cast<int64_t>(std::floor(position_W.y() * inv));
+  const int64_t cz = static_cast<int64_t>(std::floor(position_W.z() * inv));
+  const float merge2 = static_cast<float>(merge_m_ * merge_m_);
+  int64_t best = -1;
+  float best_d2 = merge2;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const auto it = cells_.find(PackCell(cx + dx, cy + dy, cz + dz));
+        if (it == cells_.end()) continue;
+        for (uint32_t i : it->second) {
+          if (posts_[i].label != label) continue;
+          const float d2 = (posts_[i].position_W - position_W).squaredNorm();
+          if (d2 < best_d2) {  // strictly closer than merge_m
+            best_d2 = d2;
+            best = i;
+          }
+        }
+      }
+  if (best < 0) {
+    Post post;
+    post.position_W = position_W;
+    post.score_max = post.score_sum = score;
+    post.frame = frame;
+    post.label = label;
+    const uint32_t index = static_cast<uint32_t>(posts_.size());
+    posts_.push_back(post);
+    cells_[CellKey(position_W)].push_back(index);
+    if (!alternatives.empty()) alternatives_[index] = alternatives;
+    return false;
+  }
+  Post& post = posts_[best];
+  const uint64_t old_cell = CellKey(post.position_W);
+  if (post.count < 65535) {
+    const float n = post.count;
+    post.position_W = (post.position_W * n + position_W) / (n + 1.0f);
+    post.score_sum += score;
+    ++post.count;
+  }
+  if (score > post.score_max) {
+    post.score_max = score;
+    if (alternatives.empty()) {
+      alternatives_.erase(static_cast<uint32_t>(best));
+    } else {
+      alternatives_[static_cast<uint32_t>(best)] = alternatives;
+    }
+  }
+  post.strength = 1.0f;
+  post.frame = frame;
+  const uint64_t new_cell = CellKey(post.position_W);
+  if (new_cell != old_cell) {
+    auto& from = cells_[old_cell];
+    from.erase(std::find(from.begin(), from.end(), static_cast<uint32_t>(best)));
+    if (from.empty()) cells_.erase(old_cell);
+    cells_[new_cell].push_back(static_cast<uint32_t>(best));
+  }
+  return true;
+}
+
+void PostMap::RemovePost(uint32_t i) {
+  const auto replace = [&](uint32_t from_index, uint32_t to_index) {
+    const uint64_t key = CellKey(posts_[from_index].position_W);
+    auto& cell = cells_[key];
+    const auto it = std::find(cell.begin(), cell.end(), from_index);
+    if (to_index == UINT32_MAX) {
+      cell.erase(it);
+      if (cell.empty()) cells_.erase(key);
+    } else {
+      *it = to_index;
+    }
+  };
+  replace(i, UINT32_MAX);
+  alternatives_.erase(i);
+  const uint32_t last = static_cast<uint32_t>(posts_.size() - 1);
+  if (i != last) {
+    replace(last, i);
+    posts_[i] = posts_[last];
+    const auto alt = alternatives_.find(last);
+    if (alt != alternatives_.end()) {
+      alternatives_[i] = std::move(alt->second);
+      alternatives_.erase(last);
+    }
+  }
+  posts_.pop_back();
+}
+
+void PostMap::Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& k,
+                    const std::vector<Detection>& detections, PostsReport& report) {
+  // Sec. IV: a post this frame looks at (inside the image, and the depth
+  // there agrees with the post's depth) whose label no detection box covering
+  // it supports loses strength; below remove_below it is removed.
+  if (config_.decay <= 0.0 || posts_.empty()) return;
+  const Eigen::Isometry3f T_C_W = T_W_C.inverse().cast<float>();
+  const float keep = static_cast<float>(1.0 - config_.decay);
+  for (size_t n = posts_.size(); n-- > 0;) {
+    const Post& post = posts_[n];
+    const Eigen::Vector3f p_C = T_C_W * post.position_W;
+    if (p_C.z() < config_.min_depth_m) continue;
+    const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
+    if (u < -0.5 || v < -0.5 || u >= k.width - 0.5 || v >= k.height - 0.5) continue;
+    const double z = DepthAt(frame.depth, k, u, v, config_.min_depth_m, config_.max_depth_m);
+    if (z <= 0.0 || std::abs(z - p_C.z()) > config_.depth_tolerance_m) continue;
+    bool supported = false;
+    for (const Detection& d : detections) {
+      if (u >= d.x_min && u <= d.x_max && v >= d.y_min && v <= d.y_max) {
+        const auto it = label_index_.find(d.label);
+        if (it != label_index_.end() && it->second == post.label) {
+          supported = true;
+          break;
+        }
+      }
+    }
+    if (supported) continue;
+    ++report.weakened;
+    posts_[n].strength *= keep;
+    if (posts_[n].strength < config_.remove_below) {
+      RemovePost(static_cast<uint32_t>(n));
+      ++report.removed;
+    }
+  }
+}
+
+PostsReport PostMap::AddFrame(const VoxelMap& map_W, const RgbdImage& frame, const Eigen::Isometry3d& T_W_C,
+                              const Intrinsics& k, const std::vector<Detection>& detections) {
+  PostsReport report;
+  const uint32_t frame_index = static_cast<uint32_t>(frame_timestamps_.size());
+  frame_timestamps_.push_back(frame.timestamp);
+  // 1. Noise resistance: weaken posts this frame sees without support.
+  Decay(frame, T_W_C, k, detections, report);
+  // 2. Beam casting (Sec. IV-B): each beam's first occupied voxel, else the
+  //    frame's depth at the pixel, becomes a post; 3. merge (Sec. IV-E).
+  const Eigen::Vector3d origin_W = T_W_C.translation();
+  for (const Detection& d : detections) {
+    ++report.boxes;
+    const uint16_t label = LabelIndex(d.label);
+    std::vector<std::pair<uint16_t, float>> alternatives;
+    for (const ScoredLabel& alt : d.alternatives) alternatives.emplace_back(LabelIndex(alt.label), alt.score);
+    for (const Eigen::Vector2d& uv : BeamPixels(d, config_.beams, config_.box_shrink)) {
+      ++report.beams_cast;
+      const Eigen::Vector3d ray_C((uv.x() - k.cx) / k.fx, (uv.y() - k.cy) / k.fy, 1.0);
+      const int64_t hit = CastBeam(map_W, origin_W, T_W_C.linear() * ray_C, config_.max_range_m);
+      Eigen::Vector3f p_W;
+      if (hit >= 0) {
+        ++report.map_hits;
+        p_W = map_W.Position(static_cast<uint32_t>(hit));
+      } else {
+        const double z = DepthAt(frame.depth, k, uv.x(), uv.y(), config_.min_depth_m, config_.max_depth_m);
+        if (z <= 0.0) {
+          ++report.no_post;
+          continue;
+        }
+        ++report.depth_fallbacks;
+        const double u = std::lround(uv.x()), v = std::lround(uv.y());
+        p_W = (T_W_C * Eigen::Vector3d((u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z)).cast<float>();
+      }
+      if (AddPost(p_W, label, d.score, frame_index, alternatives)) {
+        ++report.merged;
+      } else {
+        ++report.posts_placed;
+      }
+    }
+  }
+  total_ += report;
+  return report;
+}
+
+std::vector<std::pair<uint16_t, float>> PostMap::Alternatives(size_t i) const {
+  const auto it = alternatives_.find(static_cast<uint32_t>(i));
+  return it == alternatives_.end() ? std::vector<std::pair<uint16_t, float>>{} : it->second;
+}
+
+double PostMap::MemoryBytesPerPost() const {
+  if (posts_.empty()) return 0.0;
+  double bytes = posts_.capacity() * sizeof(Post);
+  // unordered_map nodes: key + vector header + next pointer, plus bucket array.
+  bytes += cells_.size() * (sizeof(uint64_t) + sizeof(std::vector<uint32_t>) + sizeof(void*)) +
+           cells_.bucket_count() * sizeof(void*);
+  for (const auto& [key, v] : cells_) bytes += v.capacity() * sizeof(uint32_t);
+  for (const auto& [key, v] : alternatives_) bytes += 48 + v.capacity() * sizeof(v[0]);
+  return bytes / posts_.size();
+}
+
+InfluencePosts ToInfluencePosts(const PostMap& posts) {
+  InfluencePosts out;
+  out.positions_W.reserve(posts.size());
+  out.labels.reserve(posts.size());
+  out.weights.reserve(posts.size());
+  for (const Post& p : posts.posts()) {
+    out.positions_W.push_back(p.position_W);
+    out.labels.push_back(p.label);
+    out.weights.push_back(p.score_mean() * p.strength);
+  }
+  return out;
+}
+
+Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const PostMap& posts,
+                     const InfluenceConfig& config) {
+  const PostIndex index(ToInfluencePosts(posts), config.radius_m);
+  return LabelPoints(points_W, index, config);
+}
+
+void WritePostsCsv(const std::string& path, const PostMap& posts) {
+  size_t k = 0;
+  for (size_t i = 0; i < posts.size(); ++i) k = std::max(k, posts.Alternatives(i).size());
+  WriteFileAtomic(path, [&](std::ostream& os) {
+    os << "x,y,z,label,score_max,score_mean,count,strength,timestamp";
+    for (size_t j = 0; j < k; ++j) os << ",label" << j + 2 << ",score" << j + 2;
+    os << "\n" << std::setprecision(9);
+    for (size_t i = 0; i < posts.size(); ++i) {
+      const Post& p = posts.posts()[i];
+      os << p.position_W.x() << "," << p.position_W.y() << "," << p.position_W.z() << ","
+         << posts.labels()[p.label] << "," << p.score_max << "," << p.score_mean() << "," << p.count << ","
+         << p.strength << "," << std::setprecision(17) << posts.FrameTimestamp(p) << std::setprecision(9);
+      const auto alts = posts.Alternatives(i);
+      for (size_t j = 0; j < k; ++j) {
+        if (j < alts.size()) {
+          os << "," << posts.labels()[alts[j].first] << "," << alts[j].second;
+        } else {
+          os << ",,";
+        }
+      }
+      os << "\n";
+    }
+  });
+}
+
+void WritePostsPcd(const std::string& path, const PostMap& posts) {
+  WriteFileAtomic(path, [&](std::ostream& os) {
+    const size_t n = posts.size();
+    os << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z label score count\n"
+          "SIZE 4 4 4 4 4 4\nTYPE F F F U F U\nCOUNT 1 1 1 1 1 1\nWIDTH "
+       << n << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA ascii\n"
+       << std::setprecision(9);
+    for (const Post& p : posts.posts()) {
+      os << p.position_W.x() << " " << p.position_W.y() << " " << p.position_W.z() << " " << p.label << " "
+         << p.score_mean() << " " << p.count << "\n";
+    }
+  });
+}
+
+std::vector<PostRecord> ReadPostsCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open posts file");
+  std::string line;
+  int line_no = 0;
+  std::vector<PostRecord> records;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const std::vector<std::string> f = SplitCsv(line);
+    if (!header) {
+      if (f.size() < 9 || f[0] != "x" || f[3] != "label" || f[8] != "timestamp") {
+        throw InputError(path, line_no, "expected header 'x,y,z,label,score_max,score_mean,count,strength,timestamp'");
+      }
+      header = true;
+      continue;
+    }
+    if (f.size() < 9) throw InputError(path, line_no, "expected at least 9 columns");
+    PostRecord r;
+    for (int a = 0; a < 3; ++a) r.position_W[a] = static_cast<float>(ParseDouble(f[a], path, line_no, "coordinate"));
+    r.label = f[3];
+    if (r.label.empty()) throw InputError(path, line_no, "label is empty");
+    r.score_max = static_cast<float>(ParseDouble(f[4], path, line_no, "score_max"));
+    r.score_mean = static_cast<float>(ParseDouble(f[5], path, line_no, "score_mean"));
+    r.count = static_cast<int>(ParseDouble(f[6], path, line_no, "count"));
+    r.strength = static_cast<float>(ParseDouble(f[7], path, line_no, "strength"));
+    r.timestamp = ParseDouble(f[8], path, line_no, "timestamp");
+    records.push_back(r);
+  }
+  if (!header) throw InputError(path, "empty posts file (no header)");
+  return records;
+}
+
+}  // namespace semap

@@ -1,0 +1,269 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "semap/error.hpp"
+#include "semap/posts.hpp"
+
+namespace semap {
+namespace {
+
+// A 64x48 camera looking down +z of W from (0.05, 0.05, 0): the centre pixel's
+// ray runs through the middle of the voxel column x = y = 0 at 10 cm voxels.
+Intrinsics SmallCamera() {
+  Intrinsics k;
+  k.fx = k.fy = 50.0;
+  k.cx = 31.5;
+  k.cy = 23.5;
+  k.width = 64;
+  k.height = 48;
+  k.depth_scale = 1000.0;
+  return k;
+}
+
+Eigen::Isometry3d CameraPose() {
+  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+  T_W_C.translation() = Eigen::Vector3d(0.05, 0.05, 0.0);
+  return T_W_C;
+}
+
+RgbdImage Frame(double timestamp, uint16_t depth_mm) {
+  RgbdImage frame;
+  frame.timestamp = timestamp;
+  frame.depth = cv::Mat(48, 64, CV_16UC1, cv::Scalar(depth_mm));
+  return frame;
+}
+
+Detection Box(const std::string& label, float score, float x_min, float y_min, float x_max, float y_max) {
+  Detection d;
+  d.label = label;
+  d.score = score;
+  d.x_min = x_min;
+  d.y_min = y_min;
+  d.x_max = x_max;
+  d.y_max = y_max;
+  return d;
+}
+
+ColorCloud Points(const std::vector<Eigen::Vector3f>& points) {
+  ColorCloud cloud;
+  for (const auto& p : points) {
+    pcl::PointXYZRGB q;
+    q.x = p.x();
+    q.y = p.y();
+    q.z = p.z();
+    cloud.push_back(q);
+  }
+  return cloud;
+}
+
+TEST(Posts, PostFitsIn32Bytes) { EXPECT_LE(sizeof(Post), 32u); }
+
+TEST(Posts, CastBeamVisitsEveryVoxelInOrder) {
+  const VoxelMap empty(0.1);
+  std::vector<VoxelKey> visited;
+  // Direction (1, 0.5, 0): x boundaries at s = .05, .15, .25, .35, y at .1, .3
+  // (s = parameter of the unnormalized direction); 0.34 m of ray is s = 0.304.
+  EXPECT_EQ(CastBeam(empty, {0.05, 0.05, 0.05}, {1.0, 0.5, 0.0}, 0.34, &visited), -1);
+  const std::vector<VoxelKey> expected = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {2, 1, 0}, {3, 1, 0}, {3, 2, 0}};
+  EXPECT_EQ(visited, expected);
+  // Reversed from the far end: the same voxels backwards.
+  visited.clear();
+  const Eigen::Vector3d end = Eigen::Vector3d(0.05, 0.05, 0.05) + 0.3 * Eigen::Vector3d(1.0, 0.5, 0.0);
+  CastBeam(empty, end, {-1.0, -0.5, 0.0}, 0.3354, &visited);
+  EXPECT_EQ(visited, std::vector<VoxelKey>(expected.rbegin(), expected.rend()));
+}
+
+TEST(Posts, CastBeamStopsAtFirstOccupiedVoxel) {
+  VoxelMap map(0.1);
+  map.Insert(Points({{0.05f, 0.05f, 1.05f}, {0.05f, 0.05f, 1.55f}}));
+  std::vector<VoxelKey> visited;
+  const int64_t hit = CastBeam(map, {0.05, 0.05, 0.0}, {0, 0, 2.0}, 8.0, &visited);
+  ASSERT_GE(hit, 0);
+  EXPECT_EQ(map.Key(static_cast<uint32_t>(hit)), VoxelKey(0, 0, 10));
+  EXPECT_EQ(visited.size(), 11u);  // voxels z = 0 .. 10
+  EXPECT_EQ(CastBeam(map, {0.05, 0.05, 0.0}, {0, 0, 1}, 0.99, nullptr), -1);  // out of range
+  EXPECT_EQ(CastBeam(map, {0.05, 0.05, 0.0}, {0, 0, 0}, 8.0, nullptr), -1);   // no direction
+}
+
+TEST(Posts, BeamPixelsCentreAndGrid) {
+  const Detection box = Box("a", 1, 0, 0, 100, 50);
+  const auto one = BeamPixels(box, 1, 0.25);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0], Eigen::Vector2d(50, 25));
+  // Trimmed box [25, 75] x [12.5, 37.5], 2 x 2 cells of 25 x 12.5 px.
+  const auto four = BeamPixels(box, 2, 0.25);
+  const std::vector<Eigen::Vector2d> expected = {{37.5, 18.75}, {62.5, 18.75}, {37.5, 31.25}, {62.5, 31.25}};
+  EXPECT_EQ(four, expected);
+}
+
+TEST(Posts, AddFramePlacesPostsByHitFallbackAndCountsMisses) {
+  const Intrinsics k = SmallCamera();
+  VoxelMap map(0.1);
+  map.Insert(Points({{0.05f, 0.05f, 1.05f}, {0.07f, 0.03f, 1.07f}}));  // voxel (0,0,10), mean (.06,.04,1.06)
+  PostsConfig config;
+  PostMap posts(config, map.voxel_m());
+  // Box centre (31.5, 23.5) is the principal point: the beam runs along +z.
+  const Detection centre = Box("chair", 0.8f, 21.5f, 13.5f, 41.5f, 33.5f);
+  PostsReport r = posts.AddFrame(map, Frame(1.0, 0), CameraPose(), k, {centre});
+  EXPECT_EQ(r.beams_cast, 1);
+  EXPECT_EQ(r.map_hits, 1);
+  ASSERT_EQ(posts.size(), 1u);
+  EXPECT_TRUE(posts.posts()[0].position_W.isApprox(Eigen::Vector3f(0.06f, 0.04f, 1.06f)));
+  EXPECT_EQ(posts.labels()[posts.posts()[0].label], "chair");
+  EXPECT_DOUBLE_EQ(posts.FrameTimestamp(posts.posts()[0]), 1.0);
+
+  // Miss (empty map) -> depth 1.5 m at pixel round(31.5, 23.5) = (32, 24):
+  // x = y = 0.5 * 1.5 / 50 = 0.015 in C, plus the camera offset.
+  const VoxelMap empty(0.1);
+  PostMap fallback(config, 0.1);
+  r = fallback.AddFrame(empty, Frame(1.0, 1500), CameraPose(), k, {centre});
+  EXPECT_EQ(r.depth_fallbacks, 1);
+  ASSERT_EQ(fallback.size(), 1u);
+  EXPECT_TRUE(fallback.posts()[0].position_W.isApprox(Eigen::Vector3f(0.065f, 0.065f, 1.5f)));
+
+  // Hit beyond max_range also falls back to depth.
+  config.max_range_m = 0.5;
+  PostMap short_range(config, 0.1);
+  r = short_range.AddFrame(map, Frame(1.0, 1500), CameraPose(), k, {centre});
+  EXPECT_EQ(r.map_hits, 0);
+  EXPECT_EQ(r.depth_fallbacks, 1);
+
+  // Neither a hit nor depth: no post, counted.
+  PostMap none(PostsConfig{}, 0.1);
+  r = none.AddFrame(empty, Frame(1.0, 0), CameraPose(), k, {centre});
+  EXPECT_EQ(r.no_post, 1);
+  EXPECT_EQ(none.size(), 0u);
+
+  // 3 x 3 beams on a wall at 1.5 m: 9 beams, 9 fallbacks, merged to fewer posts.
+  config = {};
+  config.beams = 3;
+  PostMap grid(config, 0.1);
+  r = grid.AddFrame(empty, Frame(1.0, 1500), CameraPose(), k, {Box("door", 0.5f, 0, 0, 64, 48)});
+  EXPECT_EQ(r.beams_cast, 9);
+  EXPECT_EQ(r.depth_fallbacks, 9);
+  EXPECT_EQ(r.posts_placed + r.merged, 9);
+  EXPECT_EQ(static_cast<int64_t>(grid.size()), r.posts_placed);
+}
+
+TEST(Posts, MergesSameLabelPostsCloserThanMergeDistance) {
+  PostsConfig config;
+  config.post_merge_m = 0.05;
+  PostMap posts(config, 0.01);
+  const uint16_t cup = posts.LabelIndex("cup"), book = posts.LabelIndex("book");
+  EXPECT_FALSE(posts.AddPost({0, 0, 0}, cup, 0.5f, 0));
+  EXPECT_TRUE(posts.AddPost({0.04f, 0, 0}, cup, 0.9f, 1, {{book, 0.1f}}));
+  EXPECT_FALSE(posts.AddPost({0.02f, 0, 0}, book, 0.7f, 1));   // other label
+  EXPECT_FALSE(posts.AddPost({0.08f, 0, 0}, cup, 0.7f, 2));    // 6 cm from the mean
+  ASSERT_EQ(posts.size(), 3u);
+  const Post& merged = posts.posts()[0];
+  EXPECT_EQ(merged.count, 2);
+  EXPECT_TRUE(merged.position_W.isApprox(Eigen::Vector3f(0.02f, 0, 0)));
+  EXPECT_FLOAT_EQ(merged.score_max, 0.9f);
+  EXPECT_FLOAT_EQ(merged.score_mean(), 0.7f);
+  EXPECT_EQ(merged.frame, 1u);
+  ASSERT_EQ(posts.Alternatives(0).size(), 1u);
+  EXPECT_EQ(posts.Alternatives(0)[0].first, book);
+  // The third cup merges into the nearest one (the one at 8 cm).
+  EXPECT_TRUE(posts.AddPost({0.075f, 0, 0}, cup, 0.7f, 3));
+  EXPECT_EQ(posts.posts()[2].count, 2);
+  EXPECT_EQ(posts.posts()[0].count, 2);
+}
+
+TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
+  const Intrinsics k = SmallCamera();
+  const VoxelMap empty(0.1);
+  PostsConfig config;
+  config.decay = 0.5;
+  config.remove_below = 0.3;
+  PostMap posts(config, 0.1);
+  posts.AddPost({0.05f, 0.05f, 1.0f}, posts.LabelIndex("chair"), 0.9f, 0);  // centre pixel, 1 m
+  posts.AddPost({0.05f, 0.05f, -1.0f}, posts.LabelIndex("chair"), 0.9f, 0);  // behind the camera
+  const Detection chair = Box("chair", 0.8f, 20, 15, 44, 33);  // centre (32, 24)
+  const Detection cup = Box("cup", 0.8f, 20, 15, 44, 33);
+
+  // Seen at the right depth, no detection: weakened to 0.5.
+  PostsReport r = posts.AddFrame(empty, Frame(1.0, 1000), CameraPose(), k, {});
+  EXPECT_EQ(r.weakened, 1);
+  EXPECT_FLOAT_EQ(posts.posts()[0].strength, 0.5f);
+  EXPECT_FLOAT_EQ(posts.posts()[1].strength, 1.0f);  // not in view
+  // Depth says the surface is elsewhere (2 m): not observed, unchanged.
+  r = posts.AddFrame(empty, Frame(2.0, 2000), CameraPose(), k, {});
+  EXPECT_EQ(r.weakened, 0);
+  // A supporting chair box: not weakened, and its beam merges and restores it.
+  r = posts.AddFrame(empty, Frame(3.0, 1000), CameraPose(), k, {chair});
+  EXPECT_EQ(r.weakened, 0);
+  EXPECT_EQ(r.merged, 1);
+  EXPECT_FLOAT_EQ(posts.posts()[0].strength, 1.0f);
+  // A cup box over it does not support the chair: 0.5, then 0.25 < 0.3: removed.
+  r = posts.AddFrame(empty, Frame(4.0, 1000), CameraPose(), k, {cup});
+  EXPECT_EQ(r.weakened, 1);
+  EXPECT_EQ(r.posts_placed, 1);  // the cup post
+  r = posts.AddFrame(empty, Frame(5.0, 1000), CameraPose(), k, {});
+  EXPECT_EQ(r.removed, 1);
+  EXPECT_EQ(r.weakened, 2);  // chair and cup
+  ASSERT_EQ(posts.size(), 2u);
+  const uint16_t chair_label = posts.LabelIndex("chair");
+  for (const Post& p : posts.posts()) EXPECT_FALSE(p.label == chair_label && p.position_W.z() > 0);  // 1 m chair gone
+  EXPECT_EQ(posts.total().removed, 1);
+
+  // decay = 0 keeps everything.
+  PostMap keep(PostsConfig{}, 0.1);
+  keep.AddPost({0.05f, 0.05f, 1.0f}, keep.LabelIndex("chair"), 0.9f, 0);
+  for (int i = 0; i < 5; ++i) keep.AddFrame(empty, Frame(i, 1000), CameraPose(), k, {});
+  EXPECT_EQ(keep.size(), 1u);
+}
+
+TEST(Posts, ValidateNamesTheFlag) {
+  PostsConfig config;
+  config.beams = 0;
+  try {
+    Validate(config);
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_EQ(e.field(), "--beams");
+  }
+  config = {};
+  config.box_shrink = 0.5;
+  EXPECT_THROW(Validate(config), UsageError);
+  config = {};
+  config.decay = 1.5;
+  EXPECT_THROW(Validate(config), UsageError);
+}
+
+TEST(Posts, LabelsPointsAndWritesFilesReadBack) {
+  PostMap posts(PostsConfig{}, 0.01);
+  const uint16_t cup = posts.LabelIndex("cup"), bowl = posts.LabelIndex("bowl"), book = posts.LabelIndex("book");
+  posts.AddPost({0, 0, 0}, cup, 0.5f, 0, {{bowl, 0.25f}});
+  posts.AddPost({1, 0, 0}, book, 1.0f, 0);
+  const Labeling labeling = LabelPoints({{0.05f, 0, 0}, {1, 0.02f, 0}, {0.5f, 0, 0}}, posts, InfluenceConfig{});
+  EXPECT_EQ(labeling.labels, (std::vector<int32_t>{0, 2, -1}));  // cup, book, none
+
+  const auto dir = std::filesystem::temp_directory_path() / "semap_test_posts";
+  std::filesystem::create_directories(dir);
+  RgbdImage frame = Frame(12.5, 0);
+  posts.AddFrame(VoxelMap(0.1), frame, CameraPose(), SmallCamera(), {});  // frame 1 exists; posts name frame 0
+  WritePostsCsv((dir / "posts.csv").string(), posts);
+  WritePostsPcd((dir / "posts.pcd").string(), posts);
+  const auto records = ReadPostsCsv((dir / "posts.csv").string());
+  ASSERT_EQ(records.size(), 2u);
+  EXPECT_EQ(records[0].label, "cup");
+  EXPECT_FLOAT_EQ(records[0].score_mean, 0.5f);
+  EXPECT_EQ(records[1].position_W, Eigen::Vector3f(1, 0, 0));
+  std::ifstream pcd(dir / "posts.pcd");
+  std::string text((std::istreambuf_iterator<char>(pcd)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("FIELDS x y z label score count\n"), std::string::npos);
+  EXPECT_NE(text.find("POINTS 2\n"), std::string::npos);
+  EXPECT_NE(text.find("\n1 0 0 2 1 1\n"), std::string::npos);
+  std::ofstream(dir / "bad.csv") << "x,y,z,label,score_max,score_mean,count,strength,timestamp\n1,2,three,cup,1,1,1,1,0\n";
+  try {
+    ReadPostsCsv((dir / "bad.csv").string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2);
+  }
+}
+
+}  // namespace
+}  // namespace semap
