@@ -53,39 +53,47 @@ struct InfluencePosts {
   std::vector<float> weights;                ///< used when score_weight is set
 };
 
-/// A static cell list over posts: cells of edge `cell_m` (= D), posts sorted
-/// by cell (LSD radix sort), CSR offsets and an open-addressing table from
-/// cell to range. Build is O(N); a radius query visits the 27 cells around
-/// the point's cell. Non-finite positions are dropped.
+/// A static cell list over posts: cubic cells of edge `cell_m` (normally D),
+/// posts sorted by cell into CSR arrays. When the posts' bounding box holds at
+/// most 2N + 2^20 cells the CSR offsets are dense over the box (a counting
+/// sort, O(N), two threads; a cell lookup is one array access); otherwise only
+/// non-empty cells are kept (LSD radix sort) with an open-addressing table
+/// from cell to range. A query of radius r visits the cells within
+/// ceil(r / cell_m) cells of the point's cell. Non-finite positions are dropped.
 class PostIndex {
  public:
   PostIndex() = default;
   /// Throws UsageError("--radius") unless cell_m > 0.
-  PostIndex(const InfluencePosts& posts, double cell_m);
+  PostIndex(const InfluencePosts& posts, double cell_m, int threads = 2);
 
   size_t size() const { return label_.size(); }
   bool empty() const { return label_.empty(); }
   double cell_m() const { return cell_m_; }
-  size_t cells() const { return cell_key_.size(); }
+  /// Non-empty cells.
+  size_t cells() const { return non_empty_cells_; }
+  bool dense() const { return dense_; }
   /// Bytes held by the index.
   size_t MemoryBytes() const;
 
-  /// Indices (into the build input) of posts with ||x - p||^2 <= radius_m^2,
-  /// radius_m <= cell_m. Order unspecified. For tests and tools.
+  /// Indices (into the build input) of posts with ||x - p||^2 <= radius_m^2.
+  /// Order unspecified. For tests and tools.
   std::vector<uint32_t> RadiusSearch(const Eigen::Vector3f& x_W, double radius_m) const;
 
  private:
   friend struct PostIndexAccess;
-  int64_t FindCell(int64_t cx, int64_t cy, int64_t cz) const;
+  using Cell = Eigen::Matrix<int64_t, 3, 1>;
+  /// Posts of cell (cx, cy, cz) are [*begin, *end); false when empty/absent.
+  bool FindRange(int64_t cx, int64_t cy, int64_t cz, uint32_t* begin, uint32_t* end) const;
 
   double cell_m_ = 1.0;
   float inv_cell_ = 1.0f;
-  Eigen::Matrix<int64_t, 3, 1> min_cell_ = Eigen::Matrix<int64_t, 3, 1>::Zero();
-  Eigen::Matrix<int64_t, 3, 1> dims_ = Eigen::Matrix<int64_t, 3, 1>::Zero();  ///< cells per axis
-  std::vector<uint64_t> cell_key_;    ///< linear key of each non-empty cell, ascending
-  std::vector<uint32_t> cell_start_;  ///< CSR: posts of cell c are [start[c], start[c+1])
-  std::vector<uint64_t> table_key_;   ///< hash table: key+1 (0 = empty slot)
-  std::vector<uint32_t> table_cell_;
+  bool dense_ = true;
+  size_t non_empty_cells_ = 0;
+  Cell min_cell_ = Cell::Zero();
+  Cell dims_ = Cell::Zero();          ///< cells per axis of the posts' box
+  std::vector<uint32_t> cell_start_;  ///< CSR offsets: per box cell (dense) or per non-empty cell
+  std::vector<uint64_t> table_key_;   ///< sparse only: hash table of linear key + 1 (0 = empty)
+  std::vector<uint32_t> table_cell_;  ///< sparse only: slot -> non-empty cell
   // Posts in cell order.
   std::vector<float> x_, y_, z_, weight_;
   std::vector<int32_t> label_;
