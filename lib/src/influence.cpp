@@ -11,11 +11,7 @@ namespace {
 
 using Cell = Eigen::Matrix<int64_t, 3, 1>;
 
-struct Neighbour {
-  int32_t label;
-  float dist2_m2;  ///< squared distance [m^2]
-  float weight;
-};
+using Neighbour = LabeledDistance;
 
 inline Cell CellOf(float x, float y, float z, float inv_cell) {
   return Cell(static_cast<int64_t>(std::floor(x * inv_cell)), static_cast<int64_t>(std::floor(y * inv_cell)),
@@ -257,6 +253,11 @@ struct PostIndexAccess {
     }
   }
 };
+
+void StrongestLabel(LabeledDistance* neighbours, int n, const InfluenceConfig& config, int32_t* label,
+                    float* influence) {
+  Evaluate(neighbours, n, config, label, influence);
+}
 
 InfluenceKind ParseInfluenceKind(const std::string& name) {
   if (name == "linear") return InfluenceKind::kLinear;

@@ -46,6 +46,19 @@ void Validate(const InfluenceConfig& config);
 double LinearInfluence(const float* dist_m, const float* weight, int n, double radius_m);
 double GaussianInfluence(const float* dist2_m2, const float* weight, int n, double epsilon_per_m2);
 
+/// One post near a point: its label, squared distance and weight.
+struct LabeledDistance {
+  int32_t label;
+  float dist2_m2;  ///< squared distance [m^2]
+  float weight;    ///< used when score_weight is set
+};
+
+/// The label of strongest influence among a point's neighbours (any order;
+/// reordered in place), -1 when below config.min_influence (ties: smaller
+/// label); `influence` receives the best influence (0 without neighbours).
+void StrongestLabel(LabeledDistance* neighbours, int n, const InfluenceConfig& config, int32_t* label,
+                    float* influence);
+
 /// Posts as structure-of-arrays; weights empty = all 1. Labels >= 0.
 struct InfluencePosts {
   std::vector<Eigen::Vector3f> positions_W;  ///< [m]
