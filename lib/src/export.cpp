@@ -109,6 +109,9 @@ void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
   probe.close();
   const long declared = DeclaredPoints(path);
   if (declared == 0) return;  // PCL's readers reject valid empty files
+  // PCL 1.13's PCDReader dereferences garbage (segfault) when the header
+  // has no point count, so such files are rejected before PCL sees them.
+  if (declared < 0) throw InputError(path, "not a point cloud file (no point count in the header)");
   int rc = -1;
   if (EndsWith(path, ".pcd")) {
     pcl::PCDReader reader;
