@@ -78,6 +78,7 @@ int RunSynth(int argc, char** argv) {
   summary["classes"] = report.classes;
   summary["time_ms"] = {{"render_per_frame", report.render_ms / report.frames},
                         {"sensor_per_frame", report.sensor_ms / report.frames},
+                        {"annotate_per_frame", report.annotate_ms / report.frames},
                         {"write_per_frame", report.write_ms / report.frames},
                         {"total", report.total_ms}};
   WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");

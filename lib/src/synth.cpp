@@ -66,6 +66,17 @@ const Confusion kConfusions[] = {
     {"desk", "table", 0.3},            {"bookcase", "library", 0.5},
     {"bookcase", "bookshop", 0.4},     {"trash can", "bucket", 0.4}};
 
+/// ImageNet networks respond to small but distinctive objects (screens,
+/// appliances) more than their image share suggests.
+double Salience(const std::string& label) {
+  static const std::pair<const char*, double> kSalience[] = {
+      {"monitor", 1.4}, {"microwave", 1.6}, {"trash can", 1.4}, {"chair", 1.3}, {"table", 1.3}, {"desk", 1.2}};
+  for (const auto& [name, value] : kSalience) {
+    if (label == name) return value;
+  }
+  return 1.0;
+}
+
 /// Detector label swaps (same pairs as the paper's classifier confusions).
 const std::pair<const char*, const char*> kDetectorSwaps[] = {
     {"door", "file cabinet"}, {"file cabinet", "door"}, {"monitor", "microwave"}, {"microwave", "monitor"}};
@@ -201,7 +212,8 @@ std::vector<double> SimulateClassifier(const SynthScene& scene, const ClassVisib
   std::vector<double> evidence(labels.size(), 0.0);
   for (size_t i = 0; i < objects; ++i) {
     const double fraction = total_pixels > 0 ? vis.pixels[i + 1] / total_pixels : 0.0;
-    evidence[i] = std::sqrt(fraction) * (0.35 + 0.65 * vis.centrality[i + 1]);
+    evidence[i] = Salience(labels[i]) * std::pow(fraction, model.size_exponent) *
+                  (0.35 + 0.65 * vis.centrality[i + 1]);
   }
   std::uniform_real_distribution<double> jitter(0.5, 1.5);
   std::vector<double> confused = evidence;
@@ -311,7 +323,10 @@ bool GroundTruthSurface::Insert(uint64_t key) {
     }
   }
   const size_t mask = keys_.size() - 1;
-  for (size_t slot = (key * 0x9E3779B97F4A7C15ull) >> 20 & mask;; slot = (slot + 1) & mask) {
+  uint64_t h = key ^ (key >> 33);  // mix all three axes into the low bits
+  h *= 0xFF51AFD7ED558CCDull;
+  h ^= h >> 33;
+  for (size_t slot = h & mask;; slot = (slot + 1) & mask) {
     if (keys_[slot] == key) return false;
     if (keys_[slot] == 0) {
       keys_[slot] = key;
@@ -326,11 +341,13 @@ void GroundTruthSurface::Add(const RenderedView& view, const cv::Mat& labels, co
   const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
   const Eigen::Vector3f t = T_W_C.translation().cast<float>();
   const double inv = 1.0 / voxel_m_;
+  row_keys_.assign(view.depth_m.cols, 0);
   for (int v = 0; v < view.depth_m.rows; ++v) {
     const float* z_row = view.depth_m.ptr<float>(v);
     const uint16_t* d_row = sensor_depth.ptr<uint16_t>(v);
     const int* l_row = labels.ptr<int>(v);
     uint64_t previous_key = 0;  // neighbouring pixels often share a voxel
+    uint64_t* above = row_keys_.data();
     for (int u = 0; u < view.depth_m.cols; ++u) {
       if (d_row[u] == 0) continue;
       const float z = z_row[u];
@@ -344,8 +361,11 @@ void GroundTruthSurface::Add(const RenderedView& view, const cv::Mat& labels, co
         key = key << 21 | (static_cast<uint64_t>(cell) & 0x1FFFFF);
       }
       key |= 1ull << 63;
-      if (key == previous_key) continue;
+      // Keys remembered here are in the set already, so skipping them is exact.
+      const bool repeat = key == previous_key || key == above[u];
       previous_key = key;
+      above[u] = key;
+      if (repeat) continue;
       if (!Insert(key)) continue;
       pcl::PointXYZL p;
       p.x = p_W.x(), p.y = p_W.y(), p.z = p_W.z();
@@ -403,8 +423,9 @@ SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config
     const cv::Mat depth = SimulateDepth(view, config.sensor, k.depth_scale, sensor_rng);
     report.sensor_ms += Ms(t);
 
+    t = std::chrono::steady_clock::now();
     const cv::Mat objects = ObjectImage(scene, view);
-    cv::Mat label_image = LabelImage(scene, view);
+    const cv::Mat label_image = LabelImage(scene, view);
     surface.Add(view, label_image, depth, k, pose.T_W_C);
 
     std::mt19937_64 classifier_rng = Stream(config.seed, i, 3);
@@ -414,6 +435,7 @@ SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config
     const std::vector<Detection> detections = SimulateDetections(scene, objects, detector_rng);
     std::mt19937_64 time_rng = Stream(config.seed, i, 5);
     const double depth_time = pose.timestamp + lag(time_rng);
+    report.annotate_ms += Ms(t);
 
     t = std::chrono::steady_clock::now();
     WriteImage(fs::path(dir) / FrameName("rgb", i), view.color, config.png_compression);

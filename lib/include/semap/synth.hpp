@@ -57,12 +57,13 @@ ClassVisibility MeasureVisibility(const SynthScene& scene, const cv::Mat& object
 
 /// Simulated image classifier (Escalona et al. Sec. III-B uses an ImageNet
 /// network): a softmax over ClassifierLabels(scene) whose logit for an object
-/// class grows with sqrt(visible fraction) x centrality; look-alike classes
+/// class grows with salience x (visible fraction)^0.4 x centrality; look-alike classes
 /// (door / file cabinet, monitor / microwave, as the paper reports) receive
 /// part of each other's evidence; distractors have fixed per-label biases.
 /// Gaussian logit noise. The result sums to 1.
 struct ClassifierModel {
-  double gain = 14.0;              ///< logit per unit of evidence
+  double gain = 12.0;              ///< logit per unit of evidence
+  double size_exponent = 0.4;      ///< evidence grows as (visible fraction)^exponent
   double logit_noise = 0.35;       ///< sigma of the per-frame logit noise
   double confusion = 0.45;         ///< share of evidence passed to a look-alike class
   double distractor_noise = 0.5;   ///< sigma of distractor logits
@@ -102,6 +103,7 @@ class GroundTruthSurface {
   double voxel_m_;
   std::vector<uint64_t> keys_;  ///< open addressing hash set of packed voxel keys (0 = empty)
   size_t used_ = 0;
+  std::vector<uint64_t> row_keys_;  ///< voxel of each pixel of the previous row (skips repeats)
   pcl::PointCloud<pcl::PointXYZL> cloud_;
   bool Insert(uint64_t key);
 };
@@ -114,7 +116,8 @@ struct SynthReport {
   size_t detections = 0;
   double render_ms = 0.0;  ///< total ray casting time [ms]
   double sensor_ms = 0.0;  ///< total depth simulation time [ms]
-  double write_ms = 0.0;   ///< total image encoding and writing time [ms]
+  double annotate_ms = 0.0;  ///< total labels, ground truth, classifier and detector time [ms]
+  double write_ms = 0.0;   ///< total image encoding and file writing time [ms]
   double total_ms = 0.0;
   std::vector<std::string> classes;  ///< gt_classes.txt
 };
