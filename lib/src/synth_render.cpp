@@ -28,8 +28,9 @@ struct PreparedShape {
 
 struct Hit {
   float t = kInf;
-  int shape = -1;  ///< index into FrameSetup::shapes, -1 = room shell
-  Eigen::Vector3f normal_S = Eigen::Vector3f::Zero();  ///< unit normal in the shape frame
+  int shape = -1;       ///< index into FrameSetup::shapes, -1 = room shell
+  int shell_axis = -1;  ///< for shell hits: the axis of the wall, floor or ceiling
+  Eigen::Vector3f normal_S = Eigen::Vector3f::Zero();  ///< unit normal in the shape frame (W for the shell)
 };
 
 uint32_t HashCell(int a, int b, int c) {
@@ -167,14 +168,91 @@ struct FrameSetup {
   Eigen::Matrix3f R_W_C;
   Eigen::Vector3f o_W;
   Eigen::Vector3f light_W;
+  Eigen::Vector3f room_min, room_max;
   std::vector<PreparedShape> shapes;
 };
 
+/// Nearest hit of the ray o_W + t d_W among the row's shapes and the room
+/// shell (whose hits have shape -1 and shell_axis set).
+Hit CastRay(const FrameSetup& f, const std::vector<const PreparedShape*>& row_shapes, int u,
+            const Eigen::Vector3f& d_W) {
+  Hit hit;
+  for (const PreparedShape* p : row_shapes) {
+    if (u < p->u_min || u > p->u_max) continue;
+    const Eigen::Vector3f d_S(p->cos_yaw * d_W.x() + p->sin_yaw * d_W.y(),
+                              -p->sin_yaw * d_W.x() + p->cos_yaw * d_W.y(), d_W.z());
+    const int prepared = static_cast<int>(p - f.shapes.data());
+    if (p->kind == ShapeKind::kBox) {
+      IntersectBox(p->origin_S, d_S, p->half, prepared, hit);
+    } else {
+      IntersectCylinder(p->origin_S, d_S, p->half, prepared, hit);
+    }
+  }
+  // The room shell: where the ray leaves the interior box.
+  for (int i = 0; i < 3; ++i) {
+    if (d_W[i] == 0.0f) continue;
+    const float bound = d_W[i] > 0 ? f.room_max[i] : f.room_min[i];
+    const float t = (bound - f.o_W[i]) / d_W[i];
+    if (t > kMinT && t < hit.t) {
+      hit.t = t;
+      hit.shape = -1;
+      hit.shell_axis = i;
+      hit.normal_S = Eigen::Vector3f::Zero();
+      hit.normal_S[i] = d_W[i] > 0 ? -1.0f : 1.0f;
+    }
+  }
+  return hit;
+}
+
+struct Surface {
+  Eigen::Vector3f normal_W;
+  Eigen::Vector3f rgb;  ///< albedo times pattern
+};
+
+Surface SurfaceAt(const FrameSetup& f, const Hit& hit, const Eigen::Vector3f& d_W) {
+  Surface surface;
+  if (hit.shape < 0) {
+    const SynthScene& scene = *f.scene;
+    const Eigen::Vector3f& n_W = hit.normal_S;  // the shell's frame is W
+    const Eigen::Vector3f q_W = f.o_W + hit.t * d_W;
+    surface.normal_W = n_W;
+    if (hit.shell_axis == 2 && n_W.z() > 0) {  // floor tiles
+      surface.rgb = scene.floor_rgb * PatternFactor(Pattern::kChecker, 0.5f, q_W, n_W) *
+                    PatternFactor(Pattern::kGrain, 0.05f, q_W, n_W);
+    } else if (hit.shell_axis == 2) {  // ceiling panels
+      surface.rgb = scene.ceiling_rgb * PatternFactor(Pattern::kPanels, 0.6f, q_W, n_W);
+    } else {  // wall panels
+      surface.rgb = scene.wall_rgb * PatternFactor(Pattern::kPanels, 1.2f, q_W, n_W) *
+                    (0.93f + 0.07f * PatternFactor(Pattern::kGrain, 0.3f, q_W, n_W));
+    }
+    return surface;
+  }
+  const PreparedShape& p = f.shapes[hit.shape];
+  const Shape& shape = f.scene->shapes[p.index];
+  const float c = p.cos_yaw, s = p.sin_yaw;
+  const Eigen::Vector3f& m = hit.normal_S;
+  surface.normal_W = Eigen::Vector3f(c * m.x() - s * m.y(), s * m.x() + c * m.y(), m.z());
+  const Eigen::Vector3f d_S(c * d_W.x() + s * d_W.y(), -s * d_W.x() + c * d_W.y(), d_W.z());
+  const Eigen::Vector3f q_S = p.origin_S + hit.t * d_S;
+  surface.rgb = shape.albedo_rgb * PatternFactor(shape.pattern, static_cast<float>(shape.pattern_m), q_S, m);
+  return surface;
+}
+
+/// Ambient + diffuse light from a lamp under the ceiling, plus a little
+/// view-dependent light; gamma 2 to 8-bit BGR.
+cv::Vec3b Shade(const FrameSetup& f, const Surface& surface, const Eigen::Vector3f& p_W, float cos_view) {
+  Eigen::Vector3f to_light = f.light_W - p_W;
+  const float light_dist2 = to_light.squaredNorm();
+  to_light /= std::sqrt(light_dist2);
+  const float diffuse = std::max(0.0f, surface.normal_W.dot(to_light));
+  const float intensity = 0.35f + 0.65f * diffuse / (1.0f + 0.08f * light_dist2) + 0.15f * cos_view;
+  const Eigen::Vector3f rgb = (surface.rgb * intensity).cwiseMin(1.0f);
+  return cv::Vec3b(static_cast<uint8_t>(255.0f * std::sqrt(rgb.z())), static_cast<uint8_t>(255.0f * std::sqrt(rgb.y())),
+                   static_cast<uint8_t>(255.0f * std::sqrt(rgb.x())));
+}
+
 void RenderRows(const FrameSetup& f, int v_begin, int v_end, RenderedView& view) {
   const Intrinsics& k = *f.k;
-  const SynthScene& scene = *f.scene;
-  const Eigen::Vector3f room_min = scene.room_W.min().cast<float>();
-  const Eigen::Vector3f room_max = scene.room_W.max().cast<float>();
   std::vector<const PreparedShape*> row_shapes;
   row_shapes.reserve(f.shapes.size());
   for (int v = v_begin; v < v_end; ++v) {
@@ -189,83 +267,20 @@ void RenderRows(const FrameSetup& f, int v_begin, int v_end, RenderedView& view)
     cv::Vec3b* color_row = view.color.ptr<cv::Vec3b>(v);
     for (int u = 0; u < k.width; ++u) {
       const float xn = static_cast<float>((u - k.cx) / k.fx);
-      // Direction with unit z in the camera frame, so the ray parameter t is
-      // the depth along z_C.
+      // Unit z in the camera frame, so the ray parameter t is the depth.
       const Eigen::Vector3f d_W = f.R_W_C.col(0) * xn + f.R_W_C.col(1) * yn + f.R_W_C.col(2);
-      Hit hit;
-      for (const PreparedShape* p : row_shapes) {
-        if (u < p->u_min || u > p->u_max) continue;
-        const Eigen::Vector3f d_S(p->cos_yaw * d_W.x() + p->sin_yaw * d_W.y(),
-                                  -p->sin_yaw * d_W.x() + p->cos_yaw * d_W.y(), d_W.z());
-        const int prepared = static_cast<int>(p - f.shapes.data());
-        if (p->kind == ShapeKind::kBox) {
-          IntersectBox(p->origin_S, d_S, p->half, prepared, hit);
-        } else {
-          IntersectCylinder(p->origin_S, d_S, p->half, prepared, hit);
-        }
-      }
-      // The room shell: leaving the interior box.
-      int shell_axis = -1;
-      float shell_t = kInf;
-      for (int i = 0; i < 3; ++i) {
-        if (d_W[i] == 0.0f) continue;
-        const float bound = d_W[i] > 0 ? room_max[i] : room_min[i];
-        const float t = (bound - f.o_W[i]) / d_W[i];
-        if (t < shell_t) shell_t = t, shell_axis = i;
-      }
-      // Surface normal, albedo and texture factor at the hit.
-      Eigen::Vector3f n_W, albedo;
-      float factor = 1.0f;
-      if (shell_axis >= 0 && shell_t < hit.t) {
-        hit.t = shell_t;
-        hit.shape = -1;
-        n_W = Eigen::Vector3f::Zero();
-        n_W[shell_axis] = d_W[shell_axis] > 0 ? -1.0f : 1.0f;
-        const Eigen::Vector3f q_W = f.o_W + shell_t * d_W;
-        if (shell_axis == 2 && n_W.z() > 0) {
-          albedo = scene.floor_rgb;
-          factor = PatternFactor(Pattern::kChecker, 0.5f, q_W, n_W) *
-                   PatternFactor(Pattern::kGrain, 0.05f, q_W, n_W);
-        } else if (shell_axis == 2) {
-          albedo = scene.ceiling_rgb;
-          factor = PatternFactor(Pattern::kPanels, 0.6f, q_W, n_W);
-        } else {
-          albedo = scene.wall_rgb;
-          factor = PatternFactor(Pattern::kPanels, 1.2f, q_W, n_W) *
-                   (0.93f + 0.07f * PatternFactor(Pattern::kGrain, 0.3f, q_W, n_W));
-        }
-      } else if (hit.shape >= 0) {
-        const PreparedShape* p = &f.shapes[hit.shape];
-        const Shape& s = scene.shapes[p->index];
-        const float c = p->cos_yaw, sn = p->sin_yaw;
-        const Eigen::Vector3f& m = hit.normal_S;
-        n_W = Eigen::Vector3f(c * m.x() - sn * m.y(), sn * m.x() + c * m.y(), m.z());
-        const Eigen::Vector3f q_S = p->origin_S + hit.t * Eigen::Vector3f(c * d_W.x() + sn * d_W.y(),
-                                                                          -sn * d_W.x() + c * d_W.y(), d_W.z());
-        albedo = s.albedo_rgb;
-        factor = PatternFactor(s.pattern, static_cast<float>(s.pattern_m), q_S, m);
-      } else {
-        depth_row[u] = 0.0f;
-        incidence_row[u] = 0.0f;
-        shape_row[u] = 0;
+      const Hit hit = CastRay(f, row_shapes, u, d_W);
+      if (hit.t == kInf) {  // only when the camera is outside the room
+        depth_row[u] = 0.0f, incidence_row[u] = 0.0f, shape_row[u] = 0;
         color_row[u] = cv::Vec3b(0, 0, 0);
         continue;
       }
-      const Eigen::Vector3f p_W = f.o_W + hit.t * d_W;
-      const float d_norm = d_W.norm();
-      const float cos_view = std::abs(n_W.dot(d_W)) / d_norm;
-      Eigen::Vector3f to_light = f.light_W - p_W;
-      const float light_dist2 = to_light.squaredNorm();
-      to_light /= std::sqrt(light_dist2);
-      const float diffuse = std::max(0.0f, n_W.dot(to_light));
-      const float intensity = 0.35f + 0.65f * diffuse / (1.0f + 0.08f * light_dist2) + 0.15f * cos_view;
-      const Eigen::Vector3f rgb = (albedo * factor * intensity).cwiseMin(1.0f);
+      const Surface surface = SurfaceAt(f, hit, d_W);
+      const float cos_view = std::abs(surface.normal_W.dot(d_W)) / d_W.norm();
       depth_row[u] = hit.t;
       incidence_row[u] = cos_view;
       shape_row[u] = static_cast<uint16_t>(hit.shape < 0 ? 0 : f.shapes[hit.shape].index + 1);
-      color_row[u] = cv::Vec3b(static_cast<uint8_t>(255.0f * std::sqrt(rgb.z())),
-                               static_cast<uint8_t>(255.0f * std::sqrt(rgb.y())),
-                               static_cast<uint8_t>(255.0f * std::sqrt(rgb.x())));
+      color_row[u] = Shade(f, surface, f.o_W + hit.t * d_W, cos_view);
     }
   }
 }
@@ -298,6 +313,8 @@ RenderedView RenderView(const SynthScene& scene, const Intrinsics& k, const Eige
   f.k = &k;
   f.R_W_C = T_W_C.linear().cast<float>();
   f.o_W = T_W_C.translation().cast<float>();
+  f.room_min = scene.room_W.min().cast<float>();
+  f.room_max = scene.room_W.max().cast<float>();
   f.light_W = Eigen::Vector3f(scene.room_W.center().x(), scene.room_W.center().y(),
                               scene.room_W.max().z() - 0.1);
   const Eigen::Isometry3d T_C_W = T_W_C.inverse();
