@@ -274,15 +274,15 @@ std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat
     if (r_miss < p_miss) continue;
     Detection d;
     d.label = scene.classes[scene.objects[o].label];
-    d.score = 0.5 + 0.35 * std::min(1.0, fraction / 0.05) + 0.08 * r_score;
+    double score = 0.5 + 0.35 * std::min(1.0, fraction / 0.05) + 0.08 * r_score;
     for (const auto& [from, to] : kDetectorSwaps) {
       if (d.label == from && IndexOf(scene.classes, to) > 0 && r_swap < 0.12) {
         d.label = to;
-        d.score -= 0.15;
+        score -= 0.15;
         break;
       }
     }
-    d.score = std::clamp(d.score, 0.05, 1.0);
+    d.score = static_cast<float>(std::clamp(score, 0.05, 1.0));
     const double w = u_hi[o] - u_lo[o] + 1, h = v_hi[o] - v_lo[o] + 1;
     d.x_min = static_cast<float>(u_lo[o] + 0.04 * w * jx0);
     d.y_min = static_cast<float>(v_lo[o] + 0.04 * h * jy0);
@@ -297,7 +297,7 @@ std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat
     const int label = 1 + static_cast<int>(uniform(rng) * (scene.classes.size() - 1)) %
                               static_cast<int>(scene.classes.size() - 1);
     d.label = scene.classes[label];
-    d.score = 0.05 + 0.4 * uniform(rng);
+    d.score = static_cast<float>(0.05 + 0.4 * uniform(rng));
     const double w = (0.1 + 0.3 * uniform(rng)) * objects.cols, h = (0.1 + 0.3 * uniform(rng)) * objects.rows;
     d.x_min = static_cast<float>(uniform(rng) * (objects.cols - w));
     d.y_min = static_cast<float>(uniform(rng) * (objects.rows - h));

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "semap/camera.hpp"
+#include "semap/detections.hpp"
 #include "semap/synth_render.hpp"
 #include "semap/synth_scene.hpp"
 
@@ -74,13 +75,6 @@ std::vector<double> SimulateClassifier(const SynthScene& scene, const ClassVisib
 
 /// Fixed logit bias of every label of ClassifierLabels (0 for object classes).
 std::vector<double> DistractorBias(const SynthScene& scene, uint64_t seed);
-
-/// One simulated detector output, box in pixels (x right, y down).
-struct Detection {
-  std::string label;
-  double score = 0.0;  ///< (0, 1]
-  float x_min = 0, y_min = 0, x_max = 0, y_max = 0;
-};
 
 /// Boxes from the object masks (objects with >= 0.2 % of the image or 30
 /// pixels), with jitter, misses (more for small objects), look-alike label
