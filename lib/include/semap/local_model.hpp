@@ -1,0 +1,66 @@
+// The local model that frames register against (frame-to-model tracking): a
+// sparse voxel map in the world frame W of the surfaces seen in the last
+// `window_frames` frames. Each voxel keeps the running mean of its points and
+// normals (weight capped so the model follows the latest views) and the last
+// frame that saw it. It can be rendered into a camera view (z-buffered
+// splats) for projective association, or exported as a cloud for search.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "semap/camera.hpp"
+#include "semap/projective_icp.hpp"
+
+namespace semap {
+
+class LocalModel {
+ public:
+  /// voxel_m > 0 [m], window_frames >= 1, max_weight >= 1 (points per voxel
+  /// after which older observations are down-weighted). Throws UsageError.
+  LocalModel(double voxel_m, int window_frames, int max_weight = 32);
+
+  double voxel_m() const { return voxel_m_; }
+  /// Voxels stored (active or not yet pruned).
+  size_t size() const { return count_.size(); }
+  /// Voxels seen within the window before `frame`.
+  size_t ActiveSize(int frame) const;
+
+  /// Adds the valid pixels of a point map (points and normals in W) seen at
+  /// `frame`; every `stride`-th pixel in u and v.
+  void Insert(const PointMap& map_W, int frame, int stride = 1);
+
+  /// Forgets voxels last seen before frame - window_frames.
+  void Prune(int frame);
+
+  /// Renders the active voxels into the view T_W_V with `intrinsics`: level 0
+  /// at that resolution, `levels` levels (each halves the previous). Points
+  /// and normals of the result are in W. Back-facing voxels are skipped.
+  PointPyramid Render(const Eigen::Isometry3d& T_W_V, const Intrinsics& intrinsics, int levels,
+                      int frame) const;
+
+  /// Active voxels' mean points and unit normals in W.
+  void Export(int frame, std::vector<Eigen::Vector3f>& points_W,
+              std::vector<Eigen::Vector3f>& normals_W) const;
+
+ private:
+  bool Active(uint32_t index, int frame) const { return last_seen_[index] >= frame - window_; }
+  uint32_t FindOrAdd(uint64_t key);
+  void Rehash(size_t slots);
+
+  double voxel_m_;
+  float inv_voxel_;
+  int window_;
+  float max_weight_;
+  // Open addressing (linear probing): packed key -> voxel index.
+  std::vector<uint64_t> slot_key_;
+  std::vector<uint32_t> slot_index_;
+  std::vector<uint64_t> key_;
+  std::vector<Eigen::Vector3f> sum_point_;
+  std::vector<Eigen::Vector3f> sum_normal_;
+  std::vector<float> count_;
+  std::vector<int> last_seen_;
+};
+
+}  // namespace semap

@@ -1,0 +1,271 @@
+#include "semap/projective_icp.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "semap/depth_filter.hpp"
+#include "semap/error.hpp"
+
+namespace semap {
+
+int PointMap::CountValid() const {
+  int n = 0;
+  for (const auto& normal : normals) n += normal.squaredNorm() > 0.0f;
+  return n;
+}
+
+Intrinsics HalvedIntrinsics(const Intrinsics& k) {
+  Intrinsics h = k;
+  h.fx = k.fx / 2, h.fy = k.fy / 2;
+  h.cx = (k.cx - 0.5) / 2, h.cy = (k.cy - 0.5) / 2;
+  h.width = k.width / 2, h.height = k.height / 2;
+  return h;
+}
+
+namespace {
+
+PointMap MakeLevel(const cv::Mat& depth_m, const Intrinsics& k, double max_jump) {
+  PointMap map;
+  map.width = depth_m.cols, map.height = depth_m.rows;
+  map.fx = static_cast<float>(k.fx), map.fy = static_cast<float>(k.fy);
+  map.cx = static_cast<float>(k.cx), map.cy = static_cast<float>(k.cy);
+  const int w = map.width, h = map.height;
+  map.points.assign(static_cast<size_t>(w) * h, Eigen::Vector3f::Zero());
+  map.normals.assign(static_cast<size_t>(w) * h, Eigen::Vector3f::Zero());
+  const float fx_inv = 1.0f / map.fx, fy_inv = 1.0f / map.fy;
+  for (int v = 0; v < h; ++v) {
+    const float* row = depth_m.ptr<float>(v);
+    const float y = (v - map.cy) * fy_inv;
+    for (int u = 0; u < w; ++u) {
+      const float z = row[u];
+      if (z > 0) map.points[v * w + u] = Eigen::Vector3f((u - map.cx) * fx_inv * z, y * z, z);
+    }
+  }
+  const float jump = static_cast<float>(max_jump);
+  for (int v = 1; v + 1 < h; ++v) {
+    for (int u = 1; u + 1 < w; ++u) {
+      const int i = v * w + u;
+      const float z = map.points[i].z();
+      if (z <= 0) continue;
+      const Eigen::Vector3f& l = map.points[i - 1];
+      const Eigen::Vector3f& r = map.points[i + 1];
+      const Eigen::Vector3f& t = map.points[i - w];
+      const Eigen::Vector3f& b = map.points[i + w];
+      const float limit = jump * z;
+      if (l.z() <= 0 || r.z() <= 0 || t.z() <= 0 || b.z() <= 0) continue;
+      if (std::abs(l.z() - z) > limit || std::abs(r.z() - z) > limit || std::abs(t.z() - z) > limit ||
+          std::abs(b.z() - z) > limit) {
+        continue;
+      }
+      Eigen::Vector3f n = (r - l).cross(b - t);
+      const float norm = n.norm();
+      if (!(norm > 0)) continue;
+      n /= norm;
+      if (n.dot(map.points[i]) > 0) n = -n;  // face the camera
+      map.normals[i] = n;
+    }
+  }
+  return map;
+}
+
+// The valid pixels of a source level, packed: the Gauss-Newton passes then
+// stream through contiguous memory.
+struct PackedSource {
+  std::vector<Eigen::Vector3f> points, normals;
+};
+
+PackedSource Pack(const PointMap& src) {
+  PackedSource packed;
+  packed.points.reserve(src.points.size());
+  packed.normals.reserve(src.points.size());
+  for (size_t i = 0; i < src.points.size(); ++i) {
+    if (!src.Valid(static_cast<int>(i))) continue;
+    packed.points.push_back(src.points[i]);
+    packed.normals.push_back(src.normals[i]);
+  }
+  return packed;
+}
+
+// Normal equations of one linearisation: upper triangle of J^T W J and J^T W r.
+struct NormalEquations {
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+  int valid = 0;
+  int inliers = 0;
+  double sum_r2 = 0;      // unweighted squared residuals of the inliers
+  double sum_range = 0;   // |p - camera centre| of the inliers
+};
+
+// One pass of projective association + point-to-plane linearisation at the
+// pose T_W_C. The increment is parameterised about the camera centre c:
+// p' = c + (I + [w]x)(p - c) + t, so J = [ (p - c) x n, n ].
+NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const Eigen::Isometry3d& T_W_V,
+                          const Eigen::Isometry3d& T_W_C, const ProjectiveIcpConfig& config) {
+  NormalEquations eq;
+  const Eigen::Isometry3f T_WC = T_W_C.cast<float>();
+  const Eigen::Isometry3f T_VC = (T_W_V.inverse() * T_W_C).cast<float>();
+  const Eigen::Matrix3f R_WC = T_WC.linear(), R_VC = T_VC.linear();
+  const Eigen::Vector3f t_WC = T_WC.translation(), t_VC = T_VC.translation();
+  const float max_d2 = static_cast<float>(config.max_correspondence_m * config.max_correspondence_m);
+  const float min_cos = static_cast<float>(std::cos(config.max_normal_angle_deg * M_PI / 180.0));
+  const float huber = static_cast<float>(config.huber_m);
+  const float tw = static_cast<float>(tgt.width), th = static_cast<float>(tgt.height);
+  double a[21] = {0}, g[6] = {0};
+  const int n_src = static_cast<int>(src.points.size());
+  eq.valid = n_src;
+  for (int i = 0; i < n_src; ++i) {
+    const Eigen::Vector3f& p_C = src.points[i];
+    const Eigen::Vector3f p_V = R_VC * p_C + t_VC;
+    if (p_V.z() <= 0) continue;
+    const float uf = tgt.fx * p_V.x() / p_V.z() + tgt.cx + 0.5f;
+    const float vf = tgt.fy * p_V.y() / p_V.z() + tgt.cy + 0.5f;
+    if (!(uf >= 0 && vf >= 0 && uf < tw && vf < th)) continue;
+    const int j = static_cast<int>(vf) * tgt.width + static_cast<int>(uf);
+    if (!tgt.Valid(j)) continue;
+    const Eigen::Vector3f p_W = R_WC * p_C + t_WC;
+    const Eigen::Vector3f& q_W = tgt.points[j];
+    const Eigen::Vector3f& n_W = tgt.normals[j];
+    const Eigen::Vector3f d = p_W - q_W;
+    if (d.squaredNorm() > max_d2) continue;
+    if ((R_WC * src.normals[i]).dot(n_W) < min_cos) continue;
+    const float r = n_W.dot(d);
+    const Eigen::Vector3f pc = p_W - t_WC;
+    const Eigen::Vector3f jr = pc.cross(n_W);
+    const float abs_r = std::abs(r);
+    const double w = abs_r <= huber ? 1.0 : huber / abs_r;
+    const double J[6] = {jr.x(), jr.y(), jr.z(), n_W.x(), n_W.y(), n_W.z()};
+    int k = 0;
+    for (int row = 0; row < 6; ++row) {
+      const double wj = w * J[row];
+      for (int col = row; col < 6; ++col) a[k++] += wj * J[col];
+      g[row] += wj * r;
+    }
+    ++eq.inliers;
+    eq.sum_r2 += static_cast<double>(r) * r;
+    eq.sum_range += pc.norm();
+  }
+  int k = 0;
+  for (int row = 0; row < 6; ++row) {
+    for (int col = row; col < 6; ++col) eq.A(row, col) = eq.A(col, row) = a[k++];
+    eq.b(row) = g[row];
+  }
+  return eq;
+}
+
+// Left increment about the camera centre c: T <- Tr(c) [R(w), t] Tr(-c) T.
+Eigen::Isometry3d ApplyIncrement(const Eigen::Matrix<double, 6, 1>& xi, const Eigen::Isometry3d& T) {
+  const Eigen::Vector3d w = xi.head<3>(), t = xi.tail<3>();
+  const double angle = w.norm();
+  const Eigen::Matrix3d R = angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
+                                      : Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d c = T.translation();
+  Eigen::Isometry3d out = T;
+  out.linear() = R * T.linear();
+  out.translation() = c + t;
+  // Re-orthonormalise so rounding never accumulates.
+  out.linear() = Eigen::Quaterniond(out.linear()).normalized().toRotationMatrix();
+  return out;
+}
+
+double Conditioning(const NormalEquations& eq) {
+  if (eq.inliers < 6) return 0.0;
+  const double L = std::max(eq.sum_range / eq.inliers, 1e-3);
+  Eigen::Matrix<double, 6, 1> s;
+  s << 1 / L, 1 / L, 1 / L, 1, 1, 1;
+  const Eigen::Matrix<double, 6, 6> A = s.asDiagonal() * eq.A * s.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> solver(A, Eigen::EigenvaluesOnly);
+  const auto& ev = solver.eigenvalues();  // ascending
+  return ev(5) > 0 ? std::max(0.0, ev(0)) / ev(5) : 0.0;
+}
+
+}  // namespace
+
+PointPyramid BuildPointPyramid(const cv::Mat& depth_m, const Intrinsics& intrinsics, int levels,
+                               double max_depth_jump) {
+  PointPyramid pyramid;
+  if (depth_m.empty() || levels < 1) return pyramid;
+  CV_Assert(depth_m.type() == CV_32FC1 && depth_m.cols == intrinsics.width &&
+            depth_m.rows == intrinsics.height);
+  cv::Mat depth = depth_m;
+  Intrinsics k = intrinsics;
+  for (int l = 0; l < levels; ++l) {
+    if (l > 0) {
+      depth = HalveDepth(depth);
+      k = HalvedIntrinsics(k);
+    }
+    pyramid.push_back(MakeLevel(depth, k, max_depth_jump));
+  }
+  return pyramid;
+}
+
+void TransformPyramid(const Eigen::Isometry3d& T, PointPyramid& pyramid) {
+  const Eigen::Isometry3f Tf = T.cast<float>();
+  const Eigen::Matrix3f R = Tf.linear();
+  for (auto& level : pyramid) {
+    for (size_t i = 0; i < level.points.size(); ++i) {
+      if (!level.Valid(static_cast<int>(i))) continue;
+      level.points[i] = Tf * level.points[i];
+      level.normals[i] = R * level.normals[i];
+    }
+  }
+}
+
+void Validate(const ProjectiveIcpConfig& c) {
+  if (c.iterations.empty()) throw UsageError("--icp-iterations", "needs at least one level");
+  for (int it : c.iterations) {
+    if (it < 0 || it > 1000) throw UsageError("--icp-iterations", "must be in [0, 1000] per level");
+  }
+  if (!(c.max_correspondence_m > 0)) throw UsageError("--max-correspondence", "must be > 0 m");
+  if (!(c.max_normal_angle_deg > 0 && c.max_normal_angle_deg <= 180)) {
+    throw UsageError("--max-normal-angle", "must be in (0, 180] deg");
+  }
+  if (!(c.huber_m > 0)) throw UsageError("--huber", "must be > 0 m");
+  if (!(c.min_update_m >= 0) || !(c.min_update_rad >= 0)) throw UsageError("--min-update", "must be >= 0");
+  if (!(c.damping >= 0)) throw UsageError("--damping", "must be >= 0");
+}
+
+ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyramid& target_W,
+                                    const Eigen::Isometry3d& T_W_V, const Eigen::Isometry3d& init_T_W_C,
+                                    const ProjectiveIcpConfig& config) {
+  ProjectiveIcpResult result;
+  result.T_W_C = init_T_W_C;
+  const int levels = static_cast<int>(
+      std::min({source_C.size(), target_W.size(), config.iterations.size()}));
+  if (levels == 0) return result;
+  constexpr int kMinInliers = 30;
+  Eigen::Isometry3d T = init_T_W_C;
+  bool finest_converged = false;
+  std::vector<PackedSource> packed;
+  for (int level = 0; level < levels; ++level) packed.push_back(Pack(source_C[level]));
+  // Coarse to fine (Newcombe et al. 2011, Sec. 3.5).
+  for (int level = levels - 1; level >= 0; --level) {
+    for (int it = 0; it < config.iterations[level]; ++it) {
+      const NormalEquations eq = Linearize(packed[level], target_W[level], T_W_V, T, config);
+      if (eq.inliers < kMinInliers) break;
+      Eigen::Matrix<double, 6, 6> A = eq.A;
+      A.diagonal().array() += config.damping * A.trace() / 6.0;
+      const Eigen::Matrix<double, 6, 1> xi = A.ldlt().solve(-eq.b);
+      if (!xi.allFinite()) break;
+      T = ApplyIncrement(xi, T);
+      ++result.iterations;
+      if (xi.head<3>().norm() < config.min_update_rad && xi.tail<3>().norm() < config.min_update_m) {
+        if (level == 0) finest_converged = true;
+        break;
+      }
+    }
+  }
+  // Figures of the final pose at the finest level.
+  const NormalEquations eq = Linearize(packed[0], target_W[0], T_W_V, T, config);
+  result.T_W_C = T;
+  result.valid_source = eq.valid;
+  result.inliers = eq.inliers;
+  result.inlier_ratio = eq.valid > 0 ? static_cast<double>(eq.inliers) / eq.valid : 0.0;
+  result.rmse_m = eq.inliers > 0 ? std::sqrt(eq.sum_r2 / eq.inliers) : 0.0;
+  result.conditioning = Conditioning(eq);
+  result.converged = finest_converged && eq.inliers >= kMinInliers;
+  return result;
+}
+
+}  // namespace semap

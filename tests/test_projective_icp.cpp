@@ -1,0 +1,136 @@
+#include <gtest/gtest.h>
+
+#include "semap/depth_filter.hpp"
+#include "semap/local_model.hpp"
+#include "semap/projective_icp.hpp"
+#include "support/synthetic_scene.hpp"
+
+namespace semap {
+namespace {
+
+using testing::CameraPose;
+using testing::FurnishedRoom;
+using testing::RenderDepth;
+
+double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd((a.inverse() * b).rotation()).angle() * 180.0 / M_PI;
+}
+
+double TranslationError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.inverse() * b).translation().norm();
+}
+
+PointPyramid Pyramid(const cv::Mat& raw, const Intrinsics& k, bool filter) {
+  cv::Mat half = HalveDepth(DepthToMetres(raw, k.depth_scale, 0.1, 8.0));
+  if (filter) half = FilterDepth(half);
+  return BuildPointPyramid(half, HalvedIntrinsics(k), 3);
+}
+
+TEST(DepthFilter, KeepsEdgesAndHolesAndSmoothsNoise) {
+  // A step from 1 m to 2 m with a hole; noise only on the left half.
+  cv::Mat depth(20, 20, CV_32FC1);
+  for (int v = 0; v < 20; ++v) {
+    for (int u = 0; u < 20; ++u) depth.at<float>(v, u) = u < 10 ? 1.0f + ((u + v) % 2 ? 0.004f : -0.004f) : 2.0f;
+  }
+  depth.at<float>(5, 15) = 0.0f;
+  const cv::Mat out = FilterDepth(depth);
+  EXPECT_EQ(out.at<float>(5, 15), 0.0f);                // holes stay holes
+  EXPECT_FLOAT_EQ(out.at<float>(10, 11), 2.0f);         // no bleeding across the edge
+  EXPECT_NEAR(out.at<float>(10, 5), 1.0f, 0.0015f);     // noise of 4 mm is smoothed
+  EXPECT_TRUE(FilterDepth(cv::Mat()).empty());
+  EXPECT_EQ(CountValidDepth(out), 399);
+}
+
+TEST(DepthFilter, HalvesAndConvertsWithRange) {
+  cv::Mat raw(2, 4, CV_16UC1, cv::Scalar(0));
+  raw.at<uint16_t>(0, 0) = 1000, raw.at<uint16_t>(0, 1) = 1010, raw.at<uint16_t>(1, 1) = 3000;  // 3 m: an edge
+  raw.at<uint16_t>(0, 2) = 65535;  // beyond max depth
+  const cv::Mat m = DepthToMetres(raw, 1000.0, 0.1, 8.0);
+  EXPECT_FLOAT_EQ(m.at<float>(0, 1), 1.01f);
+  EXPECT_EQ(m.at<float>(0, 2), 0.0f);
+  const cv::Mat h = HalveDepth(m);
+  ASSERT_EQ(h.cols, 2);
+  EXPECT_FLOAT_EQ(h.at<float>(0, 0), 1.005f);  // the 3 m pixel is not averaged in
+  EXPECT_EQ(h.at<float>(0, 1), 0.0f);
+}
+
+TEST(ProjectiveIcp, RecoversKnownMotionBetweenTwoSyntheticFrames) {
+  const Intrinsics k;  // 640x480, fx = 525
+  const auto scene = FurnishedRoom();
+  const Eigen::Isometry3d T_W_A = CameraPose({0.0, 0.0, -0.5}, 0.0);
+  const Eigen::Isometry3d T_W_B = CameraPose({0.04, -0.02, -0.45}, 0.05, 0.03);  // 6.7 cm, 3.4 deg
+  PointPyramid target = Pyramid(RenderDepth(scene, k, T_W_A), k, false);
+  TransformPyramid(T_W_A, target);
+  const PointPyramid source = Pyramid(RenderDepth(scene, k, T_W_B), k, false);
+  const ProjectiveIcpResult r = AlignProjective(source, target, T_W_A, T_W_A);
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(TranslationError(r.T_W_C, T_W_B), 0.001);
+  EXPECT_LT(RotationErrorDeg(r.T_W_C, T_W_B), 0.1);
+  EXPECT_GT(r.inlier_ratio, 0.8);
+  EXPECT_LT(r.rmse_m, 0.001);
+  EXPECT_GT(r.conditioning, 0.01);
+}
+
+TEST(ProjectiveIcp, NoisyPairNeedsTheFilter) {
+  const Intrinsics k;
+  const auto scene = FurnishedRoom();
+  const Eigen::Isometry3d T_W_A = CameraPose({0.0, 0.0, -0.5}, 0.0);
+  const Eigen::Isometry3d T_W_B = CameraPose({0.03, 0.01, -0.47}, -0.04, 0.02);
+  const cv::Mat a = RenderDepth(scene, k, T_W_A, 0.003, 0.02, 1), b = RenderDepth(scene, k, T_W_B, 0.003, 0.02, 2);
+  PointPyramid target = Pyramid(a, k, true);
+  TransformPyramid(T_W_A, target);
+  const ProjectiveIcpResult r = AlignProjective(Pyramid(b, k, true), target, T_W_A, T_W_A);
+  EXPECT_LT(TranslationError(r.T_W_C, T_W_B), 0.001);
+  EXPECT_LT(RotationErrorDeg(r.T_W_C, T_W_B), 0.1);
+}
+
+TEST(ProjectiveIcp, PlaneIsDegenerateAndEmptyInputIsNotConverged) {
+  const Intrinsics k;
+  const Eigen::Isometry3d T_W_A = CameraPose({0.0, 0.0, 0.0}, 0.0);
+  PointPyramid target = Pyramid(RenderDepth(testing::Wall(), k, T_W_A), k, false);
+  TransformPyramid(T_W_A, target);
+  const PointPyramid source = Pyramid(RenderDepth(testing::Wall(), k, CameraPose({0.02, 0, 0}, 0.0)), k, false);
+  const ProjectiveIcpResult r = AlignProjective(source, target, T_W_A, T_W_A);
+  EXPECT_LT(r.conditioning, 1e-4);
+
+  const ProjectiveIcpResult empty = AlignProjective({}, target, T_W_A, T_W_A);
+  EXPECT_FALSE(empty.converged);
+  EXPECT_EQ(empty.inliers, 0);
+  const PointPyramid no_depth = Pyramid(cv::Mat(k.height, k.width, CV_16UC1, cv::Scalar(0)), k, true);
+  const ProjectiveIcpResult none = AlignProjective(no_depth, target, T_W_A, T_W_A);
+  EXPECT_FALSE(none.converged);
+  EXPECT_TRUE(none.T_W_C.isApprox(T_W_A));
+}
+
+TEST(LocalModel, RenderReproducesTheInsertedView) {
+  const Intrinsics k;
+  const Eigen::Isometry3d T_W_A = CameraPose({0.0, 0.0, -0.5}, 0.2);
+  PointPyramid view = Pyramid(RenderDepth(FurnishedRoom(), k, T_W_A), k, false);
+  TransformPyramid(T_W_A, view);
+  LocalModel model(0.01, 10);
+  model.Insert(view[0], 0);
+  EXPECT_GT(model.size(), 5000u);
+  const PointPyramid rendered = model.Render(T_W_A, HalvedIntrinsics(k), 3, 0);
+  ASSERT_EQ(rendered.size(), 3u);
+  // Most pixels are covered, and each rendered point lies on the plane of
+  // the original pixel (within the voxel size).
+  int covered = 0, close = 0, valid = 0;
+  for (size_t i = 0; i < view[0].points.size(); ++i) {
+    if (!view[0].Valid(static_cast<int>(i))) continue;
+    ++valid;
+    if (!rendered[0].Valid(static_cast<int>(i))) continue;
+    ++covered;
+    close += std::abs(view[0].normals[i].dot(rendered[0].points[i] - view[0].points[i])) < 0.005;
+  }
+  EXPECT_GT(covered, 0.9 * valid);
+  EXPECT_GT(close, 0.95 * covered);
+  // Pruning forgets voxels unseen for longer than the window.
+  model.Prune(5);
+  EXPECT_GT(model.size(), 5000u);
+  model.Prune(20);
+  EXPECT_EQ(model.size(), 0u);
+  EXPECT_EQ(model.Render(T_W_A, HalvedIntrinsics(k), 3, 20)[0].CountValid(), 0);
+}
+
+}  // namespace
+}  // namespace semap
