@@ -16,7 +16,9 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kExamples =
-    "  semap map data/sample --out out/sample\n"
+    "  semap map data/sample --out out/sample                 # ICP poses, hysteresis\n"
+    "  semap map data/sample --out out/gt --poses groundtruth\n"
+    "  semap map data/sample --out out/posts --method posts --beams 3\n"
     "  semap map rgbd_dataset_freiburg1_desk --camera fr1 --poses groundtruth --out out/desk\n"
     "  semap map seq --out out/seq --top-n 10 --drop \"web site\" --th1 0.5 --th2 0.3 --crop obb\n"
     "  semap map seq --out out/seq2 --config out/seq/config.ini --crop-when always\n";
@@ -48,7 +50,10 @@ std::optional<Intrinsics> CameraFromFlags(const po::variables_map& vm, const std
 
 int RunMap(int argc, char** argv) {
   MapConfig config;
-  std::string sequence_dir, out_dir, poses = "groundtruth", labels_path, crop = "aabb", crop_when = "exit";
+  PoseConfig poses;
+  MapInputs inputs;
+  std::string sequence_dir, out_dir, method = "hysteresis", crop = "aabb", crop_when = "exit";
+  std::string icp = ToString(poses.registration.method), on_failure = "skip", influence = "linear";
   std::vector<std::string> keep, drop;
 
   po::options_description options("semap map options");
@@ -56,9 +61,13 @@ int RunMap(int argc, char** argv) {
       ("sequence", po::value(&sequence_dir)->required()->value_name("DIR"),
        "recorded sequence (TUM rgb.txt/depth.txt, 7-Scenes or Redwood layout)")
       ("out,o", po::value(&out_dir)->required()->value_name("DIR"), "output directory (created or replaced)")
-      ("poses", Bound(&poses)->value_name("SRC"),
-       "camera poses: 'groundtruth' (groundtruth.txt of the sequence) or a TUM trajectory FILE")
-      ("labels", po::value(&labels_path)->value_name("FILE"), "per-frame label probabilities [SEQ/labels.csv]")
+      ("method", Bound(&method), "hysteresis (classifier labels.csv) or posts (detector detections.csv)")
+      ("poses", Bound(&poses.source)->value_name("SRC"),
+       "camera poses: icp (register the frames), groundtruth (groundtruth.txt of the sequence), "
+       "or a TUM trajectory FILE")
+      ("labels", po::value(&inputs.labels_path)->value_name("FILE"), "per-frame label probabilities [SEQ/labels.csv]")
+      ("detections", po::value(&inputs.detections_path)->value_name("FILE"),
+       "posts: detector boxes [SEQ/detections.csv]")
       ("camera", po::value<std::string>()->value_name("NAME"),
        "intrinsics preset: default (525/525/319.5/239.5), fr1, fr2, fr3 [camera.yaml of the sequence]")
       ("fx", po::value<double>(), "focal length x [px] (overrides camera.yaml / preset)")
@@ -85,44 +94,96 @@ int RunMap(int argc, char** argv) {
       ("max-depth", Bound(&config.cloud.max_depth_m), "[m]")
       ("max-dt", Bound(&config.max_dt_s),
        "time window matching depth, labels and poses to color frames [s]");
+  po::options_description icp_options("Registration (--poses icp)");
+  RegistrationConfig& reg = poses.registration;
+  icp_options.add_options()
+      ("icp", Bound(&icp), "projective (semap's, default), point-to-point, point-to-plane, gicp (PCL)")
+      ("init-poses", po::value(&poses.init_poses)->value_name("FILE"),
+       "TUM trajectory used as the motion prior (external odometry) instead of constant velocity")
+      ("on-icp-failure", Bound(&on_failure), "skip: failed frames are not integrated; integrate: they are")
+      ("icp-voxel", Bound(&reg.voxel_m), "voxel of the local model and of the PCL methods' clouds [m]")
+      ("icp-iterations", Bound(&reg.max_iterations), "Gauss-Newton steps at the finest level (projective)")
+      ("max-correspondence", Bound(&reg.max_correspondence_m), "max distance of an associated pair [m]")
+      ("icp-max-depth", Bound(&reg.max_depth_m), "depth used for registration up to [m]")
+      ("min-inlier-ratio", Bound(&reg.min_inlier_ratio), "registration fails below this inlier share")
+      ("max-rmse", Bound(&reg.max_rmse_m), "registration fails above this RMSE [m]")
+      ("filter-depth", Bound(&reg.filter_depth), "edge-preserving depth filter before registration (true/false)");
+  po::options_description posts_options("Posts (--method posts)");
+  PostsConfig& pc = config.posts;
+  posts_options.add_options()
+      ("beams", Bound(&pc.beams), "K: a K x K grid of beams per box (1 = the box centre)")
+      ("box-shrink", Bound(&pc.box_shrink), "share of the box trimmed on each side for K > 1")
+      ("max-range", Bound(&pc.max_range_m), "beam length before falling back to the frame's depth [m]")
+      ("post-merge", Bound(&pc.post_merge_m), "same-label posts closer than this merge; 0 = one voxel [m]")
+      ("post-decay", Bound(&pc.decay), "strength lost per unsupported view (0 = keep all posts)")
+      ("radius", Bound(&pc.influence.radius_m), "D: influence radius of a post [m]")
+      ("influence", Bound(&influence), "linear (nth-root formula) or gaussian (RBF)")
+      ("epsilon", Bound(&pc.influence.epsilon_per_m2), "eps of the gaussian formula [1/m^2]")
+      ("score-weight", Bound(&pc.influence.score_weight), "weight each post's term by its score (true/false)")
+      ("min-influence", Bound(&pc.influence.min_influence), "points below this stay unlabeled");
+  options.add(icp_options).add(posts_options);
   po::positional_options_description positional;
   positional.add("sequence", 1);
   po::variables_map vm;
   const Command command{"map", "semap map SEQ_DIR --out DIR [options]", kExamples};
   if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
 
+  config.method = ParseMapMethod(method);
+  reg.method = ParseIcpMethod(icp);
+  if (on_failure != "skip" && on_failure != "integrate") {
+    throw UsageError("--on-icp-failure", "expected skip or integrate, got '" + on_failure + "'");
+  }
+  poses.integrate_failed = on_failure == "integrate";
+  pc.influence.kind = ParseInfluenceKind(influence);
   config.preselect.keep = SplitList(keep);
   config.preselect.drop = SplitList(drop);
   config.hysteresis.crop = ParseCropBox(crop);
   config.hysteresis.crop_when = ParseCropWhen(crop_when);
   Validate(config);
-  if (labels_path.empty()) labels_path = (fs::path(sequence_dir) / "labels.csv").string();
+  if (poses.source == "icp") Validate(reg);
+  if (inputs.labels_path.empty()) inputs.labels_path = (fs::path(sequence_dir) / "labels.csv").string();
+  if (inputs.detections_path.empty()) inputs.detections_path = (fs::path(sequence_dir) / "detections.csv").string();
 
   SequenceOptions sequence_options;
   sequence_options.max_dt_s = config.max_dt_s;
   sequence_options.intrinsics = CameraFromFlags(vm, sequence_dir);
   const Sequence sequence = OpenSequence(sequence_dir, sequence_options);
-  if (!fs::exists(labels_path)) throw InputError(labels_path, "missing (labels.csv, or give --labels FILE)");
+  if (config.method == MapMethod::kHysteresis && !fs::exists(inputs.labels_path)) {
+    throw InputError(inputs.labels_path, "missing (labels.csv, or give --labels FILE)");
+  }
+  if (config.method == MapMethod::kPosts && !fs::exists(inputs.detections_path)) {
+    throw InputError(inputs.detections_path, "missing (detections.csv, or give --detections FILE)");
+  }
 
   OutputDir out(out_dir);
   const bool quiet = vm["quiet"].as<bool>();
   Progress progress("frames", static_cast<int>(sequence.frames.size()), quiet);
-  std::unique_ptr<HysteresisMapper> mapper;
-  const MapResult result = MapSequence(sequence, labels_path, PoseOptions{poses}, config, mapper,
-                                       [&](int done, int) { progress.Update(done); });
+  std::unique_ptr<Mapper> mapper;
+  const MapResult result =
+      MapSequence(sequence, inputs, poses, config, mapper, [&](int done, int) { progress.Update(done); });
   progress.Finish();
 
   const std::string config_text = ConfigText(vm, {"config", "help", "quiet"});
-  WriteMapOutputs(out, result, *mapper, config, config_text);
+  WriteMapOutputs(out, result, *mapper, config, poses, config_text);
   WriteTextAtomic(out.Path("config.ini"), config_text);
   out.Commit();
 
-  std::cout << "semap map: " << result.frames_integrated << " frames (" << result.frames_without_pose
-            << " without pose skipped), " << result.label_names.size() << " labels, "
-            << mapper->map().size() << " voxels\n";
-  for (size_t l = 0; l < result.label_names.size(); ++l) {
-    std::cout << "  " << result.label_names[l] << ": " << mapper->label_clouds().PointCount(static_cast<int>(l))
-              << " points\n";
+  const auto& names = mapper->label_names();
+  std::cout << "semap map (" << ToString(config.method) << ", poses " << poses.source << "): "
+            << result.frames_integrated << " frames integrated";
+  if (result.frames_without_pose) std::cout << ", " << result.frames_without_pose << " without pose skipped";
+  if (poses.source == "icp") {
+    std::cout << ", " << result.frames_failed_registration << " failed registration ("
+              << result.frames_skipped_failed << " skipped)";
+  }
+  std::cout << "; " << names.size() << " labels, " << mapper->map().size() << " voxels\n";
+  if (const PostMap* posts = mapper->posts()) {
+    std::cout << "  posts: " << result.posts.beams_cast << " beams, " << posts->size() << " posts ("
+              << result.posts.merged << " merged, " << result.posts.removed << " removed), "
+              << mapper->points_labeled() << " points labeled, " << mapper->points_unlabeled() << " unlabeled\n";
+  }
+  for (size_t l = 0; l < names.size(); ++l) {
+    std::cout << "  " << names[l] << ": " << mapper->label_clouds().PointCount(static_cast<int>(l)) << " points\n";
   }
   std::cout << "outputs in " << out.final_dir() << "/ (map.pcd, map.ply, labels/, summary.json)\n";
   return kOk;

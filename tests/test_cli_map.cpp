@@ -21,7 +21,7 @@ TEST(CliMap, WritesEveryOutputAndTheyParse) {
   const std::string seq = dir / "seq", out = dir / "out";
   test::WriteTinySequence(seq, 6);
   std::string stdout_text, stderr_text;
-  ASSERT_EQ(test::RunSemap("map " + seq + " --out " + out + " --top-n 2 --voxel 0.02", &stdout_text, &stderr_text), 0)
+  ASSERT_EQ(test::RunSemap("map " + seq + " --out " + out + " --poses groundtruth --top-n 2 --voxel 0.02", &stdout_text, &stderr_text), 0)
       << stderr_text;
   EXPECT_NE(stdout_text.find(out), std::string::npos);
   for (const char* f : {"labels/a.pcd", "labels/a.ply", "labels/b.pcd", "labels/b.ply", "map.pcd", "map.ply",
@@ -130,7 +130,7 @@ TEST(CliMap, BadInputGetsOneClearMessageAndNoOutput) {
     test::WriteTinySequence(seq, 6);
     c.damage(seq);
     std::string err;
-    EXPECT_EQ(test::RunSemap("map " + seq + " --out " + out + " -q", nullptr, &err), c.exit_code);
+    EXPECT_EQ(test::RunSemap("map " + seq + " --out " + out + " --poses groundtruth -q", nullptr, &err), c.exit_code);
     EXPECT_NE(err.find(seq + (c.file[0] ? std::string("/") + c.file : "")), std::string::npos) << err;
     EXPECT_NE(err.find(c.words), std::string::npos) << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;

@@ -33,8 +33,8 @@ std::string Csv(const std::string& field) {
 
 }  // namespace
 
-void WriteMapOutputs(const OutputDir& out, const MapResult& result, const HysteresisMapper& mapper,
-                     const MapConfig& config, const std::string& config_text) {
+void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper& mapper,
+                     const MapConfig& config, const PoseConfig& poses, const std::string& config_text) {
   const auto start = std::chrono::steady_clock::now();
   const VoxelMap& map = mapper.map();
   const LabelClouds& clouds = mapper.label_clouds();
@@ -42,8 +42,10 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Hyster
   pcl::PointCloud<pcl::PointXYZRGBL> merged;
   std::string classes;
 
-  for (int l = 0; l < static_cast<int>(result.label_names.size()); ++l) {
-    const std::string& name = result.label_names[l];
+  const std::vector<std::string>& names = mapper.label_names();
+  const bool hysteresis = config.method == MapMethod::kHysteresis;
+  for (int l = 0; l < static_cast<int>(names.size()); ++l) {
+    const std::string& name = names[l];
     const ColorCloud cloud = clouds.Extract(l, map);
     SavePcd(out.Path("labels/" + FileNameOf(name) + ".pcd"), cloud);
     SavePly(out.Path("labels/" + FileNameOf(name) + ".ply"), cloud);
@@ -61,13 +63,13 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Hyster
       q.label = static_cast<uint32_t>(l);
       merged.push_back(q);
     }
-    const LabelStats& stats = mapper.label_stats()[l];
-    nlohmann::json entry = {{"label", name},
-                            {"file", "labels/" + FileNameOf(name) + ".pcd"},
-                            {"points", cloud.size()},
-                            {"frames_added", stats.frames_added},
-                            {"cycles", stats.cycles},
-                            {"crops", stats.crops}};
+    nlohmann::json entry = {{"label", name}, {"file", "labels/" + FileNameOf(name) + ".pcd"}, {"points", cloud.size()}};
+    if (hysteresis) {
+      const LabelStats& stats = mapper.label_stats()[l];
+      entry["frames_added"] = stats.frames_added;
+      entry["cycles"] = stats.cycles;
+      entry["crops"] = stats.crops;
+    }
     entry["bbox_min_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(lo);
     entry["bbox_max_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(hi);
     labels_json.push_back(entry);
@@ -77,6 +79,7 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Hyster
   WriteTextAtomic(out.Path("classes.txt"), classes);
   WriteTumTrajectory(out.Path("poses.txt"), result.poses);
 
+  if (hysteresis) {
   WriteFileAtomic(out.Path("labels_selected.csv"), [&](std::ostream& os) {
     os << "label,summed_probability,selected\n";
     char buf[64];
@@ -88,7 +91,7 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Hyster
 
   WriteFileAtomic(out.Path("profile.csv"), [&](std::ostream& os) {
     os << "timestamp";
-    for (const auto& name : result.label_names) os << "," << Csv(name) << "," << Csv(name + " open");
+    for (const auto& name : names) os << "," << Csv(name) << "," << Csv(name + " open");
     os << "\n";
     char buf[64];
     for (const auto& row : result.profile) {
@@ -101,21 +104,50 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Hyster
       os << "\n";
     }
   });
+  }
+  if (const PostMap* posts = mapper.posts()) {
+    WritePostsPcd(out.Path("posts.pcd"), *posts);
+    WritePostsCsv(out.Path("posts.csv"), *posts);
+  }
+  if (!result.registration.empty()) WriteRegistrationCsv(out.Path("registration.csv"), result.registration);
 
   const double write_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   nlohmann::json summary;
   summary["semap_version"] = SEMAP_VERSION;
-  summary["method"] = "hysteresis";
+  summary["method"] = ToString(config.method);
   summary["labels"] = labels_json;
   summary["map"] = {{"voxels", map.size()}, {"voxel_m", map.voxel_m()}, {"merged_points", merged.size()}};
   summary["frames"] = {{"associated", result.frames_total},
                        {"integrated", result.frames_integrated},
                        {"skipped_without_pose", result.frames_without_pose},
+                       {"failed_registration", result.frames_failed_registration},
+                       {"skipped_failed_registration", result.frames_skipped_failed},
                        {"color_without_depth", result.unmatched_color}};
-  summary["time_ms"] = {{"decode_wait", result.decode_wait_ms}, {"cloud", result.cloud_ms},
-                        {"integrate", result.integrate_ms},   {"labels", result.labels_ms},
-                        {"mapping_total", result.total_ms},   {"write_outputs", write_ms}};
+  summary["poses"] = {{"source", poses.source}, {"init_poses", poses.init_poses},
+                      {"on_icp_failure", poses.integrate_failed ? "integrate" : "skip"}};
+  if (poses.source == "icp") summary["poses"]["icp"] = ToString(poses.registration.method);
+  summary["time_ms"] = {{"decode_wait", result.decode_wait_ms}, {"register", result.register_ms},
+                        {"cloud", result.cloud_ms},             {"integrate", result.integrate_ms},
+                        {"labels", result.labels_ms},           {"posts", result.posts_ms},
+                        {"posts_labeling", result.finish_ms},   {"mapping_total", result.total_ms},
+                        {"write_outputs", write_ms}};
+  if (const PostMap* posts = mapper.posts()) {
+    const PostsReport& r = result.posts;
+    summary["posts"] = {{"boxes", r.boxes},
+                        {"beams_cast", r.beams_cast},
+                        {"map_hits", r.map_hits},
+                        {"depth_fallbacks", r.depth_fallbacks},
+                        {"no_post", r.no_post},
+                        {"posts_placed", r.posts_placed},
+                        {"merged", r.merged},
+                        {"weakened", r.weakened},
+                        {"removed", r.removed},
+                        {"posts_stored", posts->size()},
+                        {"unmatched_detection_rows", result.unmatched_detections},
+                        {"points_labeled", mapper.points_labeled()},
+                        {"points_unlabeled", mapper.points_unlabeled()}};
+  }
   summary["frames_per_s"] = result.total_ms > 0 ? 1000.0 * result.frames_integrated / result.total_ms : 0.0;
   summary["config"] = {{"voxel_m", config.voxel_m},
                        {"max_dt_s", config.max_dt_s},
@@ -129,6 +161,15 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Hyster
                        {"th2", config.hysteresis.th2},
                        {"crop", ToString(config.hysteresis.crop)},
                        {"crop_when", ToString(config.hysteresis.crop_when)},
+                       {"beams", config.posts.beams},
+                       {"box_shrink", config.posts.box_shrink},
+                       {"post_merge_m", config.posts.post_merge_m},
+                       {"post_decay", config.posts.decay},
+                       {"radius_m", config.posts.influence.radius_m},
+                       {"influence", ToString(config.posts.influence.kind)},
+                       {"epsilon_per_m2", config.posts.influence.epsilon_per_m2},
+                       {"score_weight", config.posts.influence.score_weight},
+                       {"min_influence", config.posts.influence.min_influence},
                        {"config_ini", config_text}};
   WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
 }

@@ -19,34 +19,55 @@ double MsSince(Clock::time_point start) {
 
 }  // namespace
 
+MapMethod ParseMapMethod(const std::string& name) {
+  if (name == "hysteresis") return MapMethod::kHysteresis;
+  if (name == "posts") return MapMethod::kPosts;
+  throw UsageError("--method", "expected hysteresis or posts, got '" + name + "'");
+}
+
+const char* ToString(MapMethod method) { return method == MapMethod::kHysteresis ? "hysteresis" : "posts"; }
+
 void Validate(const MapConfig& config) {
   if (!(config.voxel_m > 0.0005 && config.voxel_m < 10)) throw UsageError("--voxel", "must be in (0.0005, 10) m");
   if (!(config.max_dt_s >= 0)) throw UsageError("--max-dt", "must be >= 0 s");
   Validate(config.cloud);
   Validate(config.preselect);
   Validate(config.hysteresis);
+  Validate(config.posts);
 }
 
-HysteresisMapper::HysteresisMapper(const Intrinsics& intrinsics, const MapConfig& config, int num_labels)
+Mapper::Mapper(const Intrinsics& intrinsics, const MapConfig& config, const PoseConfig& poses,
+               std::vector<std::string> label_names)
     : intrinsics_(intrinsics),
       config_(config),
+      poses_(poses),
       map_(config.voxel_m),
-      labels_(num_labels),
-      open_(static_cast<size_t>(num_labels), false),
-      stats_(static_cast<size_t>(num_labels)) {}
+      label_names_(config.method == MapMethod::kHysteresis ? std::move(label_names) : std::vector<std::string>{}),
+      labels_(static_cast<int>(label_names_.size())),
+      open_(label_names_.size(), false),
+      stats_(label_names_.size()) {
+  if (poses.source == "icp") tracker_ = std::make_unique<Tracker>(intrinsics, poses.registration);
+  if (config.method == MapMethod::kPosts) posts_ = std::make_unique<PostMap>(config.posts, config.voxel_m);
+}
 
-FrameReport HysteresisMapper::ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C,
-                                           const Eigen::VectorXf& probabilities) {
+FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const FrameInputs& inputs) {
   FrameReport report;
   report.timestamp = frame.timestamp;
 
-  // Depth to cloud in the camera frame (Sec. III-A).
+  // Place the camera in the world: the given pose or ICP registration.
   auto start = Clock::now();
+  const Eigen::Isometry3d T_W_C = Localize(frame, inputs, report);
+  report.T_W_C = T_W_C;
+  report.register_ms = MsSince(start);
+  if (!report.integrated) return report;
+
+  // Depth to cloud in the camera frame (Escalona et al. Sec. III-A).
+  start = Clock::now();
   BackProject(frame.depth, frame.color, intrinsics_, config_.cloud, points_C_);
   report.points = points_C_.size();
   report.cloud_ms = MsSince(start);
 
-  // Register into the world frame and integrate into the voxel map.
+  // Into the world frame and the voxel map.
   start = Clock::now();
   const Eigen::Isometry3f T_W_C_f = T_W_C.cast<float>();
   pcl::transformPointCloud(points_C_, points_W_, T_W_C_f.matrix());
@@ -54,8 +75,36 @@ FrameReport HysteresisMapper::ProcessFrame(const RgbdImage& frame, const Eigen::
   report.voxels = touched_.size();
   report.integrate_ms = MsSince(start);
 
-  // Hysteresis per label (Algorithm 1): add the frame or collect crops.
+  // Hysteresis label clouds (Algorithm 1).
   start = Clock::now();
+  if (config_.method == MapMethod::kHysteresis && inputs.probabilities) {
+    UpdateLabelClouds(*inputs.probabilities, T_W_C_f, report);
+  }
+  report.labels_ms = MsSince(start);
+
+  // Posts from the detector boxes (posts paper Sec. IV-B).
+  start = Clock::now();
+  if (posts_ && inputs.detections) {
+    report.posts = posts_->AddFrame(map_, frame, T_W_C, intrinsics_, *inputs.detections);
+  }
+  report.posts_ms = MsSince(start);
+  return report;
+}
+
+Eigen::Isometry3d Mapper::Localize(const RgbdImage& frame, const FrameInputs& inputs, FrameReport& report) {
+  if (inputs.T_W_C || !tracker_) {
+    report.integrated = inputs.T_W_C.has_value();
+    return inputs.T_W_C.value_or(Eigen::Isometry3d::Identity());
+  }
+  report.registration = tracker_->Track(frame.timestamp, frame.depth, inputs.prior_T_W_C);
+  // A failed registration keeps the motion prior; by default such a frame is
+  // not integrated, so that it cannot smear the label clouds.
+  report.integrated = !report.registration->fallback || poses_.integrate_failed;
+  return report.registration->T_W_C;
+}
+
+void Mapper::UpdateLabelClouds(const Eigen::VectorXf& probabilities, const Eigen::Isometry3f& T_W_C,
+                               FrameReport& report) {
   std::vector<int> to_crop;
   for (int l = 0; l < labels_.num_labels(); ++l) {
     bool open = open_[l];
@@ -70,59 +119,97 @@ FrameReport HysteresisMapper::ProcessFrame(const RgbdImage& frame, const Eigen::
       to_crop.push_back(l);
     }
   }
-
+  if (to_crop.empty()) return;
   // Crop the leaving labels with the frame's bounding box (Sec. III-C).
-  if (!to_crop.empty()) {
-    const CropRegion region = config_.hysteresis.crop == CropBox::kObb
-                                  ? BoundingRegion(points_C_, T_W_C_f)
-                                  : BoundingRegion(points_W_, Eigen::Isometry3f::Identity());
-    report.points_cropped = labels_.Crop(to_crop, region, map_);
-    for (int l : to_crop) ++stats_[l].crops;
-    report.labels_cropped = static_cast<int>(to_crop.size());
-  }
-  report.labels_ms = MsSince(start);
-  return report;
+  const CropRegion region = config_.hysteresis.crop == CropBox::kObb
+                                ? BoundingRegion(points_C_, T_W_C)
+                                : BoundingRegion(points_W_, Eigen::Isometry3f::Identity());
+  report.points_cropped = labels_.Crop(to_crop, region, map_);
+  for (int l : to_crop) ++stats_[l].crops;
+  report.labels_cropped = static_cast<int>(to_crop.size());
 }
 
-MapResult MapSequence(const Sequence& sequence, const std::string& labels_path, const PoseOptions& poses,
-                      const MapConfig& config, std::unique_ptr<HysteresisMapper>& mapper,
-                      const std::function<void(int, int)>& progress) {
-  Validate(config);
-  const auto run_start = Clock::now();
-  MapResult result;
-  result.frames_total = static_cast<int>(sequence.frames.size());
-  result.unmatched_color = sequence.unmatched_color;
+void Mapper::Finish() {
+  if (!posts_) return;
+  // Every map point takes the label of strongest post influence (Sec. IV-C).
+  std::vector<Eigen::Vector3f> points_W(map_.size());
+  for (uint32_t v = 0; v < map_.size(); ++v) points_W[v] = map_.Position(v);
+  const Labeling labeling = LabelPoints(points_W, *posts_, config_.posts.influence);
+  label_names_ = posts_->labels();
+  labels_ = LabelClouds(static_cast<int>(label_names_.size()));
+  std::vector<std::vector<uint32_t>> members(label_names_.size());
+  for (uint32_t v = 0; v < labeling.labels.size(); ++v) {
+    if (labeling.labels[v] >= 0) members[labeling.labels[v]].push_back(v);
+  }
+  for (size_t l = 0; l < members.size(); ++l) labels_.Add(static_cast<int>(l), members[l], map_);
+  stats_.assign(label_names_.size(), LabelStats{});
+  open_.assign(label_names_.size(), false);
+  points_labeled_ = labeling.labeled;
+  points_unlabeled_ = map_.size() - labeling.labeled;
+}
 
-  // Labels: read, match to frames, preselect and renormalize (Sec. III-B).
-  std::vector<double> frame_times;
-  for (const auto& f : sequence.frames) frame_times.push_back(f.timestamp);
-  const LabelTable table = MatchLabelsToFrames(ReadLabelsCsv(labels_path), labels_path, frame_times,
-                                               sequence.color_timestamps, config.max_dt_s);
-  const Preselection selection = Preselect(table, config.preselect);
-  result.label_names = selection.names;
-  result.ranking = selection.ranking;
+namespace {
 
-  // Poses: ground truth or a trajectory file, interpolated at frame times.
-  Trajectory trajectory;
+/// The pose source's trajectory (ground truth or a file), or empty for ICP.
+Trajectory GivenTrajectory(const Sequence& sequence, const PoseConfig& poses) {
+  if (poses.source == "icp") return {};
   if (poses.source == "groundtruth") {
     if (!sequence.groundtruth) {
       throw InputError(sequence.dir + "/groundtruth.txt", "missing (needed by --poses groundtruth)");
     }
-    trajectory = *sequence.groundtruth;
-  } else {
-    trajectory = ReadTumTrajectory(poses.source);
+    return *sequence.groundtruth;
   }
+  Trajectory trajectory = ReadTumTrajectory(poses.source);
   if (trajectory.empty()) throw InputError(poses.source, "trajectory has no poses");
+  return trajectory;
+}
+
+}  // namespace
+
+MapResult MapSequence(const Sequence& sequence, const MapInputs& inputs, const PoseConfig& poses,
+                      const MapConfig& config, std::unique_ptr<Mapper>& mapper,
+                      const std::function<void(int, int)>& progress) {
+  Validate(config);
+  if (poses.source == "icp") Validate(poses.registration);
+  const auto run_start = Clock::now();
+  MapResult result;
+  result.frames_total = static_cast<int>(sequence.frames.size());
+  result.unmatched_color = sequence.unmatched_color;
+  std::vector<double> frame_times;
+  for (const auto& f : sequence.frames) frame_times.push_back(f.timestamp);
+
+  // Labels: hysteresis reads, matches, preselects and renormalizes the
+  // classifier's probabilities (Sec. III-B); posts reads the detections.
+  Preselection selection;
+  std::vector<std::vector<Detection>> detections;
+  if (config.method == MapMethod::kHysteresis) {
+    const LabelTable table = MatchLabelsToFrames(ReadLabelsCsv(inputs.labels_path), inputs.labels_path, frame_times,
+                                                 sequence.color_timestamps, config.max_dt_s);
+    selection = Preselect(table, config.preselect);
+    result.ranking = selection.ranking;
+  } else {
+    detections = GroupDetectionsByFrame(ReadDetections(inputs.detections_path, sequence.intrinsics), frame_times,
+                                        config.max_dt_s, &result.unmatched_detections);
+  }
+
+  // Poses: a given trajectory interpolated at frame times (frames outside it
+  // are skipped), or ICP with an optional prior trajectory.
+  const Trajectory given = GivenTrajectory(sequence, poses);
+  const Trajectory prior = poses.init_poses.empty() ? Trajectory{} : ReadTumTrajectory(poses.init_poses);
   std::vector<size_t> indices;
-  std::vector<Eigen::Isometry3d> T_W_C;
+  std::vector<FrameInputs> frame_inputs;
   for (size_t i = 0; i < sequence.frames.size(); ++i) {
-    const auto pose = InterpolatePose(trajectory, sequence.frames[i].timestamp, config.max_dt_s);
-    if (!pose) {
-      ++result.frames_without_pose;
-      continue;
+    FrameInputs in;
+    if (!given.empty()) {
+      in.T_W_C = InterpolatePose(given, frame_times[i], config.max_dt_s);
+      if (!in.T_W_C) {
+        ++result.frames_without_pose;
+        continue;
+      }
     }
+    if (!prior.empty()) in.prior_T_W_C = InterpolatePose(prior, frame_times[i], config.max_dt_s);
     indices.push_back(i);
-    T_W_C.push_back(*pose);
+    frame_inputs.push_back(in);
   }
   if (indices.empty()) {
     throw InputError(poses.source == "groundtruth" ? sequence.dir + "/groundtruth.txt" : poses.source,
@@ -130,25 +217,48 @@ MapResult MapSequence(const Sequence& sequence, const std::string& labels_path, 
   }
 
   // The per-frame loop; decoding runs ahead on a second thread.
-  mapper = std::make_unique<HysteresisMapper>(sequence.intrinsics, config, static_cast<int>(selection.names.size()));
+  mapper = std::make_unique<Mapper>(sequence.intrinsics, config, poses, selection.names);
   FramePrefetcher prefetch(sequence.frames, indices, sequence.intrinsics);
   const int total = static_cast<int>(indices.size());
+  Eigen::VectorXf probabilities;
   for (int n = 0; n < total; ++n) {
     auto wait_start = Clock::now();
     std::optional<RgbdImage> frame = prefetch.Next();
     result.decode_wait_ms += MsSince(wait_start);
     if (!frame) throw Error("internal: decoder stopped early");
     const size_t i = indices[n];
-    const Eigen::VectorXf p = selection.normalized.row(static_cast<Eigen::Index>(i)).transpose();
-    const FrameReport report = mapper->ProcessFrame(*frame, T_W_C[n], p);
+    FrameInputs& in = frame_inputs[n];
+    if (config.method == MapMethod::kHysteresis) {
+      probabilities = selection.normalized.row(static_cast<Eigen::Index>(i)).transpose();
+      in.probabilities = &probabilities;
+    } else {
+      in.detections = &detections[i];
+    }
+    const FrameReport report = mapper->ProcessFrame(*frame, in);
+    result.register_ms += report.register_ms;
     result.cloud_ms += report.cloud_ms;
     result.integrate_ms += report.integrate_ms;
     result.labels_ms += report.labels_ms;
-    result.poses.push_back({frame->timestamp, T_W_C[n]});
-    result.profile.push_back({frame->timestamp, p, mapper->cycle_open()});
-    ++result.frames_integrated;
+    result.posts_ms += report.posts_ms;
+    result.posts += report.posts;
+    if (report.registration) {
+      result.registration.push_back(*report.registration);
+      result.frames_failed_registration += report.registration->fallback;
+    }
+    if (report.integrated) {
+      ++result.frames_integrated;
+      result.poses.push_back({frame->timestamp, report.T_W_C});
+      if (config.method == MapMethod::kHysteresis) {
+        result.profile.push_back({frame->timestamp, probabilities, mapper->cycle_open()});
+      }
+    } else {
+      ++result.frames_skipped_failed;
+    }
     if (progress) progress(n + 1, total);
   }
+  const auto finish_start = Clock::now();
+  mapper->Finish();
+  result.finish_ms = MsSince(finish_start);
   result.total_ms = MsSince(run_start);
   return result;
 }

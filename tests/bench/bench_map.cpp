@@ -56,10 +56,13 @@ int main(int argc, char** argv) {
   std::vector<double> fps, integrate_ms, labels_ms;
   size_t voxels = 0;
   for (int r = 0; r < reps; ++r) {
-    std::unique_ptr<semap::HysteresisMapper> mapper;
+    std::unique_ptr<semap::Mapper> mapper;
+    semap::PoseConfig poses;
+    poses.source = "groundtruth";
+    semap::MapInputs inputs;
+    inputs.labels_path = dir + "/labels.csv";
     start = std::chrono::steady_clock::now();
-    const semap::MapResult result =
-        semap::MapSequence(sequence, dir + "/labels.csv", semap::PoseOptions{"groundtruth"}, config, mapper);
+    const semap::MapResult result = semap::MapSequence(sequence, inputs, poses, config, mapper);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     fps.push_back(result.frames_integrated / s);
     integrate_ms.push_back((result.cloud_ms + result.integrate_ms) / result.frames_integrated);

@@ -1,6 +1,7 @@
 // The files of a `semap map` result: per-label clouds, the merged labeled
-// map, classes.txt, poses.txt, labels_selected.csv, profile.csv and
-// summary.json. Every file is written atomically into an OutputDir.
+// map, classes.txt, poses.txt and summary.json; labels_selected.csv and
+// profile.csv (hysteresis), posts.pcd and posts.csv (posts),
+// registration.csv (ICP). Every file is written atomically into an OutputDir.
 #pragma once
 
 #include <array>
@@ -17,7 +18,7 @@ std::array<uint8_t, 3> PaletteColor(int label);
 
 /// Writes everything but the configuration file. `config_text` is the
 /// configuration as written to config.ini, embedded in summary.json.
-void WriteMapOutputs(const OutputDir& out, const MapResult& result, const HysteresisMapper& mapper,
-                     const MapConfig& config, const std::string& config_text);
+void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper& mapper,
+                     const MapConfig& config, const PoseConfig& poses, const std::string& config_text);
 
 }  // namespace semap
