@@ -1,11 +1,184 @@
-// TEMPORARY development placeholder, replaced by the real subcommand.
+// semap grid: projects the map of a `semap map` output directory to a 2D
+// occupancy grid (ROS map_server files) and labels its occupied cells by the
+// influence of the map's posts placed on the grid by 2D beams (Sec. IV-B,
+// IV-D, Appendix A of the posts paper).
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
 #include "cli.hpp"
+#include "semap/atomic_file.hpp"
+#include "semap/error.hpp"
+#include "semap/export.hpp"
+#include "semap/grid.hpp"
+#include "semap/metrics.hpp"
+#include "semap/posts.hpp"
+#include "semap/trajectory.hpp"
 
 namespace semap::cli {
 
-int RunGrid(int, char**) {
-  PrintError("not built yet");
-  return kRuntimeError;
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kExamples =
+    "  semap map seq --method posts --out out/seq && semap grid out/seq\n"
+    "  semap grid out/seq --resolution 0.02 --z-min 0.05 --z-max 1.8 --out out/seq_grid\n"
+    "  semap grid out/seq --posts-2d project --radius 0.3 --influence gaussian\n";
+
+struct PlacedPosts {
+  std::vector<Post2D> posts;
+  int beam_hits = 0;    ///< posts moved to the first occupied cell of a 2D beam
+  int projected = 0;    ///< posts kept at their own x-y (no pose or no hit)
+};
+
+/// Sec. IV-B in 2D: a beam from the robot position (the pose at the post's
+/// frame) towards the post, walked over the grid; the first occupied cell
+/// becomes the 2D post. Without a pose or a hit the post's own x-y is used.
+PlacedPosts PlacePosts(const OccupancyGrid& grid, const std::vector<PostRecord>& records,
+                       const std::vector<int>& class_of, const Trajectory& poses, bool beams,
+                       double slack_m) {
+  PlacedPosts out;
+  for (size_t i = 0; i < records.size(); ++i) {
+    const PostRecord& r = records[i];
+    Post2D post;
+    post.position_W = r.position_W.head<2>().cast<double>();
+    post.label = class_of[i];
+    post.weight = r.score_mean * r.strength;
+    const auto T_W_C = beams && !poses.empty() ? InterpolatePose(poses, r.timestamp, 0.05) : std::nullopt;
+    bool hit = false;
+    if (T_W_C) {
+      const Eigen::Vector2d robot = T_W_C->translation().head<2>();
+      const Eigen::Vector2d to_post = post.position_W - robot;
+      if (to_post.norm() > 1e-6) {
+        const auto cell =
+            CastBeam2D(grid, robot, std::atan2(to_post.y(), to_post.x()), to_post.norm() + slack_m);
+        if (cell) {
+          post.position_W = grid.CenterOf(*cell);
+          hit = true;
+        }
+      }
+    }
+    ++(hit ? out.beam_hits : out.projected);
+    out.posts.push_back(post);
+  }
+  return out;
+}
+
+}  // namespace
+
+int RunGrid(int argc, char** argv) {
+  const Command command{"grid", "semap grid MAP_OUT_DIR [options]", kExamples};
+  std::string map_dir, out_dir, posts_2d = "beam", influence = "linear";
+  GridConfig grid_config;
+  InfluenceConfig influence_config;
+  influence_config.radius_m = 0.25;
+  double slack_m = 0.5;
+  po::options_description options("Grid options");
+  options.add_options()
+      ("map-dir", po::value(&map_dir)->required()->value_name("DIR"),
+       "output directory of semap map (cloud.pcd or map.pcd, classes.txt, poses.txt, posts.csv)")
+      ("out", po::value(&out_dir)->value_name("DIR"), "output directory [default: MAP_OUT_DIR/grid]")
+      ("resolution", po::value(&grid_config.resolution_m)->default_value(grid_config.resolution_m),
+       "cell size [m]")
+      ("z-min", po::value(&grid_config.z_min_m)->default_value(grid_config.z_min_m),
+       "map points from this height up are obstacles; below it they are floor (free) [m]")
+      ("z-max", po::value(&grid_config.z_max_m)->default_value(grid_config.z_max_m),
+       "map points above this height are ignored [m]")
+      ("posts-2d", po::value(&posts_2d)->default_value(posts_2d),
+       "2D posts: 'beam' (first occupied cell on the beam from the pose at the post's frame towards it) "
+       "or 'project' (the post's own x-y)")
+      ("beam-slack", po::value(&slack_m)->default_value(slack_m),
+       "the 2D beam walks this far past the 3D post [m]")
+      ("radius", po::value(&influence_config.radius_m)->default_value(influence_config.radius_m),
+       "influence radius D of a post on the grid [m]")
+      ("influence", po::value(&influence)->default_value(influence), "linear or gaussian (Sec. IV-C)")
+      ("epsilon", po::value(&influence_config.epsilon_per_m2)->default_value(influence_config.epsilon_per_m2),
+       "epsilon of the gaussian influence [1/m^2]")
+      ("score-weight", po::bool_switch(&influence_config.score_weight),
+       "weight each post by its mean score x strength")
+      ("min-influence", po::value(&influence_config.min_influence)->default_value(influence_config.min_influence),
+       "cells below this influence stay unlabeled");
+  po::positional_options_description positional;
+  positional.add("map-dir", 1);
+  po::variables_map vm;
+  if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
+  influence_config.kind = ParseInfluenceKind(influence);
+  if (posts_2d != "beam" && posts_2d != "project") throw UsageError("--posts-2d", "expected 'beam' or 'project'");
+  if (!(slack_m >= 0.0)) throw UsageError("--beam-slack", "must be >= 0");
+  Validate(grid_config);
+  Validate(influence_config);
+  if (out_dir.empty()) out_dir = (fs::path(map_dir) / "grid").string();
+  if (!fs::is_directory(map_dir)) throw InputError(map_dir, "not a directory");
+
+  // 1. Inputs: the registered map (cloud.pcd, all voxels, when the method
+  //    wrote it; else the labeled map.pcd), its classes, poses and posts.
+  std::string map_path = (fs::path(map_dir) / "cloud.pcd").string();
+  if (!fs::exists(map_path)) map_path = (fs::path(map_dir) / "map.pcd").string();
+  pcl::PointCloud<pcl::PointXYZ> map;
+  LoadCloud(map_path, map);
+  std::vector<Eigen::Vector3f> points_W;
+  points_W.reserve(map.size());
+  for (const auto& p : map) points_W.emplace_back(p.x, p.y, p.z);
+  std::vector<std::string> classes;
+  const fs::path classes_path = fs::path(map_dir) / "classes.txt";
+  if (fs::exists(classes_path)) classes = ReadClassList(classes_path.string());
+  Trajectory poses;
+  const fs::path poses_path = fs::path(map_dir) / "poses.txt";
+  if (fs::exists(poses_path)) poses = ReadTumTrajectory(poses_path.string());
+  std::vector<PostRecord> records;
+  const fs::path posts_path = fs::path(map_dir) / "posts.csv";
+  if (fs::exists(posts_path)) records = ReadPostsCsv(posts_path.string());
+  std::vector<int> class_of;
+  for (const PostRecord& r : records) {
+    auto it = std::find(classes.begin(), classes.end(), r.label);
+    if (it == classes.end()) it = classes.insert(classes.end(), r.label);
+    class_of.push_back(static_cast<int>(it - classes.begin()));
+  }
+
+  // 2. Occupancy grid, 2D posts, grid labeling.
+  const OccupancyGrid grid = BuildOccupancyGrid(points_W, grid_config);
+  if (grid.width == 0) throw InputError(map_path, "no map points below --z-max: empty grid");
+  const PlacedPosts placed = PlacePosts(grid, records, class_of, poses, posts_2d == "beam", slack_m);
+  const GridLabeling labeling = LabelGrid(grid, placed.posts, influence_config);
+
+  // 3. Outputs, assembled in a staging directory.
+  OutputDir out(out_dir);
+  SaveMapServer(out.Path("grid.pgm"), out.Path("grid.yaml"), grid);
+  SaveLabelPng(out.Path("labels.png"), grid, labeling, classes);
+  SaveLabelPgm(out.Path("labels.pgm"), grid, labeling, classes.size());
+  std::ostringstream class_text;
+  for (const std::string& c : classes) class_text << c << "\n";
+  WriteTextAtomic(out.Path("classes.txt"), class_text.str());
+  size_t occupied = 0, free = 0;
+  for (int8_t v : grid.cells) {
+    occupied += v == OccupancyGrid::kOccupied;
+    free += v == OccupancyGrid::kFree;
+  }
+  nlohmann::json summary;
+  summary["map_dir"] = map_dir;
+  summary["map_cloud"] = map_path;
+  summary["grid"] = {{"width", grid.width},          {"height", grid.height},
+                     {"resolution_m", grid.resolution_m}, {"origin_m", {grid.origin_m.x(), grid.origin_m.y()}},
+                     {"occupied_cells", occupied},   {"free_cells", free}};
+  summary["posts"] = {{"read", records.size()}, {"beam_hits", placed.beam_hits}, {"projected", placed.projected}};
+  summary["labeled_cells"] = labeling.labeled;
+  summary["config"] = {{"z_min_m", grid_config.z_min_m},       {"z_max_m", grid_config.z_max_m},
+                       {"posts_2d", posts_2d},                  {"radius_m", influence_config.radius_m},
+                       {"influence", ToString(influence_config.kind)}, {"epsilon_per_m2", influence_config.epsilon_per_m2},
+                       {"score_weight", influence_config.score_weight}, {"min_influence", influence_config.min_influence}};
+  WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
+  out.Commit();
+  std::printf("grid %d x %d cells at %.3f m: %zu occupied, %zu free; %zu posts (%d by 2D beam, %d projected); "
+              "%zu cells labeled\n",
+              grid.width, grid.height, grid.resolution_m, occupied, free, records.size(), placed.beam_hits,
+              placed.projected, labeling.labeled);
+  std::printf("outputs in %s (grid.pgm, grid.yaml, labels.png, labels.pgm, classes.txt, summary.json)\n",
+              out_dir.c_str());
+  return kOk;
 }
 
 }  // namespace semap::cli

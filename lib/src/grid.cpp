@@ -12,6 +12,7 @@
 
 #include "semap/atomic_file.hpp"
 #include "semap/error.hpp"
+#include "semap/map_output.hpp"
 
 namespace semap {
 namespace {
@@ -335,20 +336,9 @@ GridLabeling LabelGrid(const OccupancyGrid& grid, const std::vector<Post2D>& pos
 }
 
 Eigen::Vector3i ClassColorBgr(int index) {
-  static const int kPalette[][3] = {  // RGB
-      {230, 25, 75},  {60, 180, 75},   {255, 225, 25}, {0, 130, 200},   {245, 130, 48},  {145, 30, 180},
-      {70, 240, 240}, {240, 50, 230},  {210, 245, 60}, {250, 190, 212}, {0, 128, 128},   {220, 190, 255},
-      {170, 110, 40}, {255, 250, 200}, {128, 0, 0},    {170, 255, 195}, {128, 128, 0},   {255, 215, 180},
-      {0, 0, 128},    {128, 128, 128}};
-  constexpr int kCount = sizeof(kPalette) / sizeof(kPalette[0]);
   if (index < 0) return {0, 0, 0};
-  if (index < kCount) return {kPalette[index][2], kPalette[index][1], kPalette[index][0]};
-  // Beyond the palette: golden-ratio hues.
-  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(static_cast<int>(std::fmod(index * 0.618033988749895, 1.0) * 180), 200, 230));
-  cv::Mat bgr;
-  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
-  const cv::Vec3b v = bgr.at<cv::Vec3b>(0, 0);
-  return {v[0], v[1], v[2]};
+  const auto rgb = PaletteColor(index);  // the colors of map.ply
+  return {rgb[2], rgb[1], rgb[0]};
 }
 
 void SaveLabelPng(const std::string& path, const OccupancyGrid& grid, const GridLabeling& labeling,

@@ -138,7 +138,7 @@ void SaveLabelPng(const std::string& path, const OccupancyGrid& grid, const Grid
 void SaveLabelPgm(const std::string& path, const OccupancyGrid& grid, const GridLabeling& labeling,
                   size_t num_classes);
 
-/// Color of class `index` (fixed palette, BGR order as OpenCV).
+/// Color of class `index`: the palette of map.ply (PaletteColor), BGR order.
 Eigen::Vector3i ClassColorBgr(int index);
 
 }  // namespace semap
