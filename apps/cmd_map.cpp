@@ -8,6 +8,7 @@
 #include "semap/error.hpp"
 #include "semap/map_output.hpp"
 #include "semap/pipeline.hpp"
+#include "semap/posts_pipeline.hpp"
 
 namespace semap::cli {
 
@@ -19,7 +20,8 @@ constexpr const char* kExamples =
     "  semap map data/sample --out out/sample\n"
     "  semap map rgbd_dataset_freiburg1_desk --camera fr1 --poses groundtruth --out out/desk\n"
     "  semap map seq --out out/seq --top-n 10 --drop \"web site\" --th1 0.5 --th2 0.3 --crop obb\n"
-    "  semap map seq --out out/seq2 --config out/seq/config.ini --crop-when always\n";
+    "  semap map seq --out out/seq2 --config out/seq/config.ini --crop-when always\n"
+    "  semap map seq --method posts --out out/seq_posts --beams 3 --influence gaussian\n";
 
 /// Camera: --camera preset, else camera.yaml; single flags override fields.
 std::optional<Intrinsics> CameraFromFlags(const po::variables_map& vm, const std::string& sequence_dir) {
@@ -42,6 +44,42 @@ std::optional<Intrinsics> CameraFromFlags(const po::variables_map& vm, const std
   if (vm.count("depth-scale")) k.depth_scale = vm["depth-scale"].as<double>();
   Validate(k);
   return k;
+}
+
+/// semap map --method posts: the posts pipeline and its outputs.
+int RunMapPosts(const po::variables_map& vm, const std::string& sequence_dir, const std::string& out_dir,
+                const std::string& poses, const std::string& detections_path, const MapConfig& config,
+                const PostsConfig& posts_config) {
+  Validate(posts_config);
+  SequenceOptions sequence_options;
+  sequence_options.max_dt_s = config.max_dt_s;
+  sequence_options.intrinsics = CameraFromFlags(vm, sequence_dir);
+  const Sequence sequence = OpenSequence(sequence_dir, sequence_options);
+  if (!fs::exists(detections_path)) {
+    throw InputError(detections_path, "missing (detections.csv, or give --detections FILE)");
+  }
+  OutputDir out(out_dir);
+  Progress progress("frames", static_cast<int>(sequence.frames.size()), vm["quiet"].as<bool>());
+  std::unique_ptr<PostsMapper> mapper;
+  const PostsMapResult result = MapSequencePosts(sequence, detections_path, PoseOptions{poses}, config, posts_config,
+                                                 mapper, [&](int done, int) { progress.Update(done); });
+  progress.Finish();
+  const std::string config_text = ConfigText(vm, {"config", "help", "quiet"});
+  WritePostsMapOutputs(out, result, *mapper, config, posts_config, config_text);
+  WriteTextAtomic(out.Path("config.ini"), config_text);
+  out.Commit();
+
+  const PostsReport& r = result.posts;
+  std::cout << "semap map --method posts: " << result.frames_integrated << " frames ("
+            << result.frames_without_pose << " without pose skipped), " << mapper->map().size() << " voxels\n"
+            << "  boxes " << r.boxes << ", beams cast " << r.beams_cast << " (map hits " << r.map_hits
+            << ", depth fallbacks " << r.depth_fallbacks << ", no post " << r.no_post << ")\n"
+            << "  posts placed " << r.posts_placed << ", merged " << r.merged << ", removed " << r.removed
+            << ", stored " << mapper->posts().size() << "\n"
+            << "  points labeled " << result.labeling.labeled << ", unlabeled "
+            << mapper->map().size() - result.labeling.labeled << "\n";
+  std::cout << "outputs in " << out.final_dir() << "/ (map.pcd, map.ply, labels/, posts.pcd, posts.csv, summary.json)\n";
+  return kOk;
 }
 
 }  // namespace
@@ -85,6 +123,34 @@ int RunMap(int argc, char** argv) {
       ("max-depth", po::value(&config.cloud.max_depth_m)->default_value(config.cloud.max_depth_m), "[m]")
       ("max-dt", po::value(&config.max_dt_s)->default_value(config.max_dt_s),
        "time window matching depth, labels and poses to color frames [s]");
+  // --method posts (issue 4): detections.csv boxes become posts.
+  std::string method = "hysteresis", detections_path, influence = "linear";
+  PostsConfig posts_config;
+  po::options_description posts_options("posts method options (--method posts)");
+  posts_options.add_options()
+      ("method", po::value(&method)->default_value(method),
+       "hysteresis (labels.csv, Escalona et al.) or posts (detections.csv boxes -> posts -> influence)")
+      ("detections", po::value(&detections_path)->value_name("FILE"), "detector boxes [SEQ/detections.csv]")
+      ("beams", po::value(&posts_config.beams)->default_value(posts_config.beams),
+       "K: a K x K grid of beams per box (1 = the box centre)")
+      ("box-shrink", po::value(&posts_config.box_shrink)->default_value(posts_config.box_shrink),
+       "share of the box width/height trimmed on each side for K > 1")
+      ("max-range", po::value(&posts_config.max_range_m)->default_value(posts_config.max_range_m),
+       "beam walk length before falling back to the frame's depth [m]")
+      ("post-merge", po::value(&posts_config.post_merge_m)->default_value(posts_config.post_merge_m),
+       "merge same-label posts closer than this; 0 = one voxel [m]")
+      ("post-decay", po::value(&posts_config.decay)->default_value(posts_config.decay),
+       "strength a post loses per unsupported observation (0 = keep all posts)")
+      ("radius", po::value(&posts_config.influence.radius_m)->default_value(posts_config.influence.radius_m),
+       "influence radius D [m]")
+      ("influence", po::value(&influence)->default_value(influence), "linear or gaussian (Sec. IV-C)")
+      ("epsilon", po::value(&posts_config.influence.epsilon_per_m2)->default_value(posts_config.influence.epsilon_per_m2),
+       "epsilon of the gaussian influence [1/m^2]")
+      ("score-weight", po::bool_switch(&posts_config.influence.score_weight),
+       "weight each post's influence by its mean score")
+      ("min-influence", po::value(&posts_config.influence.min_influence)->default_value(posts_config.influence.min_influence),
+       "points below this influence stay unlabeled");
+  options.add(posts_options);
   po::positional_options_description positional;
   positional.add("sequence", 1);
   po::variables_map vm;
@@ -96,6 +162,12 @@ int RunMap(int argc, char** argv) {
   config.hysteresis.crop = ParseCropBox(crop);
   config.hysteresis.crop_when = ParseCropWhen(crop_when);
   Validate(config);
+  if (method == "posts") {
+    posts_config.influence.kind = ParseInfluenceKind(influence);
+    if (detections_path.empty()) detections_path = (fs::path(sequence_dir) / "detections.csv").string();
+    return RunMapPosts(vm, sequence_dir, out_dir, poses, detections_path, config, posts_config);
+  }
+  if (method != "hysteresis") throw UsageError("--method", "expected 'hysteresis' or 'posts'");
   if (labels_path.empty()) labels_path = (fs::path(sequence_dir) / "labels.csv").string();
 
   SequenceOptions sequence_options;

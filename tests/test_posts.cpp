@@ -35,8 +35,8 @@ RgbdImage Frame(double timestamp, uint16_t depth_mm) {
   return frame;
 }
 
-Detection Box(const std::string& label, float score, float x_min, float y_min, float x_max, float y_max) {
-  Detection d;
+BoxDetection Box(const std::string& label, float score, float x_min, float y_min, float x_max, float y_max) {
+  BoxDetection d;
   d.label = label;
   d.score = score;
   d.x_min = x_min;
@@ -88,7 +88,7 @@ TEST(Posts, CastBeamStopsAtFirstOccupiedVoxel) {
 }
 
 TEST(Posts, BeamPixelsCentreAndGrid) {
-  const Detection box = Box("a", 1, 0, 0, 100, 50);
+  const BoxDetection box = Box("a", 1, 0, 0, 100, 50);
   const auto one = BeamPixels(box, 1, 0.25);
   ASSERT_EQ(one.size(), 1u);
   EXPECT_EQ(one[0], Eigen::Vector2d(50, 25));
@@ -105,7 +105,7 @@ TEST(Posts, AddFramePlacesPostsByHitFallbackAndCountsMisses) {
   PostsConfig config;
   PostMap posts(config, map.voxel_m());
   // Box centre (31.5, 23.5) is the principal point: the beam runs along +z.
-  const Detection centre = Box("chair", 0.8f, 21.5f, 13.5f, 41.5f, 33.5f);
+  const BoxDetection centre = Box("chair", 0.8f, 21.5f, 13.5f, 41.5f, 33.5f);
   PostsReport r = posts.AddFrame(map, Frame(1.0, 0), CameraPose(), k, {centre});
   EXPECT_EQ(r.beams_cast, 1);
   EXPECT_EQ(r.map_hits, 1);
@@ -180,8 +180,8 @@ TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
   PostMap posts(config, 0.1);
   posts.AddPost({0.05f, 0.05f, 1.0f}, posts.LabelIndex("chair"), 0.9f, 0);  // centre pixel, 1 m
   posts.AddPost({0.05f, 0.05f, -1.0f}, posts.LabelIndex("chair"), 0.9f, 0);  // behind the camera
-  const Detection chair = Box("chair", 0.8f, 20, 15, 44, 33);  // centre (32, 24)
-  const Detection cup = Box("cup", 0.8f, 20, 15, 44, 33);
+  const BoxDetection chair = Box("chair", 0.8f, 20, 15, 44, 33);  // centre (32, 24)
+  const BoxDetection cup = Box("cup", 0.8f, 20, 15, 44, 33);
 
   // Seen at the right depth, no detection: weakened to 0.5.
   PostsReport r = posts.AddFrame(empty, Frame(1.0, 1000), CameraPose(), k, {});

@@ -80,7 +80,7 @@ std::vector<DetectionRow> ReadDetections(const std::string& path, const Intrinsi
     row.line = line_no;
     row.timestamp = ParseNumber(fields[0], "timestamp", path, line_no);
     if (!std::isfinite(row.timestamp)) throw InputError(path, line_no, "timestamp is not finite");
-    Detection& d = row.detection;
+    BoxDetection& d = row.detection;
     d.label = fields[1];
     if (d.label.empty()) throw InputError(path, line_no, "label is empty");
     d.score = ParseScore(fields[2], "score", path, line_no);
@@ -116,10 +116,10 @@ std::vector<DetectionRow> ReadDetections(const std::string& path, const Intrinsi
   return rows;
 }
 
-std::vector<std::vector<Detection>> GroupDetectionsByFrame(const std::vector<DetectionRow>& rows,
+std::vector<std::vector<BoxDetection>> GroupDetectionsByFrame(const std::vector<DetectionRow>& rows,
                                                            const std::vector<double>& frame_timestamps,
                                                            double max_dt_s, int* unmatched) {
-  std::vector<std::vector<Detection>> frames(frame_timestamps.size());
+  std::vector<std::vector<BoxDetection>> frames(frame_timestamps.size());
   int missed = 0;
   for (const DetectionRow& row : rows) {
     const auto it = std::lower_bound(frame_timestamps.begin(), frame_timestamps.end(), row.timestamp);

@@ -122,7 +122,7 @@ int64_t CastBeam(const VoxelMap& map_W, const Eigen::Vector3d& origin_W, const E
   }
 }
 
-std::vector<Eigen::Vector2d> BeamPixels(const Detection& box, int beams, double box_shrink) {
+std::vector<Eigen::Vector2d> BeamPixels(const BoxDetection& box, int beams, double box_shrink) {
   std::vector<Eigen::Vector2d> pixels;
   if (beams <= 1) {
     pixels.emplace_back(0.5 * (box.x_min + box.x_max), 0.5 * (box.y_min + box.y_max));
@@ -251,7 +251,7 @@ void PostMap::RemovePost(uint32_t i) {
 }
 
 void PostMap::Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& k,
-                    const std::vector<Detection>& detections, PostsReport& report) {
+                    const std::vector<BoxDetection>& detections, PostsReport& report) {
   // Sec. IV: a post this frame looks at (inside the image, and the depth
   // there agrees with the post's depth) whose label no detection box covering
   // it supports loses strength; below remove_below it is removed.
@@ -267,7 +267,7 @@ void PostMap::Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, cons
     const double z = DepthAt(frame.depth, k, u, v, config_.min_depth_m, config_.max_depth_m);
     if (z <= 0.0 || std::abs(z - p_C.z()) > config_.depth_tolerance_m) continue;
     bool supported = false;
-    for (const Detection& d : detections) {
+    for (const BoxDetection& d : detections) {
       if (u >= d.x_min && u <= d.x_max && v >= d.y_min && v <= d.y_max) {
         const auto it = label_index_.find(d.label);
         if (it != label_index_.end() && it->second == post.label) {
@@ -287,7 +287,7 @@ void PostMap::Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, cons
 }
 
 PostsReport PostMap::AddFrame(const VoxelMap& map_W, const RgbdImage& frame, const Eigen::Isometry3d& T_W_C,
-                              const Intrinsics& k, const std::vector<Detection>& detections) {
+                              const Intrinsics& k, const std::vector<BoxDetection>& detections) {
   PostsReport report;
   const uint32_t frame_index = static_cast<uint32_t>(frame_timestamps_.size());
   frame_timestamps_.push_back(frame.timestamp);
@@ -296,7 +296,7 @@ PostsReport PostMap::AddFrame(const VoxelMap& map_W, const RgbdImage& frame, con
   // 2. Beam casting (Sec. IV-B): each beam's first occupied voxel, else the
   //    frame's depth at the pixel, becomes a post; 3. merge (Sec. IV-E).
   const Eigen::Vector3d origin_W = T_W_C.translation();
-  for (const Detection& d : detections) {
+  for (const BoxDetection& d : detections) {
     ++report.boxes;
     const uint16_t label = LabelIndex(d.label);
     std::vector<std::pair<uint16_t, float>> alternatives;

@@ -17,8 +17,9 @@ struct ScoredLabel {
   float score = 0.0f;  ///< detector confidence, >= 0 (need not be <= 1)
 };
 
-/// One detector box.
-struct Detection {
+/// One detector box. (Not semap::Detection: that name is the synthetic
+/// detector's output in synth.hpp.)
+struct BoxDetection {
   std::string label;
   float score = 0.0f;                    ///< >= 0
   float x_min = 0, y_min = 0;            ///< [px], 0 <= x_min < x_max <= width
@@ -30,7 +31,7 @@ struct Detection {
 struct DetectionRow {
   double timestamp = 0.0;  ///< [s]
   int line = 0;            ///< 1-based line in the file
-  Detection detection;
+  BoxDetection detection;
 };
 
 /// Reads detections.csv. Throws InputError with file and line on a missing
@@ -42,7 +43,7 @@ std::vector<DetectionRow> ReadDetections(const std::string& path, const Intrinsi
 /// Detections of each frame: result[i] holds the rows whose timestamp is
 /// nearest to frame_timestamps[i] (sorted ascending) within `max_dt_s`.
 /// Rows matching no frame are counted in `unmatched` (when given).
-std::vector<std::vector<Detection>> GroupDetectionsByFrame(const std::vector<DetectionRow>& rows,
+std::vector<std::vector<BoxDetection>> GroupDetectionsByFrame(const std::vector<DetectionRow>& rows,
                                                            const std::vector<double>& frame_timestamps,
                                                            double max_dt_s = 0.02,
                                                            int* unmatched = nullptr);

@@ -1,5 +1,5 @@
 // The posts method (Sec. IV-B, IV-E, IV-F of "An Efficient Probability-Based
-// Method of Fusing Mapping Data with Neural Network Object Detection Labels"):
+// Method of Fusing Mapping Data with Neural Network Object BoxDetection Labels"):
 // every detector box casts beams from the camera centre into the voxel map of
 // the world frame W; the first occupied voxel becomes a post (position, label,
 // score). Same-label posts closer than post_merge_m are merged; posts that later
@@ -74,7 +74,7 @@ int64_t CastBeam(const VoxelMap& map_W, const Eigen::Vector3d& origin_W, const E
 
 /// Pixels (u, v) of the beams of a box: the centre for K = 1, else a K x K
 /// grid of cell centres of the box trimmed by box_shrink on each side.
-std::vector<Eigen::Vector2d> BeamPixels(const Detection& box, int beams, double box_shrink);
+std::vector<Eigen::Vector2d> BeamPixels(const BoxDetection& box, int beams, double box_shrink);
 
 class PostMap {
  public:
@@ -86,7 +86,7 @@ class PostMap {
   /// this frame observes without support, then beam casting and merging of the
   /// frame's detections.
   PostsReport AddFrame(const VoxelMap& map_W, const RgbdImage& frame, const Eigen::Isometry3d& T_W_C,
-                       const Intrinsics& intrinsics, const std::vector<Detection>& detections);
+                       const Intrinsics& intrinsics, const std::vector<BoxDetection>& detections);
 
   const std::vector<Post>& posts() const { return posts_; }
   size_t size() const { return posts_.size(); }
@@ -113,7 +113,7 @@ class PostMap {
   uint64_t CellKey(const Eigen::Vector3f& p_W) const;
   void RemovePost(uint32_t i);
   void Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& intrinsics,
-             const std::vector<Detection>& detections, PostsReport& report);
+             const std::vector<BoxDetection>& detections, PostsReport& report);
 
   PostsConfig config_;
   double merge_m_;
