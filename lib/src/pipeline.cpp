@@ -181,7 +181,7 @@ MapResult MapSequence(const Sequence& sequence, const MapInputs& inputs, const P
   // Labels: hysteresis reads, matches, preselects and renormalizes the
   // classifier's probabilities (Sec. III-B); posts reads the detections.
   Preselection selection;
-  std::vector<std::vector<Detection>> detections;
+  std::vector<std::vector<BoxDetection>> detections;
   if (config.method == MapMethod::kHysteresis) {
     const LabelTable table = MatchLabelsToFrames(ReadLabelsCsv(inputs.labels_path), inputs.labels_path, frame_times,
                                                  sequence.color_timestamps, config.max_dt_s);

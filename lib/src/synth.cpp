@@ -236,7 +236,7 @@ std::vector<double> SimulateClassifier(const SynthScene& scene, const ClassVisib
   return logits;
 }
 
-std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat& objects,
+std::vector<BoxDetection> SimulateDetections(const SynthScene& scene, const cv::Mat& objects,
                                           std::mt19937_64& rng) {
   const int n = static_cast<int>(scene.objects.size());
   const double image_pixels = static_cast<double>(objects.rows) * objects.cols;
@@ -255,13 +255,13 @@ std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat
   std::normal_distribution<double> gauss(0.0, 1.0);
   const float x_max_image = static_cast<float>(objects.cols - 1);
   const float y_max_image = static_cast<float>(objects.rows - 1);
-  auto clamp_box = [&](Detection& d) {
+  auto clamp_box = [&](BoxDetection& d) {
     d.x_min = std::clamp(d.x_min, 0.0f, x_max_image), d.x_max = std::clamp(d.x_max, 0.0f, x_max_image);
     d.y_min = std::clamp(d.y_min, 0.0f, y_max_image), d.y_max = std::clamp(d.y_max, 0.0f, y_max_image);
     if (d.x_min > d.x_max) std::swap(d.x_min, d.x_max);
     if (d.y_min > d.y_max) std::swap(d.y_min, d.y_max);
   };
-  std::vector<Detection> detections;
+  std::vector<BoxDetection> detections;
   const double min_pixels = std::max(30.0, 0.002 * image_pixels);
   for (int o = 0; o < n; ++o) {
     // Draw every random number for every object, so that one object's
@@ -272,7 +272,7 @@ std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat
     const double fraction = count[o] / image_pixels;
     const double p_miss = 0.08 + 0.5 * std::exp(-fraction / 0.01);
     if (r_miss < p_miss) continue;
-    Detection d;
+    BoxDetection d;
     d.label = scene.classes[scene.objects[o].label];
     double score = 0.5 + 0.35 * std::min(1.0, fraction / 0.05) + 0.08 * r_score;
     for (const auto& [from, to] : kDetectorSwaps) {
@@ -293,7 +293,7 @@ std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat
   }
   // Occasional false positive: a random class in a random box.
   if (uniform(rng) < 0.25 && scene.classes.size() > 1) {
-    Detection d;
+    BoxDetection d;
     const int label = 1 + static_cast<int>(uniform(rng) * (scene.classes.size() - 1)) %
                               static_cast<int>(scene.classes.size() - 1);
     d.label = scene.classes[label];
@@ -432,7 +432,7 @@ SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config
     const std::vector<double> probabilities =
         SimulateClassifier(scene, MeasureVisibility(scene, objects), bias, classifier, classifier_rng);
     std::mt19937_64 detector_rng = Stream(config.seed, i, 4);
-    const std::vector<Detection> detections = SimulateDetections(scene, objects, detector_rng);
+    const std::vector<BoxDetection> detections = SimulateDetections(scene, objects, detector_rng);
     std::mt19937_64 time_rng = Stream(config.seed, i, 5);
     const double depth_time = pose.timestamp + lag(time_rng);
     report.annotate_ms += Ms(t);
@@ -452,7 +452,7 @@ SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config
       labels_csv << buf;
     }
     labels_csv << '\n';
-    for (const Detection& d : detections) {
+    for (const BoxDetection& d : detections) {
       detections_csv << stamp << ',' << d.label << ',' << Fixed(d.score, 4) << ',' << Fixed(d.x_min, 1) << ','
                      << Fixed(d.y_min, 1) << ',' << Fixed(d.x_max, 1) << ',' << Fixed(d.y_max, 1) << '\n';
     }

@@ -60,7 +60,7 @@ struct FrameInputs {
   std::optional<Eigen::Isometry3d> T_W_C;          ///< known pose; empty = register with ICP
   std::optional<Eigen::Isometry3d> prior_T_W_C;    ///< ICP motion prior (--init-poses)
   const Eigen::VectorXf* probabilities = nullptr;  ///< hysteresis: normalized, selected labels
-  const std::vector<Detection>* detections = nullptr;  ///< posts: the frame's boxes
+  const std::vector<BoxDetection>* detections = nullptr;  ///< posts: the frame's boxes
 };
 
 /// What one frame did.

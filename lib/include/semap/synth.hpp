@@ -79,7 +79,7 @@ std::vector<double> DistractorBias(const SynthScene& scene, uint64_t seed);
 /// Boxes from the object masks (objects with >= 0.2 % of the image or 30
 /// pixels), with jitter, misses (more for small objects), look-alike label
 /// confusions and occasional false positives; all boxes inside the image.
-std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat& objects,
+std::vector<BoxDetection> SimulateDetections(const SynthScene& scene, const cv::Mat& objects,
                                           std::mt19937_64& rng);
 
 /// Accumulates the noise-free surface points seen in the frames, one point
