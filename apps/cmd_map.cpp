@@ -119,7 +119,7 @@ int RunMap(int argc, char** argv) {
       ("radius", Bound(&pc.influence.radius_m), "D: influence radius of a post [m]")
       ("influence", Bound(&influence), "linear (nth-root formula) or gaussian (RBF)")
       ("epsilon", Bound(&pc.influence.epsilon_per_m2), "eps of the gaussian formula [1/m^2]")
-      ("score-weight", Bound(&pc.influence.score_weight), "weight each post's term by its score (true/false)")
+      ("score-weight", po::bool_switch(&pc.influence.score_weight), "weight each post's term by its detection score")
       ("min-influence", Bound(&pc.influence.min_influence), "points below this stay unlabeled");
   options.add(icp_options).add(posts_options);
   po::positional_options_description positional;
