@@ -3,8 +3,12 @@
 #include <filesystem>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "semap/error.hpp"
+#include "semap/grid.hpp"
 #include "semap/posts.hpp"
+#include "test_util.hpp"
 
 namespace semap {
 namespace {
@@ -58,6 +62,14 @@ ColorCloud Points(const std::vector<Eigen::Vector3f>& points) {
   return cloud;
 }
 
+// One beam per box and no decay unless a test sets them.
+PostsConfig OneBeam() {
+  PostsConfig config;
+  config.beams = 1;
+  config.decay = 0.0;
+  return config;
+}
+
 TEST(Posts, PostFitsIn32Bytes) { EXPECT_LE(sizeof(Post), 32u); }
 
 TEST(Posts, CastBeamVisitsEveryVoxelInOrder) {
@@ -102,7 +114,7 @@ TEST(Posts, AddFramePlacesPostsByHitFallbackAndCountsMisses) {
   const Intrinsics k = SmallCamera();
   VoxelMap map(0.1);
   map.Insert(Points({{0.05f, 0.05f, 1.05f}, {0.07f, 0.03f, 1.07f}}));  // voxel (0,0,10), mean (.06,.04,1.06)
-  PostsConfig config;
+  PostsConfig config = OneBeam();
   PostMap posts(config, map.voxel_m());
   // Box centre (31.5, 23.5) is the principal point: the beam runs along +z.
   const BoxDetection centre = Box("chair", 0.8f, 21.5f, 13.5f, 41.5f, 33.5f);
@@ -131,13 +143,13 @@ TEST(Posts, AddFramePlacesPostsByHitFallbackAndCountsMisses) {
   EXPECT_EQ(r.depth_fallbacks, 1);
 
   // Neither a hit nor depth: no post, counted.
-  PostMap none(PostsConfig{}, 0.1);
+  PostMap none(OneBeam(), 0.1);
   r = none.AddFrame(empty, Frame(1.0, 0), CameraPose(), k, {centre});
   EXPECT_EQ(r.no_post, 1);
   EXPECT_EQ(none.size(), 0u);
 
   // 3 x 3 beams on a wall at 1.5 m: 9 beams, 9 fallbacks, merged to fewer posts.
-  config = {};
+  config = OneBeam();
   config.beams = 3;
   PostMap grid(config, 0.1);
   r = grid.AddFrame(empty, Frame(1.0, 1500), CameraPose(), k, {Box("door", 0.5f, 0, 0, 64, 48)});
@@ -148,7 +160,7 @@ TEST(Posts, AddFramePlacesPostsByHitFallbackAndCountsMisses) {
 }
 
 TEST(Posts, MergesSameLabelPostsCloserThanMergeDistance) {
-  PostsConfig config;
+  PostsConfig config = OneBeam();
   config.post_merge_m = 0.05;
   PostMap posts(config, 0.01);
   const uint16_t cup = posts.LabelIndex("cup"), book = posts.LabelIndex("book");
@@ -174,7 +186,7 @@ TEST(Posts, MergesSameLabelPostsCloserThanMergeDistance) {
 TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
   const Intrinsics k = SmallCamera();
   const VoxelMap empty(0.1);
-  PostsConfig config;
+  PostsConfig config = OneBeam();
   config.decay = 0.5;
   config.remove_below = 0.3;
   PostMap posts(config, 0.1);
@@ -209,14 +221,14 @@ TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
   EXPECT_EQ(posts.total().removed, 1);
 
   // decay = 0 keeps everything.
-  PostMap keep(PostsConfig{}, 0.1);
+  PostMap keep(OneBeam(), 0.1);
   keep.AddPost({0.05f, 0.05f, 1.0f}, keep.LabelIndex("chair"), 0.9f, 0);
   for (int i = 0; i < 5; ++i) keep.AddFrame(empty, Frame(i, 1000), CameraPose(), k, {});
   EXPECT_EQ(keep.size(), 1u);
 }
 
 TEST(Posts, ValidateNamesTheFlag) {
-  PostsConfig config;
+  PostsConfig config = OneBeam();
   config.beams = 0;
   try {
     Validate(config);
@@ -224,16 +236,16 @@ TEST(Posts, ValidateNamesTheFlag) {
   } catch (const UsageError& e) {
     EXPECT_EQ(e.field(), "--beams");
   }
-  config = {};
+  config = OneBeam();
   config.box_shrink = 0.5;
   EXPECT_THROW(Validate(config), UsageError);
-  config = {};
+  config = OneBeam();
   config.decay = 1.5;
   EXPECT_THROW(Validate(config), UsageError);
 }
 
 TEST(Posts, LabelsPointsAndWritesFilesReadBack) {
-  PostMap posts(PostsConfig{}, 0.01);
+  PostMap posts(OneBeam(), 0.01);
   const uint16_t cup = posts.LabelIndex("cup"), bowl = posts.LabelIndex("bowl"), book = posts.LabelIndex("book");
   posts.AddPost({0, 0, 0}, cup, 0.5f, 0, {{bowl, 0.25f}});
   posts.AddPost({1, 0, 0}, book, 1.0f, 0);
@@ -263,6 +275,57 @@ TEST(Posts, LabelsPointsAndWritesFilesReadBack) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 2);
   }
+}
+
+// synth -> map --method posts -> eval semantic -> grid through the binary,
+// on a small spin scene (21 frames, 320 x 240; ~5 s).
+TEST(PostsEndToEnd, SynthMapEvalAndGrid) {
+  namespace fs = std::filesystem;
+  test::TempDir dir("posts_e2e");
+  const std::string seq = dir / "seq", out = dir / "map";
+  ASSERT_EQ(test::RunSemap("synth " + seq + " --frames 21 --size 320x240 --quiet"), 0);
+  std::string stdout_text, stderr_text;
+  ASSERT_EQ(test::RunSemap("map " + seq + " --method posts --voxel 0.02 --quiet --out " + out, &stdout_text,
+                           &stderr_text),
+            0)
+      << stderr_text;
+  EXPECT_NE(stdout_text.find("beams cast"), std::string::npos);
+  for (const char* f : {"map.pcd", "map.ply", "classes.txt", "poses.txt", "posts.pcd", "posts.csv", "cloud.pcd",
+                        "summary.json", "config.ini", "labels/door.pcd"}) {
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  }
+  const auto summary = nlohmann::json::parse(test::ReadText(out + "/summary.json"));
+  EXPECT_EQ(summary["method"], "posts");
+  EXPECT_GT(summary["posts"]["beams_cast"].get<int>(), 1000);  // 9 x 9 beams per box
+  EXPECT_GT(summary["posts"]["stored"].get<int>(), 100);
+  EXPECT_GT(summary["map"]["points_labeled"].get<int>(), 1000);
+  EXPECT_GT(ReadPostsCsv(out + "/posts.csv").size(), 100u);
+
+  // Measured 0.58 with the defaults (hysteresis: 0.04 on the 63-frame scene).
+  ASSERT_EQ(test::RunSemap("eval semantic --pred " + out + " --gt " + seq + " --json " + (dir / "scores.json"),
+                           &stdout_text),
+            0);
+  const double mean_iou = nlohmann::json::parse(test::ReadText(dir / "scores.json"))["mean_iou"];
+  EXPECT_GE(mean_iou, 0.45) << stdout_text;
+
+  ASSERT_EQ(test::RunSemap("grid " + out + " --out " + (dir / "grid"), &stdout_text, &stderr_text), 0) << stderr_text;
+  const OccupancyGrid grid = LoadMapServer(dir / "grid/grid.yaml");
+  EXPECT_GT(grid.width, 50);
+  EXPECT_GT(std::count(grid.cells.begin(), grid.cells.end(), OccupancyGrid::kOccupied), 500);
+  for (const char* f : {"labels.png", "labels.pgm", "classes.txt", "summary.json"}) {
+    EXPECT_TRUE(fs::exists(fs::path(dir / "grid") / f)) << f;
+  }
+  const auto grid_summary = nlohmann::json::parse(test::ReadText(dir / "grid/summary.json"));
+  EXPECT_GT(grid_summary["labeled_cells"].get<int>(), 100);
+
+  // A bad detections.csv row: exit 1, message with file and line, no output.
+  test::WriteText(seq + "/detections.csv",
+                  "timestamp,label,score,x_min,y_min,x_max,y_max\n1000.0,door,-0.5,1,1,20,20\n");
+  const std::string bad_out = dir / "bad";
+  EXPECT_EQ(test::RunSemap("map " + seq + " --method posts --quiet --out " + bad_out, nullptr, &stderr_text), 1);
+  EXPECT_NE(stderr_text.find("detections.csv:2: score is negative"), std::string::npos) << stderr_text;
+  EXPECT_FALSE(fs::exists(bad_out));
+  EXPECT_EQ(test::RunSemap("map " + seq + " --method nope --quiet --out " + bad_out, nullptr, &stderr_text), 2);
 }
 
 }  // namespace

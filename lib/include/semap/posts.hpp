@@ -21,16 +21,19 @@
 namespace semap {
 
 struct PostsConfig {
-  int beams = 1;                 ///< K: a K x K grid of beams per box (1 = the box centre)
-  double box_shrink = 0.2;       ///< share of the box width/height trimmed on each side for K > 1 [0, 0.5)
+  // Defaults chosen on the synth spin and walk scenes (README table).
+  int beams = 9;                 ///< K: a K x K grid of beams per box (1 = the box centre)
+  double box_shrink = 0.1;       ///< share of the box width/height trimmed on each side for K > 1 [0, 0.5)
   double max_range_m = 8.0;      ///< beam walk length before falling back to the frame's depth [m]
   double post_merge_m = 0.0;     ///< same-label posts closer than this merge; 0 = one map voxel [m]
-  double decay = 0.0;            ///< strength lost per unsupported observation (0 = keep all) [0, 1]
+  double decay = 0.8;            ///< strength lost per unsupported observation (0 = keep all) [0, 1]
   double remove_below = 0.25;    ///< a post whose strength falls below this is removed [0, 1]
   double depth_tolerance_m = 0.05;  ///< |depth - post depth| for "the surface is there" [m]
   double min_depth_m = 0.1;      ///< depth readings used by fallback and decay [m]
   double max_depth_m = 8.0;      ///< [m]
-  InfluenceConfig influence;     ///< labeling of map points (Sec. IV-C)
+  /// Labeling of map points (Sec. IV-C): D = 0.1 m, linear, eps = 200/m^2,
+  /// no score weighting, min_influence 0.3, 2 threads.
+  InfluenceConfig influence{0.1, InfluenceKind::kLinear, 200.0, false, 0.3, 2};
 };
 
 /// Throws UsageError naming the flag (--beams, --box-shrink, --max-range,
