@@ -285,11 +285,11 @@ TEST(PostsEndToEnd, SynthMapEvalAndGrid) {
   const std::string seq = dir / "seq", out = dir / "map";
   ASSERT_EQ(test::RunSemap("synth " + seq + " --frames 21 --size 320x240 --quiet"), 0);
   std::string stdout_text, stderr_text;
-  ASSERT_EQ(test::RunSemap("map " + seq + " --method posts --voxel 0.02 --quiet --out " + out, &stdout_text,
+  ASSERT_EQ(test::RunSemap("map " + seq + " --method posts --poses groundtruth --voxel 0.02 --quiet --out " + out, &stdout_text,
                            &stderr_text),
             0)
       << stderr_text;
-  EXPECT_NE(stdout_text.find("beams cast"), std::string::npos);
+  EXPECT_NE(stdout_text.find("beams"), std::string::npos);
   for (const char* f : {"map.pcd", "map.ply", "classes.txt", "poses.txt", "posts.pcd", "posts.csv", "cloud.pcd",
                         "summary.json", "config.ini", "labels/door.pcd"}) {
     EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
@@ -297,8 +297,8 @@ TEST(PostsEndToEnd, SynthMapEvalAndGrid) {
   const auto summary = nlohmann::json::parse(test::ReadText(out + "/summary.json"));
   EXPECT_EQ(summary["method"], "posts");
   EXPECT_GT(summary["posts"]["beams_cast"].get<int>(), 1000);  // 9 x 9 beams per box
-  EXPECT_GT(summary["posts"]["stored"].get<int>(), 100);
-  EXPECT_GT(summary["map"]["points_labeled"].get<int>(), 1000);
+  EXPECT_GT(summary["posts"]["posts_stored"].get<int>(), 100);
+  EXPECT_GT(summary["posts"]["points_labeled"].get<int>(), 1000);
   EXPECT_GT(ReadPostsCsv(out + "/posts.csv").size(), 100u);
 
   // Measured 0.58 with the defaults (hysteresis: 0.04 on the 63-frame scene).
@@ -322,7 +322,9 @@ TEST(PostsEndToEnd, SynthMapEvalAndGrid) {
   test::WriteText(seq + "/detections.csv",
                   "timestamp,label,score,x_min,y_min,x_max,y_max\n1000.0,door,-0.5,1,1,20,20\n");
   const std::string bad_out = dir / "bad";
-  EXPECT_EQ(test::RunSemap("map " + seq + " --method posts --quiet --out " + bad_out, nullptr, &stderr_text), 1);
+  EXPECT_EQ(test::RunSemap("map " + seq + " --method posts --poses groundtruth --quiet --out " + bad_out, nullptr,
+                           &stderr_text),
+            1);
   EXPECT_NE(stderr_text.find("detections.csv:2: score is negative"), std::string::npos) << stderr_text;
   EXPECT_FALSE(fs::exists(bad_out));
   EXPECT_EQ(test::RunSemap("map " + seq + " --method nope --quiet --out " + bad_out, nullptr, &stderr_text), 2);

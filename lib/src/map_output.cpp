@@ -74,6 +74,8 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
     entry["bbox_max_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(hi);
     labels_json.push_back(entry);
   }
+  // The whole registered map (every voxel, its mean color), labeled or not.
+  SavePcd(out.Path("cloud.pcd"), map.ToCloud());
   SavePcd(out.Path("map.pcd"), merged);
   SavePly(out.Path("map.ply"), merged);
   WriteTextAtomic(out.Path("classes.txt"), classes);

@@ -1,5 +1,6 @@
 // The files of a `semap map` result: per-label clouds, the merged labeled
-// map, classes.txt, poses.txt and summary.json; labels_selected.csv and
+// map, cloud.pcd (the whole registered map), classes.txt, poses.txt and
+// summary.json; labels_selected.csv and
 // profile.csv (hysteresis), posts.pcd and posts.csv (posts),
 // registration.csv (ICP). Every file is written atomically into an OutputDir.
 #pragma once
