@@ -129,7 +129,7 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
   summary["poses"] = {{"source", poses.source}, {"init_poses", poses.init_poses},
                       {"on_icp_failure", poses.integrate_failed ? "integrate" : "skip"}};
   if (poses.source == "icp") summary["poses"]["icp"] = ToString(poses.registration.method);
-  summary["time_ms"] = {{"decode_wait", result.decode_wait_ms}, {"register", result.register_ms},
+  summary["time_ms"] = {{"wait_for_decode_and_registration", result.stage_wait_ms}, {"register", result.register_ms},
                         {"cloud", result.cloud_ms},             {"integrate", result.integrate_ms},
                         {"labels", result.labels_ms},           {"posts", result.posts_ms},
                         {"posts_labeling", result.finish_ms},   {"mapping_total", result.total_ms},

@@ -5,7 +5,7 @@
 #include <chrono>
 
 #include "semap/error.hpp"
-#include "semap/prefetch.hpp"
+#include "semap/async_stage.hpp"
 
 namespace semap {
 
@@ -46,7 +46,6 @@ Mapper::Mapper(const Intrinsics& intrinsics, const MapConfig& config, const Pose
       labels_(static_cast<int>(label_names_.size())),
       open_(label_names_.size(), false),
       stats_(label_names_.size()) {
-  if (poses.source == "icp") tracker_ = std::make_unique<Tracker>(intrinsics, poses.registration);
   if (config.method == MapMethod::kPosts) posts_ = std::make_unique<PostMap>(config.posts, config.voxel_m);
 }
 
@@ -54,15 +53,12 @@ FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const FrameInputs& inpu
   FrameReport report;
   report.timestamp = frame.timestamp;
 
-  // Place the camera in the world: the given pose or ICP registration.
-  auto start = Clock::now();
-  const Eigen::Isometry3d T_W_C = Localize(frame, inputs, report);
-  report.T_W_C = T_W_C;
-  report.register_ms = MsSince(start);
+  // Place the camera in the world: the given pose or the ICP registration.
+  const Eigen::Isometry3d T_W_C = Localize(inputs, report);
   if (!report.integrated) return report;
 
   // Depth to cloud in the camera frame (Escalona et al. Sec. III-A).
-  start = Clock::now();
+  auto start = Clock::now();
   BackProject(frame.depth, frame.color, intrinsics_, config_.cloud, points_C_);
   report.points = points_C_.size();
   report.cloud_ms = MsSince(start);
@@ -91,16 +87,19 @@ FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const FrameInputs& inpu
   return report;
 }
 
-Eigen::Isometry3d Mapper::Localize(const RgbdImage& frame, const FrameInputs& inputs, FrameReport& report) {
-  if (inputs.T_W_C || !tracker_) {
+Eigen::Isometry3d Mapper::Localize(const FrameInputs& inputs, FrameReport& report) const {
+  if (inputs.registration) {
+    report.registration = inputs.registration;
+    report.register_ms = inputs.registration->elapsed_ms;
+    // A failed registration keeps the motion prior; by default such a frame
+    // is not integrated, so that it cannot smear the label clouds.
+    report.integrated = !inputs.registration->fallback || poses_.integrate_failed;
+    report.T_W_C = inputs.registration->T_W_C;
+  } else {
     report.integrated = inputs.T_W_C.has_value();
-    return inputs.T_W_C.value_or(Eigen::Isometry3d::Identity());
+    report.T_W_C = inputs.T_W_C.value_or(Eigen::Isometry3d::Identity());
   }
-  report.registration = tracker_->Track(frame.timestamp, frame.depth, inputs.prior_T_W_C);
-  // A failed registration keeps the motion prior; by default such a frame is
-  // not integrated, so that it cannot smear the label clouds.
-  report.integrated = !report.registration->fallback || poses_.integrate_failed;
-  return report.registration->T_W_C;
+  return report.T_W_C;
 }
 
 void Mapper::UpdateLabelClouds(const Eigen::VectorXf& probabilities, const Eigen::Isometry3f& T_W_C,
@@ -216,16 +215,37 @@ MapResult MapSequence(const Sequence& sequence, const MapInputs& inputs, const P
                      "no frame time lies within the trajectory");
   }
 
-  // The per-frame loop; decoding runs ahead on a second thread.
+  // The per-frame loop. Decoding and ICP registration run ahead in their
+  // own stages (threads), so they overlap the integration of earlier frames;
+  // each stage keeps frame order, so results do not depend on the threads.
   mapper = std::make_unique<Mapper>(sequence.intrinsics, config, poses, selection.names);
-  FramePrefetcher prefetch(sequence.frames, indices, sequence.intrinsics);
   const int total = static_cast<int>(indices.size());
+  AsyncStage<RgbdImage> decode([&, n = 0]() mutable -> std::optional<RgbdImage> {
+    if (n == total) return std::nullopt;
+    return LoadRgbd(sequence.frames[indices[n++]], sequence.intrinsics);
+  });
+  std::unique_ptr<Tracker> tracker;
+  if (poses.source == "icp") tracker = std::make_unique<Tracker>(sequence.intrinsics, poses.registration);
+  struct Localized {
+    RgbdImage frame;
+    std::optional<FrameRegistration> registration;
+  };
+  AsyncStage<Localized> localize([&, n = 0]() mutable -> std::optional<Localized> {
+    std::optional<RgbdImage> frame = decode.Next();
+    if (!frame) return std::nullopt;
+    Localized out{std::move(*frame), std::nullopt};
+    if (tracker) out.registration = tracker->Track(out.frame.timestamp, out.frame.depth, frame_inputs[n].prior_T_W_C);
+    ++n;
+    return out;
+  });
   Eigen::VectorXf probabilities;
   for (int n = 0; n < total; ++n) {
     auto wait_start = Clock::now();
-    std::optional<RgbdImage> frame = prefetch.Next();
-    result.decode_wait_ms += MsSince(wait_start);
-    if (!frame) throw Error("internal: decoder stopped early");
+    std::optional<Localized> localized = localize.Next();
+    result.stage_wait_ms += MsSince(wait_start);
+    if (!localized) throw Error("internal: pipeline stopped early");
+    const RgbdImage* frame = &localized->frame;
+    frame_inputs[n].registration = std::move(localized->registration);
     const size_t i = indices[n];
     FrameInputs& in = frame_inputs[n];
     if (config.method == MapMethod::kHysteresis) {

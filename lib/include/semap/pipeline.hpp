@@ -3,7 +3,8 @@
 // integrate it into the voxel map, then update the labels of the chosen
 // method: the hysteresis label clouds (Escalona et al.) or the posts of the
 // detector boxes (posts method). Mapper::ProcessFrame() is that step;
-// MapSequence() runs it over a sequence with decoding on a second thread.
+// MapSequence() runs it over a sequence, with decoding and ICP registration
+// in their own pipeline stages (threads) ahead of it.
 #pragma once
 
 #include <Eigen/Core>
@@ -57,7 +58,8 @@ struct PoseConfig {
 
 /// What one frame brings besides its images.
 struct FrameInputs {
-  std::optional<Eigen::Isometry3d> T_W_C;          ///< known pose; empty = register with ICP
+  std::optional<Eigen::Isometry3d> T_W_C;          ///< known pose (ground truth or a file)
+  std::optional<FrameRegistration> registration;   ///< or the frame's ICP registration
   std::optional<Eigen::Isometry3d> prior_T_W_C;    ///< ICP motion prior (--init-poses)
   const Eigen::VectorXf* probabilities = nullptr;  ///< hysteresis: normalized, selected labels
   const std::vector<BoxDetection>* detections = nullptr;  ///< posts: the frame's boxes
@@ -85,8 +87,8 @@ struct LabelStats {
   int cycles = 0;                  ///< cycles opened
 };
 
-/// The state of a mapping run: the voxel map of everything integrated, the
-/// tracker (ICP), and the label clouds or posts over the map.
+/// The state of a mapping run: the voxel map of everything integrated and
+/// the label clouds or posts over it.
 class Mapper {
  public:
   /// `label_names`: the selected labels (hysteresis); ignored by posts, whose
@@ -113,7 +115,7 @@ class Mapper {
   size_t points_unlabeled() const { return points_unlabeled_; }
 
  private:
-  Eigen::Isometry3d Localize(const RgbdImage& frame, const FrameInputs& inputs, FrameReport& report);
+  Eigen::Isometry3d Localize(const FrameInputs& inputs, FrameReport& report) const;
   void UpdateLabelClouds(const Eigen::VectorXf& probabilities, const Eigen::Isometry3f& T_W_C,
                          FrameReport& report);
 
@@ -125,7 +127,6 @@ class Mapper {
   LabelClouds labels_;
   std::vector<bool> open_;
   std::vector<LabelStats> stats_;
-  std::unique_ptr<Tracker> tracker_;
   std::unique_ptr<PostMap> posts_;
   size_t points_labeled_ = 0, points_unlabeled_ = 0;
   ColorCloud points_C_, points_W_;  // reused buffers
@@ -158,7 +159,7 @@ struct MapResult {
   int frames_skipped_failed = 0;           ///< icp: failed and not integrated
   int unmatched_color = 0;                 ///< color images without depth
   int unmatched_detections = 0;            ///< posts: rows matching no frame
-  double decode_wait_ms = 0.0;             ///< time the pipeline waited for decoding
+  double stage_wait_ms = 0.0;              ///< time integration waited for decoding and registration
   double register_ms = 0, cloud_ms = 0, integrate_ms = 0, labels_ms = 0, posts_ms = 0, finish_ms = 0;
   double total_ms = 0.0;
 };
