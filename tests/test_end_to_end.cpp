@@ -31,5 +31,29 @@ TEST(EndToEnd, SpinSceneHysteresisReachesItsIouFloor) {
   EXPECT_GE(labels_with_points, 4);
 }
 
+TEST(EndToEnd, WalkSceneIcpTrajectoryWithinCeiling) {
+  test::TempDir dir("e2e_walk");
+  const std::string seq = dir / "walk", out = dir / "map";
+  std::string err;
+  ASSERT_EQ(test::RunSemap("synth " + seq + " --trajectory walk --frames 60 --size 320x240 -q", nullptr, &err), 0)
+      << err;
+  // ICP is the default pose source.
+  ASSERT_EQ(test::RunSemap("map " + seq + " --out " + out + " -q", nullptr, &err), 0) << err;
+  ASSERT_EQ(test::RunSemap("eval trajectory --est " + out + "/poses.txt --gt " + seq + "/groundtruth.txt --json " +
+                               (dir / "ate.json"),
+                           nullptr, &err),
+            0)
+      << err;
+  const auto ate = nlohmann::json::parse(test::ReadText(dir / "ate.json"));
+  EXPECT_EQ(ate["associated"], 60);
+  // Measured 2.1 mm ATE RMSE; the ceiling leaves room for other machines.
+  EXPECT_LT(ate["ate"]["rmse_m"].get<double>(), 0.01);
+  const auto summary = nlohmann::json::parse(test::ReadText(out + "/summary.json"));
+  EXPECT_EQ(summary["frames"]["failed_registration"], 0);
+  EXPECT_EQ(summary["poses"]["source"], "icp");
+  const std::string registration = test::ReadText(out + "/registration.csv");
+  EXPECT_EQ(std::count(registration.begin(), registration.end(), '\n'), 61);  // header + 60 frames
+}
+
 }  // namespace
 }  // namespace semap
