@@ -282,6 +282,8 @@ SynthScene MakeKitchen() {
   const int cabinet = b.Object("file cabinet");
   b.Box(cabinet, V(4.4, 2.3, 0.0), V(4.98, 2.75, 1.0), Look{{0.5f, 0.5f, 0.55f}, Pattern::kStripes, 0.33});
   AddWindowOnXWall(b, 0.0, +1.0, 2.6, 1.0, 1.0, 1.1);
+  // Bookcase against the south wall (y = 0), open towards +y.
+  AddBookcase(b, Placement{V(2.5, 0.35, 0.0), 180.0 * kDeg}, 1.0, 0.35, 1.9);
   b.Box(-1, V(0.0, 0.0, 0.0), V(0.35, 0.35, 2.6), Look{{0.78f, 0.76f, 0.70f}, Pattern::kPlain, 0.1});
   SynthScene scene = b.scene();
   scene.wall_rgb = {0.85f, 0.80f, 0.65f};
