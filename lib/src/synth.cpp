@@ -309,29 +309,42 @@ std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat
   return detections;
 }
 
-GroundTruthSurface::GroundTruthSurface(double voxel_m) : voxel_m_(voxel_m), keys_(1 << 16, 0) {
+GroundTruthSurface::GroundTruthSurface(double voxel_m) : voxel_m_(voxel_m), blocks_(1 << 14) {
   if (!(voxel_m > 0.0)) throw UsageError("--gt-voxel", "must be positive");
 }
 
 bool GroundTruthSurface::Insert(uint64_t key) {
-  if (2 * (used_ + 1) > keys_.size()) {
-    std::vector<uint64_t> old(keys_.size() * 2, 0);
-    old.swap(keys_);
+  // Blocks of 4x4x4 voxels share one hash entry with a 64-bit occupancy mask:
+  // neighbouring pixels fall into the same few blocks, which stay in cache.
+  const uint64_t i = key >> 42 & 0x1FFFFF, j = key >> 21 & 0x1FFFFF, k = key & 0x1FFFFF;
+  const uint64_t block_key = 1ull << 63 | (i >> 2) << 38 | (j >> 2) << 19 | (k >> 2);
+  const uint64_t bit = 1ull << ((i & 3) | (j & 3) << 2 | (k & 3) << 4);
+  if (2 * (used_ + 1) > blocks_.size()) {
+    std::vector<Block> old(blocks_.size() * 2);
+    old.swap(blocks_);
     used_ = 0;
-    for (uint64_t k : old) {
-      if (k != 0) Insert(k);
+    for (const Block& b : old) {
+      if (b.key != 0) *FindOrAddBlock(b.key) = b;
     }
   }
-  const size_t mask = keys_.size() - 1;
-  uint64_t h = key ^ (key >> 33);  // mix all three axes into the low bits
+  Block* block = FindOrAddBlock(block_key);
+  if (block->mask & bit) return false;
+  block->mask |= bit;
+  return true;
+}
+
+GroundTruthSurface::Block* GroundTruthSurface::FindOrAddBlock(uint64_t block_key) {
+  const size_t mask = blocks_.size() - 1;
+  uint64_t h = block_key ^ (block_key >> 33);  // mix all three axes into the low bits
   h *= 0xFF51AFD7ED558CCDull;
   h ^= h >> 33;
   for (size_t slot = h & mask;; slot = (slot + 1) & mask) {
-    if (keys_[slot] == key) return false;
-    if (keys_[slot] == 0) {
-      keys_[slot] = key;
+    Block& b = blocks_[slot];
+    if (b.key == block_key) return &b;
+    if (b.key == 0) {
+      b.key = block_key;
       ++used_;
-      return true;
+      return &b;
     }
   }
 }

@@ -100,12 +100,19 @@ class GroundTruthSurface {
   const pcl::PointCloud<pcl::PointXYZL>& cloud() const { return cloud_; }
 
  private:
+  struct Block {
+    uint64_t key = 0;   ///< packed 4x4x4 block coordinates; 0 = empty slot
+    uint64_t mask = 0;  ///< occupied voxels of the block
+  };
+  /// Marks the voxel (21-bit packed cell key); false if it was occupied.
+  bool Insert(uint64_t key);
+  Block* FindOrAddBlock(uint64_t block_key);
+
   double voxel_m_;
-  std::vector<uint64_t> keys_;  ///< open addressing hash set of packed voxel keys (0 = empty)
+  std::vector<Block> blocks_;  ///< open addressing hash table
   size_t used_ = 0;
   std::vector<uint64_t> row_keys_;  ///< voxel of each pixel of the previous row (skips repeats)
   pcl::PointCloud<pcl::PointXYZL> cloud_;
-  bool Insert(uint64_t key);
 };
 
 /// What WriteSynthSequence produced.
