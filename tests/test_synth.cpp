@@ -2,6 +2,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -161,6 +163,47 @@ TEST(SynthTrajectory, SpinTurnsOnceWalkIsHandheld) {
   }
   EXPECT_THROW(MakeTrajectory(scene, "fly", 10), UsageError);
   EXPECT_THROW(MakeTrajectory(scene, "spin", 0), UsageError);
+}
+
+/// Smallest / largest eigenvalue of the translational part of the
+/// point-to-plane ICP information matrix, sum of n n^T over the surface
+/// normals of a view (normals from neighbouring back-projected pixels).
+double TranslationConditioning(const RenderedView& view, const Intrinsics& k) {
+  const auto point = [&](int v, int u) {
+    const float z = view.depth_m.at<float>(v, u);
+    return Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+  };
+  Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+  for (int v = 0; v + 1 < view.depth_m.rows; v += 2) {
+    for (int u = 0; u + 1 < view.depth_m.cols; u += 2) {
+      const Eigen::Vector3d p = point(v, u), du = point(v, u + 1) - p, dv = point(v + 1, u) - p;
+      if (du.norm() > 0.05 || dv.norm() > 0.05) continue;  // depth edge
+      const Eigen::Vector3d n = du.cross(dv).normalized();
+      info += n * n.transpose();
+    }
+  }
+  const Eigen::Vector3d eig = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(info).eigenvalues();
+  return eig(0) / eig(2);
+}
+
+TEST(SynthScene, EveryViewConstrainsPointToPlaneTranslation) {
+  // A single plane (or parallel planes) leaves a translation unconstrained:
+  // ratio 0. Require all three directions in every 5th frame of each path
+  const Intrinsics k = SynthIntrinsics(160, 120);
+  // A lone wall 0.5 m ahead fills the view: degenerate.
+  const SynthScene empty = MakeEmptyRoom(kRoom);
+  EXPECT_LT(TranslationConditioning(RenderView(empty, k, LookPose(Eigen::Vector3d(3.5, 1.5, 1.2), 0.0)), k), 1e-3);
+  for (const std::string& name : SceneNames()) {
+    const SynthScene scene = MakeScene(name);
+    for (const char* kind : {"spin", "walk"}) {
+      const Trajectory path = MakeTrajectory(scene, kind, DefaultFrames(kind));
+      double worst = 1.0;
+      for (size_t i = 0; i < path.size(); i += 5) {
+        worst = std::min(worst, TranslationConditioning(RenderView(scene, k, path[i].T_W_C), k));
+      }
+      EXPECT_GT(worst, 0.01) << name << " " << kind;  // measured: 0.011 .. 0.026
+    }
+  }
 }
 
 TEST(SynthScene, NamedScenesHaveTheObjectClasses) {

@@ -254,6 +254,11 @@ SynthScene MakeKitchen() {
   const int counter = b.Object("table");
   b.Box(counter, V(0.8, 3.35, 0.0), V(3.4, 4.0, 0.86), Look{{0.75f, 0.72f, 0.65f}, Pattern::kPanels, 0.6});
   b.Box(counter, V(0.78, 3.33, 0.86), V(3.42, 4.0, 0.90), Look{{0.3f, 0.3f, 0.3f}, Pattern::kGrain, 0.02});
+  // Upper cabinets (background) with gaps: their sides face along x.
+  for (double x : {0.8, 1.7, 2.6}) {
+    b.Box(-1, V(x, 3.62, 1.45), V(x + 0.8, 4.0, 2.15), Look{{0.80f, 0.76f, 0.66f}, Pattern::kPanels, 0.4});
+  }
+  b.Box(-1, V(3.5, 3.8, 0.9), V(3.9, 4.0, 1.9), Look{{0.4f, 0.3f, 0.25f}, Pattern::kStripes, 0.1});
   const int microwave = b.Object("microwave");
   b.Box(microwave, V(1.2, 3.50, 0.90), V(1.72, 3.95, 1.20), kWhite);
   b.Box(microwave, V(1.23, 3.48, 0.93), V(1.56, 3.50, 1.17), Look{{0.05f, 0.06f, 0.08f}, Pattern::kPanels, 0.01});
@@ -352,7 +357,7 @@ Trajectory MakeTrajectory(const SynthScene& scene, const std::string& kind, int 
                               c.y() + 0.6 * std::sin(2 * kPi * t / 13.0),
                               c.z() + 0.06 * std::sin(2 * kPi * t / 4.0));
       const double yaw = scene.start_yaw_rad + 0.40 * t + 0.05 * std::sin(2 * kPi * t / 6.0);
-      const double pitch = (-8.0 + 4.0 * std::sin(2 * kPi * t / 7.0)) * kDeg;
+      const double pitch = (-12.0 + 4.0 * std::sin(2 * kPi * t / 7.0)) * kDeg;
       const double roll = 2.5 * kDeg * std::sin(2 * kPi * t / 5.0);
       pose.T_W_C = LookPose(p, yaw, pitch, roll);
     }
