@@ -32,7 +32,7 @@ int RunSynth(int argc, char** argv) {
       "synth", "semap synth OUT_DIR [options]",
       "  semap synth /tmp/office                      # 360 degree spin, 63 frames, 640x480\n"
       "  semap synth /tmp/walk --trajectory walk      # 300-frame hand-held walk\n"
-      "  semap synth data/sample --size 320x240 --seed 1\n"
+      "  semap synth data/sample --size 192x144 --gt-voxel 0.05 --seed 1   # the bundled sample\n"
       "  semap synth /tmp/kitchen --scene kitchen --frames 30\n"};
   SynthConfig config;
   std::string out_dir, size = "640x480";
