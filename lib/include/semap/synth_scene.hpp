@@ -73,8 +73,9 @@ int DefaultFrames(const std::string& trajectory);
 ///    spin_center_W (1.3 m high) in `frames` steps, with a small hand-held
 ///    wobble (pitch about -5 degrees, roll and sway of a few degrees / cm).
 ///  - "walk": a smooth 6-DoF loop around the room centre (Lissajous path,
-///    speed <= 0.45 m/s, turn rate <= 30 deg/s, small roll and pitch), so
-///    frame-to-frame ICP can track it.
+///    speed <= 0.45 m/s, turn rate <= 30 deg/s, small roll, looking about
+///    12 degrees down so the floor stays in view), so frame-to-frame ICP can
+///    track it.
 /// Throws UsageError("--trajectory") for an unknown name, UsageError("--frames")
 /// when frames < 1.
 Trajectory MakeTrajectory(const SynthScene& scene, const std::string& kind, int frames,
