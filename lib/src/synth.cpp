@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <ostream>
 #include <sstream>
 
@@ -388,101 +387,143 @@ void GroundTruthSurface::Add(const RenderedView& view, const cv::Mat& labels, co
   }
 }
 
-SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config_in,
-                               const std::function<void(int, int)>& on_frame) {
-  SynthConfig config = config_in;
-  Validate(config);
-  if (config.frames == 0) config.frames = DefaultFrames(config.trajectory);
-  const auto start = std::chrono::steady_clock::now();
-  const SynthScene scene = MakeScene(config.scene);
-  const Intrinsics k = SynthIntrinsics(config.width, config.height);
-  const Trajectory trajectory =
-      MakeTrajectory(scene, config.trajectory, config.frames, config.t0_s, config.rate_hz);
-  const std::vector<std::string> labels = ClassifierLabels(scene);
-  const std::vector<double> bias = DistractorBias(scene, config.seed);
-  const ClassifierModel classifier;
+namespace {
 
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  for (const char* sub : {"rgb", "depth"}) {
-    fs::create_directories(fs::path(dir) / sub, ec);
-    if (ec) throw Error("cannot create " + (fs::path(dir) / sub).string() + ": " + ec.message());
+namespace fs = std::filesystem;
+
+/// What one frame produces besides its ground-truth points.
+struct SynthFrame {
+  cv::Mat color;              ///< CV_8UC3 BGR
+  cv::Mat depth;              ///< CV_16UC1 sensor depth
+  double depth_time_s = 0.0;  ///< [s]
+  std::vector<double> probabilities;
+  std::vector<Detection> detections;
+};
+
+/// Everything the frame loop needs that does not change between frames.
+struct SynthContext {
+  SynthConfig config;
+  SynthScene scene;
+  Intrinsics intrinsics;
+  std::vector<double> bias;
+  ClassifierModel classifier;
+};
+
+/// Render -> sensor -> ground truth, classifier and detector, each timed.
+SynthFrame SimulateFrame(const SynthContext& c, int index, const StampedPose& pose, GroundTruthSurface& surface,
+                         SynthReport& report) {
+  SynthFrame frame;
+  auto t = std::chrono::steady_clock::now();
+  const RenderedView view = RenderView(c.scene, c.intrinsics, pose.T_W_C, c.config.threads);
+  frame.color = view.color;
+  report.render_ms += Ms(t);
+
+  t = std::chrono::steady_clock::now();
+  std::mt19937_64 sensor_rng = Stream(c.config.seed, index, 2);
+  frame.depth = SimulateDepth(view, c.config.sensor, c.intrinsics.depth_scale, sensor_rng);
+  report.sensor_ms += Ms(t);
+
+  t = std::chrono::steady_clock::now();
+  const cv::Mat objects = ObjectImage(c.scene, view);
+  surface.Add(view, LabelImage(c.scene, view), frame.depth, c.intrinsics, pose.T_W_C);
+  std::mt19937_64 classifier_rng = Stream(c.config.seed, index, 3);
+  frame.probabilities =
+      SimulateClassifier(c.scene, MeasureVisibility(c.scene, objects), c.bias, c.classifier, classifier_rng);
+  std::mt19937_64 detector_rng = Stream(c.config.seed, index, 4);
+  frame.detections = SimulateDetections(c.scene, objects, detector_rng);
+  std::mt19937_64 time_rng = Stream(c.config.seed, index, 5);
+  frame.depth_time_s = pose.timestamp + std::uniform_real_distribution<double>(0.0, c.config.max_depth_lag_s)(time_rng);
+  report.annotate_ms += Ms(t);
+  return frame;
+}
+
+/// The text files of a sequence, one row per frame.
+class SequenceText {
+ public:
+  SequenceText(const SynthContext& c, const std::vector<std::string>& labels) {
+    const std::string about = "# synthetic scene '" + c.scene.name + "', trajectory '" + c.config.trajectory +
+                              "', seed " + std::to_string(c.config.seed) + "\n# timestamp filename\n";
+    rgb_ << "# color images\n" << about;
+    depth_ << "# depth maps\n" << about;
+    labels_ << "timestamp";
+    for (const std::string& l : labels) labels_ << ',' << l;
+    labels_ << '\n';
+    detections_ << "timestamp,label,score,x_min,y_min,x_max,y_max\n";
   }
-  std::ostringstream rgb_txt, depth_txt, labels_csv, detections_csv;
-  rgb_txt << "# color images\n# synthetic scene '" << scene.name << "', trajectory '" << config.trajectory
-          << "', seed " << config.seed << "\n# timestamp filename\n";
-  depth_txt << "# depth maps\n# synthetic scene '" << scene.name << "', trajectory '" << config.trajectory
-            << "', seed " << config.seed << "\n# timestamp filename\n";
-  labels_csv << "timestamp";
-  for (const std::string& l : labels) labels_csv << ',' << l;
-  labels_csv << '\n';
-  detections_csv << "timestamp,label,score,x_min,y_min,x_max,y_max\n";
+
+  void Append(int index, double time_s, const SynthFrame& frame) {
+    const std::string stamp = Fixed(time_s, 6);
+    rgb_ << stamp << ' ' << FrameName("rgb", index) << '\n';
+    depth_ << Fixed(frame.depth_time_s, 6) << ' ' << FrameName("depth", index) << '\n';
+    labels_ << stamp;
+    char buf[32];
+    for (double p : frame.probabilities) {
+      std::snprintf(buf, sizeof buf, ",%.6g", p);
+      labels_ << buf;
+    }
+    labels_ << '\n';
+    for (const Detection& d : frame.detections) {
+      detections_ << stamp << ',' << d.label << ',' << Fixed(d.score, 4) << ',' << Fixed(d.x_min, 1) << ','
+                  << Fixed(d.y_min, 1) << ',' << Fixed(d.x_max, 1) << ',' << Fixed(d.y_max, 1) << '\n';
+    }
+  }
+
+  void Write(const fs::path& dir) const {
+    WriteTextAtomic((dir / "rgb.txt").string(), rgb_.str());
+    WriteTextAtomic((dir / "depth.txt").string(), depth_.str());
+    WriteTextAtomic((dir / "labels.csv").string(), labels_.str());
+    WriteTextAtomic((dir / "detections.csv").string(), detections_.str());
+  }
+
+ private:
+  std::ostringstream rgb_, depth_, labels_, detections_;
+};
+
+}  // namespace
+
+SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config,
+                               const std::function<void(int, int)>& on_frame) {
+  Validate(config);
+  const auto start = std::chrono::steady_clock::now();
+  SynthContext c;
+  c.config = config;
+  if (c.config.frames == 0) c.config.frames = DefaultFrames(config.trajectory);
+  c.scene = MakeScene(config.scene);
+  c.intrinsics = SynthIntrinsics(config.width, config.height);
+  c.bias = DistractorBias(c.scene, config.seed);
+  const Trajectory trajectory =
+      MakeTrajectory(c.scene, config.trajectory, c.config.frames, config.t0_s, config.rate_hz);
+  const fs::path out(dir);
+  for (const char* sub : {"rgb", "depth"}) {
+    std::error_code ec;
+    fs::create_directories(out / sub, ec);
+    if (ec) throw Error("cannot create " + (out / sub).string() + ": " + ec.message());
+  }
 
   SynthReport report;
-  report.frames = config.frames;
-  report.width = k.width;
-  report.height = k.height;
-  report.classes = scene.classes;
+  report.frames = c.config.frames;
+  report.width = c.intrinsics.width;
+  report.height = c.intrinsics.height;
+  report.classes = c.scene.classes;
   GroundTruthSurface surface(config.gt_voxel_m);
-  std::uniform_real_distribution<double> lag(0.0, config.max_depth_lag_s);
-  for (int i = 0; i < config.frames; ++i) {
-    const StampedPose& pose = trajectory[i];
-    auto t = std::chrono::steady_clock::now();
-    const RenderedView view = RenderView(scene, k, pose.T_W_C, config.threads);
-    report.render_ms += Ms(t);
-
-    t = std::chrono::steady_clock::now();
-    std::mt19937_64 sensor_rng = Stream(config.seed, i, 2);
-    const cv::Mat depth = SimulateDepth(view, config.sensor, k.depth_scale, sensor_rng);
-    report.sensor_ms += Ms(t);
-
-    t = std::chrono::steady_clock::now();
-    const cv::Mat objects = ObjectImage(scene, view);
-    const cv::Mat label_image = LabelImage(scene, view);
-    surface.Add(view, label_image, depth, k, pose.T_W_C);
-
-    std::mt19937_64 classifier_rng = Stream(config.seed, i, 3);
-    const std::vector<double> probabilities =
-        SimulateClassifier(scene, MeasureVisibility(scene, objects), bias, classifier, classifier_rng);
-    std::mt19937_64 detector_rng = Stream(config.seed, i, 4);
-    const std::vector<Detection> detections = SimulateDetections(scene, objects, detector_rng);
-    std::mt19937_64 time_rng = Stream(config.seed, i, 5);
-    const double depth_time = pose.timestamp + lag(time_rng);
-    report.annotate_ms += Ms(t);
-
-    t = std::chrono::steady_clock::now();
-    WriteImage(fs::path(dir) / FrameName("rgb", i), view.color, config.png_compression);
-    WriteImage(fs::path(dir) / FrameName("depth", i), depth, config.png_compression);
+  SequenceText text(c, ClassifierLabels(c.scene));
+  for (int i = 0; i < c.config.frames; ++i) {
+    const SynthFrame frame = SimulateFrame(c, i, trajectory[i], surface, report);
+    const auto t = std::chrono::steady_clock::now();
+    WriteImage((out / FrameName("rgb", i)).string(), frame.color, config.png_compression);
+    WriteImage((out / FrameName("depth", i)).string(), frame.depth, config.png_compression);
     report.write_ms += Ms(t);
-
-    const std::string stamp = Fixed(pose.timestamp, 6);
-    rgb_txt << stamp << ' ' << FrameName("rgb", i) << '\n';
-    depth_txt << Fixed(depth_time, 6) << ' ' << FrameName("depth", i) << '\n';
-    labels_csv << stamp;
-    char buf[32];
-    for (double p : probabilities) {
-      std::snprintf(buf, sizeof buf, ",%.6g", p);
-      labels_csv << buf;
-    }
-    labels_csv << '\n';
-    for (const Detection& d : detections) {
-      detections_csv << stamp << ',' << d.label << ',' << Fixed(d.score, 4) << ',' << Fixed(d.x_min, 1) << ','
-                     << Fixed(d.y_min, 1) << ',' << Fixed(d.x_max, 1) << ',' << Fixed(d.y_max, 1) << '\n';
-    }
-    report.detections += detections.size();
-    if (on_frame) on_frame(i + 1, config.frames);
+    text.Append(i, trajectory[i].timestamp, frame);
+    report.detections += frame.detections.size();
+    if (on_frame) on_frame(i + 1, c.config.frames);
   }
 
-  auto t = std::chrono::steady_clock::now();
-  const fs::path out(dir);
-  WriteTextAtomic((out / "rgb.txt").string(), rgb_txt.str());
-  WriteTextAtomic((out / "depth.txt").string(), depth_txt.str());
-  WriteTextAtomic((out / "labels.csv").string(), labels_csv.str());
-  WriteTextAtomic((out / "detections.csv").string(), detections_csv.str());
+  const auto t = std::chrono::steady_clock::now();
+  text.Write(out);
   WriteTumTrajectory((out / "groundtruth.txt").string(), trajectory);
-  SaveIntrinsics((out / "camera.yaml").string(), k);
+  SaveIntrinsics((out / "camera.yaml").string(), c.intrinsics);
   std::string classes_txt;
-  for (const std::string& c : scene.classes) classes_txt += c + '\n';
+  for (const std::string& name : c.scene.classes) classes_txt += name + '\n';
   WriteTextAtomic((out / "gt_classes.txt").string(), classes_txt);
   SavePcd((out / "gt_labels.pcd").string(), surface.cloud());
   report.write_ms += Ms(t);
