@@ -251,6 +251,53 @@ TEST(SynthClassifier, FollowsVisibilityAndConfusesLookAlikes) {
   EXPECT_EQ(std::max_element(p.begin(), p.end()) - p.begin(), index("door"));
   // The look-alike gets far more than an unrelated class.
   EXPECT_GT(p[index("file cabinet")], 5 * p[index("sofa")]);
+  // Same for monitor -> microwave; and nothing visible gives a flat output.
+  vis.pixels[class_index("door")] = 0;
+  vis.pixels[class_index("monitor")] = 100;
+  vis.centrality[class_index("monitor")] = 0.9;
+  const std::vector<double> q = SimulateClassifier(scene, vis, bias, ClassifierModel{}, rng);
+  EXPECT_EQ(std::max_element(q.begin(), q.end()) - q.begin(), index("monitor"));
+  EXPECT_GT(q[index("microwave")], 5 * q[index("sofa")]);
+  vis.pixels[class_index("monitor")] = 0;
+  const std::vector<double> flat = SimulateClassifier(scene, vis, bias, ClassifierModel{}, rng);
+  EXPECT_LT(*std::max_element(flat.begin(), flat.end()), 0.2);
+}
+
+TEST(SynthDetector, BoxesMissesSwapsAndFalsePositives) {
+  // Object 0 (a door) covers columns 40..99, rows 20..99 of a 160x120 image.
+  SynthScene scene = MakeScene("office");
+  const int door = static_cast<int>(std::find_if(scene.objects.begin(), scene.objects.end(),
+                                                 [&](const SynthObject& o) { return scene.classes[o.label] == "door"; }) -
+                                    scene.objects.begin());
+  cv::Mat objects(120, 160, CV_32SC1, cv::Scalar(-1));
+  objects(cv::Rect(40, 20, 60, 80)).setTo(door);
+  std::mt19937_64 rng(11);
+  int found = 0, swapped = 0, false_positives = 0;
+  const int trials = 2000;
+  for (int i = 0; i < trials; ++i) {
+    for (const Detection& d : SimulateDetections(scene, objects, rng)) {
+      if (d.label != "door" && d.label != "file cabinet") {
+        ++false_positives;
+        EXPECT_LE(d.score, 0.45);
+        continue;
+      }
+      // Door-sized box near the mask (jitter sigma 4 % of the size).
+      if (std::abs(d.x_min - 40) > 12 || std::abs(d.y_max - 99) > 16) {
+        ++false_positives;  // a false positive that happens to carry a door label
+        continue;
+      }
+      ++found;
+      swapped += d.label == "file cabinet";
+    }
+  }
+  // Miss rate 0.08 + 0.5 exp(-0.25 / 0.01) ~ 8 %, swap rate 12 %, false
+  // positives in 25 % of the frames.
+  EXPECT_NEAR(static_cast<double>(found) / trials, 0.92, 0.03);
+  EXPECT_NEAR(static_cast<double>(swapped) / found, 0.12, 0.03);
+  EXPECT_NEAR(static_cast<double>(false_positives) / trials, 0.25, 0.04);
+  // Nothing visible: only false positives.
+  const cv::Mat empty(120, 160, CV_32SC1, cv::Scalar(-1));
+  for (const Detection& d : SimulateDetections(scene, empty, rng)) EXPECT_LE(d.score, 0.45);
 }
 
 class SynthSequenceTest : public ::testing::Test {
