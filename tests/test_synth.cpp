@@ -432,6 +432,9 @@ TEST(SynthConfig, RejectsBadValues) {
   config = SynthConfig{};
   config.trajectory = "fly";
   EXPECT_THROW(Validate(config), UsageError);
+  config = SynthConfig{};
+  config.gt_voxel_m = 0.0;
+  EXPECT_THROW(Validate(config), UsageError);
   EXPECT_NO_THROW(Validate(SynthConfig{}));
 }
 

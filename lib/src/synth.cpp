@@ -135,7 +135,7 @@ void Validate(const SynthConfig& c) {
   if (!(c.max_depth_lag_s >= 0.0 && c.max_depth_lag_s < 0.5 / c.rate_hz)) {
     throw UsageError("max_depth_lag_s", "must be >= 0 and below half a frame period");
   }
-  if (!(c.gt_voxel_m > 0.0)) throw UsageError("--gt-voxel", "must be positive");
+  if (!(c.gt_voxel_m >= 0.001 && c.gt_voxel_m <= 1.0)) throw UsageError("--gt-voxel", "must be in [0.001, 1] m");
   if (c.png_compression < 0 || c.png_compression > 9) throw UsageError("png_compression", "must be 0..9");
   if (c.threads < 1) throw UsageError("threads", "must be at least 1");
   Validate(c.sensor);

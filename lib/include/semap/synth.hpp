@@ -31,7 +31,7 @@ struct SynthConfig {
   double t0_s = 1000.0;             ///< time of the first color frame [s]
   double rate_hz = 30.0;            ///< frame rate [Hz]
   double max_depth_lag_s = 0.006;   ///< depth frame time = color time + U(0, this) [s]
-  double gt_voxel_m = 0.01;         ///< ground-truth surface voxel size [m]
+  double gt_voxel_m = 0.01;         ///< ground-truth surface voxel size, 0.001 .. 1 [m]
   int png_compression = 3;          ///< zlib level of the PNG images (0..9)
   int threads = 2;                  ///< render threads
   DepthSensorModel sensor;
