@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "semap/detections.hpp"
 #include "semap/error.hpp"
 #include "semap/export.hpp"
 #include "semap/sequence.hpp"
@@ -384,11 +385,14 @@ TEST_F(SynthSequenceTest, DetectionsLieInTheImage) {
     EXPECT_GE(y0, 0.0);
     EXPECT_LE(x1, 159.0);
     EXPECT_LE(y1, 119.0);
-    EXPECT_LE(x0, x1);
-    EXPECT_LE(y0, y1);
+    EXPECT_LT(x0, x1);
+    EXPECT_LT(y0, y1);
     ++rows;
   }
   EXPECT_GT(rows, 0);
+  // The detections reader accepts the file.
+  EXPECT_EQ(ReadDetections((root_ / "a" / "detections.csv").string(), SynthIntrinsics(160, 120)).size(),
+            static_cast<size_t>(rows));
 }
 
 TEST_F(SynthSequenceTest, GroundTruthSurface) {

@@ -259,6 +259,9 @@ std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat
     d.y_min = std::clamp(d.y_min, 0.0f, y_max_image), d.y_max = std::clamp(d.y_max, 0.0f, y_max_image);
     if (d.x_min > d.x_max) std::swap(d.x_min, d.x_max);
     if (d.y_min > d.y_max) std::swap(d.y_min, d.y_max);
+    // Boxes keep at least one pixel of extent (readers require min < max).
+    if (d.x_max - d.x_min < 1.0f) d.x_min = std::min(d.x_min, x_max_image - 1.0f), d.x_max = d.x_min + 1.0f;
+    if (d.y_max - d.y_min < 1.0f) d.y_min = std::min(d.y_min, y_max_image - 1.0f), d.y_max = d.y_min + 1.0f;
   };
   std::vector<Detection> detections;
   const double min_pixels = std::max(30.0, 0.002 * image_pixels);
