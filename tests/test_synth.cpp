@@ -2,6 +2,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "semap/detections.hpp"
 #include "semap/error.hpp"
 #include "semap/export.hpp"
 #include "semap/sequence.hpp"
@@ -163,6 +166,47 @@ TEST(SynthTrajectory, SpinTurnsOnceWalkIsHandheld) {
   EXPECT_THROW(MakeTrajectory(scene, "spin", 0), UsageError);
 }
 
+/// Smallest / largest eigenvalue of the translational part of the
+/// point-to-plane ICP information matrix, sum of n n^T over the surface
+/// normals of a view (normals from neighbouring back-projected pixels).
+double TranslationConditioning(const RenderedView& view, const Intrinsics& k) {
+  const auto point = [&](int v, int u) {
+    const float z = view.depth_m.at<float>(v, u);
+    return Eigen::Vector3d((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
+  };
+  Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+  for (int v = 0; v + 1 < view.depth_m.rows; v += 2) {
+    for (int u = 0; u + 1 < view.depth_m.cols; u += 2) {
+      const Eigen::Vector3d p = point(v, u), du = point(v, u + 1) - p, dv = point(v + 1, u) - p;
+      if (du.norm() > 0.05 || dv.norm() > 0.05) continue;  // depth edge
+      const Eigen::Vector3d n = du.cross(dv).normalized();
+      info += n * n.transpose();
+    }
+  }
+  const Eigen::Vector3d eig = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(info).eigenvalues();
+  return eig(0) / eig(2);
+}
+
+TEST(SynthScene, EveryViewConstrainsPointToPlaneTranslation) {
+  // A single plane (or parallel planes) leaves a translation unconstrained:
+  // ratio 0. Require all three directions in every 5th frame of each path
+  const Intrinsics k = SynthIntrinsics(160, 120);
+  // A lone wall 0.5 m ahead fills the view: degenerate.
+  const SynthScene empty = MakeEmptyRoom(kRoom);
+  EXPECT_LT(TranslationConditioning(RenderView(empty, k, LookPose(Eigen::Vector3d(3.5, 1.5, 1.2), 0.0)), k), 1e-3);
+  for (const std::string& name : SceneNames()) {
+    const SynthScene scene = MakeScene(name);
+    for (const char* kind : {"spin", "walk"}) {
+      const Trajectory path = MakeTrajectory(scene, kind, DefaultFrames(kind));
+      double worst = 1.0;
+      for (size_t i = 0; i < path.size(); i += 5) {
+        worst = std::min(worst, TranslationConditioning(RenderView(scene, k, path[i].T_W_C), k));
+      }
+      EXPECT_GT(worst, 0.01) << name << " " << kind;  // measured: 0.011 .. 0.026
+    }
+  }
+}
+
 TEST(SynthScene, NamedScenesHaveTheObjectClasses) {
   EXPECT_THROW(MakeScene("castle"), UsageError);
   for (const std::string& name : SceneNames()) {
@@ -208,6 +252,53 @@ TEST(SynthClassifier, FollowsVisibilityAndConfusesLookAlikes) {
   EXPECT_EQ(std::max_element(p.begin(), p.end()) - p.begin(), index("door"));
   // The look-alike gets far more than an unrelated class.
   EXPECT_GT(p[index("file cabinet")], 5 * p[index("sofa")]);
+  // Same for monitor -> microwave; and nothing visible gives a flat output.
+  vis.pixels[class_index("door")] = 0;
+  vis.pixels[class_index("monitor")] = 100;
+  vis.centrality[class_index("monitor")] = 0.9;
+  const std::vector<double> q = SimulateClassifier(scene, vis, bias, ClassifierModel{}, rng);
+  EXPECT_EQ(std::max_element(q.begin(), q.end()) - q.begin(), index("monitor"));
+  EXPECT_GT(q[index("microwave")], 5 * q[index("sofa")]);
+  vis.pixels[class_index("monitor")] = 0;
+  const std::vector<double> flat = SimulateClassifier(scene, vis, bias, ClassifierModel{}, rng);
+  EXPECT_LT(*std::max_element(flat.begin(), flat.end()), 0.2);
+}
+
+TEST(SynthDetector, BoxesMissesSwapsAndFalsePositives) {
+  // Object 0 (a door) covers columns 40..99, rows 20..99 of a 160x120 image.
+  SynthScene scene = MakeScene("office");
+  const int door = static_cast<int>(std::find_if(scene.objects.begin(), scene.objects.end(),
+                                                 [&](const SynthObject& o) { return scene.classes[o.label] == "door"; }) -
+                                    scene.objects.begin());
+  cv::Mat objects(120, 160, CV_32SC1, cv::Scalar(-1));
+  objects(cv::Rect(40, 20, 60, 80)).setTo(door);
+  std::mt19937_64 rng(11);
+  int found = 0, swapped = 0, false_positives = 0;
+  const int trials = 2000;
+  for (int i = 0; i < trials; ++i) {
+    for (const BoxDetection& d : SimulateDetections(scene, objects, rng)) {
+      if (d.label != "door" && d.label != "file cabinet") {
+        ++false_positives;
+        EXPECT_LE(d.score, 0.45);
+        continue;
+      }
+      // Door-sized box near the mask (jitter sigma 4 % of the size).
+      if (std::abs(d.x_min - 40) > 12 || std::abs(d.y_max - 99) > 16) {
+        ++false_positives;  // a false positive that happens to carry a door label
+        continue;
+      }
+      ++found;
+      swapped += d.label == "file cabinet";
+    }
+  }
+  // Miss rate 0.08 + 0.5 exp(-0.25 / 0.01) ~ 8 %, swap rate 12 %, false
+  // positives in 25 % of the frames.
+  EXPECT_NEAR(static_cast<double>(found) / trials, 0.92, 0.03);
+  EXPECT_NEAR(static_cast<double>(swapped) / found, 0.12, 0.03);
+  EXPECT_NEAR(static_cast<double>(false_positives) / trials, 0.25, 0.04);
+  // Nothing visible: only false positives.
+  const cv::Mat empty(120, 160, CV_32SC1, cv::Scalar(-1));
+  for (const BoxDetection& d : SimulateDetections(scene, empty, rng)) EXPECT_LE(d.score, 0.45);
 }
 
 class SynthSequenceTest : public ::testing::Test {
@@ -294,11 +385,14 @@ TEST_F(SynthSequenceTest, DetectionsLieInTheImage) {
     EXPECT_GE(y0, 0.0);
     EXPECT_LE(x1, 159.0);
     EXPECT_LE(y1, 119.0);
-    EXPECT_LE(x0, x1);
-    EXPECT_LE(y0, y1);
+    EXPECT_LT(x0, x1);
+    EXPECT_LT(y0, y1);
     ++rows;
   }
   EXPECT_GT(rows, 0);
+  // The detections reader accepts the file.
+  EXPECT_EQ(ReadDetections((root_ / "a" / "detections.csv").string(), SynthIntrinsics(160, 120)).size(),
+            static_cast<size_t>(rows));
 }
 
 TEST_F(SynthSequenceTest, GroundTruthSurface) {
@@ -341,6 +435,9 @@ TEST(SynthConfig, RejectsBadValues) {
   EXPECT_THROW(Validate(config), UsageError);
   config = SynthConfig{};
   config.trajectory = "fly";
+  EXPECT_THROW(Validate(config), UsageError);
+  config = SynthConfig{};
+  config.gt_voxel_m = 0.0;
   EXPECT_THROW(Validate(config), UsageError);
   EXPECT_NO_THROW(Validate(SynthConfig{}));
 }

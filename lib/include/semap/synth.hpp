@@ -32,7 +32,7 @@ struct SynthConfig {
   double t0_s = 1000.0;             ///< time of the first color frame [s]
   double rate_hz = 30.0;            ///< frame rate [Hz]
   double max_depth_lag_s = 0.006;   ///< depth frame time = color time + U(0, this) [s]
-  double gt_voxel_m = 0.01;         ///< ground-truth surface voxel size [m]
+  double gt_voxel_m = 0.01;         ///< ground-truth surface voxel size, 0.001 .. 1 [m]
   int png_compression = 3;          ///< zlib level of the PNG images (0..9)
   int threads = 2;                  ///< render threads
   DepthSensorModel sensor;
@@ -94,12 +94,19 @@ class GroundTruthSurface {
   const pcl::PointCloud<pcl::PointXYZL>& cloud() const { return cloud_; }
 
  private:
+  struct Block {
+    uint64_t key = 0;   ///< packed 4x4x4 block coordinates; 0 = empty slot
+    uint64_t mask = 0;  ///< occupied voxels of the block
+  };
+  /// Marks the voxel (21-bit packed cell key); false if it was occupied.
+  bool Insert(uint64_t key);
+  Block* FindOrAddBlock(uint64_t block_key);
+
   double voxel_m_;
-  std::vector<uint64_t> keys_;  ///< open addressing hash set of packed voxel keys (0 = empty)
+  std::vector<Block> blocks_;  ///< open addressing hash table
   size_t used_ = 0;
   std::vector<uint64_t> row_keys_;  ///< voxel of each pixel of the previous row (skips repeats)
   pcl::PointCloud<pcl::PointXYZL> cloud_;
-  bool Insert(uint64_t key);
 };
 
 /// What WriteSynthSequence produced.
