@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
-# The main job on the bundled sample: installs dependencies, builds, maps
-# data/sample with the hysteresis method and scores it against its ground
-# truth.
+# The main job on the bundled sample (the paper's experiment: a 360 degree
+# turn in 63 frames, known poses): installs dependencies, builds, maps
+# data/sample with both methods, scores each against the sample's ground
+# truth, and projects the posts map to a 2D grid.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh
-build/apps/semap map data/sample --out out/sample
-build/apps/semap eval semantic --pred out/sample --gt data/sample --json out/sample/eval.json
+semap=build/apps/semap
+$semap map data/sample --poses groundtruth --out out/sample
+$semap eval semantic --pred out/sample --gt data/sample --json out/sample-eval.json
+$semap map data/sample --method posts --poses groundtruth --out out/sample-posts
+$semap eval semantic --pred out/sample-posts --gt data/sample --json out/sample-posts-eval.json
+$semap grid out/sample-posts --out out/sample-grid
+echo "outputs: out/sample/ (hysteresis), out/sample-posts/ (posts), out/sample-grid/ (2D grid)"
