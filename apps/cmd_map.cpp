@@ -16,9 +16,9 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kExamples =
-    "  semap map data/sample --out out/sample                 # ICP poses, hysteresis\n"
+    "  semap map SEQ --out out/seq                       # ICP poses (default), hysteresis\n"
     "  semap map data/sample --out out/gt --poses groundtruth\n"
-    "  semap map data/sample --out out/posts --method posts --beams 3\n"
+    "  semap map data/sample --out out/posts --method posts --poses groundtruth --beams 3\n"
     "  semap map rgbd_dataset_freiburg1_desk --camera fr1 --poses groundtruth --out out/desk\n"
     "  semap map seq --out out/seq --top-n 10 --drop \"web site\" --th1 0.5 --th2 0.3 --crop obb\n"
     "  semap map seq --out out/seq2 --config out/seq/config.ini --crop-when always\n";
