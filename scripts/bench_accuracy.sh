@@ -11,7 +11,7 @@ size=${2:-640x480}
 semap=build/apps/semap
 mkdir -p "$work"
 [ -f "$work/spin/rgb.txt" ] || $semap synth "$work/spin" --size "$size" -q > /dev/null
-[ -f "$work/walk/rgb.txt" ] || $semap synth "$work/walk" --trajectory walk --frames 150 --size "$size" -q > /dev/null
+[ -f "$work/walk/rgb.txt" ] || $semap synth "$work/walk" --trajectory walk --size "$size" -q > /dev/null
 configs=(
   "hysteresis|--method hysteresis"
   "posts linear 9x9|--method posts --beams 9 --influence linear"
