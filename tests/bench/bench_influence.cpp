@@ -164,6 +164,12 @@ int main(int argc, char** argv) {
   const double t_label_1 = MedianOf(reps, [&] { semap::LabelPoints(points, index, config); });
   const double cpu_label_1 = g_last_cpu_s;
   config.threads = 2;
+  // Variant: cells of D/2 (5 x 5 x 5 neighbourhood, fewer candidates per point).
+  const semap::PostIndex half_index(posts, radius / 2);
+  const double t_label_half = MedianOf(reps, [&] { semap::LabelPoints(points, half_index, config); });
+  const double cpu_label_half = g_last_cpu_s;
+  std::printf("\n[cell list, cell = D/2] label %zu points: %.2f M points/s (2 threads), CPU %.1f ms\n", n_points,
+              n_points / t_label_half / 1e6, 1e3 * cpu_label_half);
   std::printf("\n[cell list] build %zu posts: %.1f ms; %zu cells; %.1f bytes/post in the index\n", n_posts,
               1e3 * t_build, index.cells(), static_cast<double>(index.MemoryBytes()) / index.size());
   std::printf("[cell list] label %zu points: linear %.1f ms = %.2f M points/s (2 threads), %.2f M points/s (1 thread); "
@@ -243,9 +249,12 @@ int main(int argc, char** argv) {
   if (n_big > 0) {
     semap::InfluencePosts big = MakePosts(room, n_big, rng);
     const double t_big = MedianOf(std::min(reps, 3), [&] { semap::PostIndex big_index(big, radius); });
+    const double cpu_big = g_last_cpu_s;
     const semap::PostIndex big_index(big, radius);
-    std::printf("\n[cell list] build over %zu posts: %.2f s (median of %d); index %.1f bytes/post\n", n_big, t_big,
-                std::min(reps, 3), static_cast<double>(big_index.MemoryBytes()) / big_index.size());
+    std::printf("\n[cell list] build over %zu posts (2 threads): %.2f s wall (median of %d), %.2f s CPU; %s CSR, "
+                "index %.1f bytes/post\n",
+                n_big, t_big, std::min(reps, 3), cpu_big, big_index.dense() ? "dense" : "sparse",
+                static_cast<double>(big_index.MemoryBytes()) / big_index.size());
   }
 
   // 5. Memory of stored posts (PostMap: 32-byte Post + merge grid).
