@@ -157,5 +157,37 @@ TEST(Influence, IndexEqualsBruteForceOnRandomData) {
   }
 }
 
+TEST(Influence, SparseIndexOverAHugeBoxEqualsBruteForce) {
+  // Two clusters 5 km apart: the box holds ~10^11 cells of 0.1 m, so the index
+  // keeps only non-empty cells (radix sort + hash table).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-0.3f, 0.3f);
+  InfluencePosts posts;
+  std::vector<Eigen::Vector3f> points;
+  for (const Eigen::Vector3f centre : {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(5000, -3000, 40)}) {
+    for (int i = 0; i < 1000; ++i) {
+      posts.positions_W.push_back(centre + Eigen::Vector3f(u(rng), u(rng), u(rng)));
+      posts.labels.push_back(static_cast<int32_t>(rng() % 4));
+      points.push_back(centre + Eigen::Vector3f(u(rng), u(rng), u(rng)));
+    }
+  }
+  const PostIndex index(posts, 0.1);
+  EXPECT_FALSE(index.dense());
+  const PostIndex dense(InfluencePosts{{{0, 0, 0}}, {0}, {}}, 0.1);
+  EXPECT_TRUE(dense.dense());
+  InfluenceConfig config;
+  const Labeling fast = LabelPoints(points, index, config);
+  const Labeling brute = LabelPointsBruteForce(points, posts, config);
+  EXPECT_GT(fast.labeled, 1000u);
+  for (size_t i = 0; i < points.size(); ++i) {
+    ASSERT_EQ(fast.labels[i], brute.labels[i]) << "point " << i;
+    ASSERT_NEAR(fast.influence[i], brute.influence[i], 1e-5);
+    std::vector<uint32_t> found = index.RadiusSearch(points[i], 0.1);
+    size_t expected = 0;
+    for (const auto& p : posts.positions_W) expected += (p - points[i]).squaredNorm() <= 0.01f;
+    ASSERT_EQ(found.size(), expected);
+  }
+}
+
 }  // namespace
 }  // namespace semap
