@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <random>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -181,6 +182,47 @@ TEST(Posts, MergesSameLabelPostsCloserThanMergeDistance) {
   EXPECT_TRUE(posts.AddPost({0.075f, 0, 0}, cup, 0.7f, 3));
   EXPECT_EQ(posts.posts()[2].count, 2);
   EXPECT_EQ(posts.posts()[0].count, 2);
+}
+
+TEST(Posts, MergingEqualsANaiveReferenceOnRandomPosts) {
+  // Reference: the nearest same-label post strictly closer than merge_m
+  // absorbs the new one (running mean), else a new post; O(N^2).
+  struct Ref {
+    Eigen::Vector3f p;
+    uint16_t label;
+    int count;
+  };
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  PostsConfig config = OneBeam();
+  config.post_merge_m = 0.05;
+  PostMap posts(config, 0.01);
+  std::vector<Ref> ref;
+  for (int n = 0; n < 3000; ++n) {
+    const Eigen::Vector3f p(u(rng), u(rng), 0.2f * u(rng));
+    const uint16_t label = static_cast<uint16_t>(rng() % 3);
+    int best = -1;
+    float best_d2 = 0.05f * 0.05f;
+    for (size_t i = 0; i < ref.size(); ++i) {
+      const float d2 = (ref[i].p - p).squaredNorm();
+      if (ref[i].label == label && d2 < best_d2) {
+        best_d2 = d2;
+        best = static_cast<int>(i);
+      }
+    }
+    if (best < 0) {
+      ref.push_back({p, label, 1});
+    } else {
+      ref[best].p = (ref[best].p * ref[best].count + p) / (ref[best].count + 1.0f);
+      ++ref[best].count;
+    }
+    ASSERT_EQ(posts.AddPost(p, label, 0.5f, 0), best >= 0) << "post " << n;
+  }
+  ASSERT_EQ(posts.size(), ref.size());
+  for (size_t i = 0; i < ref.size(); ++i) {
+    EXPECT_EQ(posts.posts()[i].count, ref[i].count);
+    EXPECT_TRUE(posts.posts()[i].position_W.isApprox(ref[i].p, 1e-5f));
+  }
 }
 
 TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {

@@ -36,6 +36,16 @@ double DepthAt(const cv::Mat& depth, const Intrinsics& k, double u, double v, do
   return (z >= min_m && z <= max_m) ? z : 0.0;
 }
 
+constexpr uint32_t kNone = UINT32_MAX;
+
+inline uint64_t MixKey(uint64_t key) {  // splitmix64 finalizer
+  key ^= key >> 30;
+  key *= 0xbf58476d1ce4e5b9ULL;
+  key ^= key >> 27;
+  key *= 0x94d049bb133111ebULL;
+  return key ^ (key >> 31);
+}
+
 std::vector<std::string> SplitCsv(const std::string& line) {
   std::vector<std::string> fields;
   std::stringstream ss(line);
@@ -172,9 +182,9 @@ bool PostMap::AddPost(const Eigen::Vector3f& position_W, uint16_t label, float s
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
-        const auto it = cells_.find(PackCell(cx + dx, cy + dy, cz + dz));
-        if (it == cells_.end()) continue;
-        for (uint32_t i : it->second) {
+        const int64_t slot = FindSlot(PackCell(cx + dx, cy + dy, cz + dz));
+        if (slot < 0) continue;
+        for (uint32_t i = slot_head_[slot]; i != kNone; i = next_[i]) {
           if (posts_[i].label != label) continue;
           const float d2 = (posts_[i].position_W - position_W).squaredNorm();
           if (d2 < best_d2) {  // strictly closer than merge_m
@@ -191,7 +201,8 @@ bool PostMap::AddPost(const Eigen::Vector3f& position_W, uint16_t label, float s
     post.label = label;
     const uint32_t index = static_cast<uint32_t>(posts_.size());
     posts_.push_back(post);
-    cells_[CellKey(position_W)].push_back(index);
+    next_.push_back(kNone);
+    Link(index, CellKey(position_W));
     if (!alternatives.empty()) alternatives_[index] = alternatives;
     return false;
   }
@@ -215,31 +226,79 @@ bool PostMap::AddPost(const Eigen::Vector3f& position_W, uint16_t label, float s
   post.frame = frame;
   const uint64_t new_cell = CellKey(post.position_W);
   if (new_cell != old_cell) {
-    auto& from = cells_[old_cell];
-    from.erase(std::find(from.begin(), from.end(), static_cast<uint32_t>(best)));
-    if (from.empty()) cells_.erase(old_cell);
-    cells_[new_cell].push_back(static_cast<uint32_t>(best));
+    Unlink(static_cast<uint32_t>(best), old_cell);
+    Link(static_cast<uint32_t>(best), new_cell);
   }
   return true;
 }
 
-void PostMap::RemovePost(uint32_t i) {
-  const auto replace = [&](uint32_t from_index, uint32_t to_index) {
-    const uint64_t key = CellKey(posts_[from_index].position_W);
-    auto& cell = cells_[key];
-    const auto it = std::find(cell.begin(), cell.end(), from_index);
-    if (to_index == UINT32_MAX) {
-      cell.erase(it);
-      if (cell.empty()) cells_.erase(key);
-    } else {
-      *it = to_index;
+int64_t PostMap::FindSlot(uint64_t key) const {
+  if (slot_key_.empty()) return -1;
+  const size_t mask = slot_key_.size() - 1;
+  for (size_t slot = MixKey(key) & mask;; slot = (slot + 1) & mask) {
+    if (slot_key_[slot] == key + 1) return static_cast<int64_t>(slot);
+    if (slot_key_[slot] == 0) return -1;
+  }
+}
+
+size_t PostMap::InsertSlot(uint64_t key) {
+  const int64_t found = FindSlot(key);
+  if (found >= 0) return static_cast<size_t>(found);
+  if (2 * (slots_used_ + 1) > slot_key_.size()) {  // grow, load <= 1/2
+    std::vector<uint64_t> keys(std::max<size_t>(64, 2 * slot_key_.size()), 0);
+    std::vector<uint32_t> heads(keys.size(), kNone);
+    keys.swap(slot_key_);
+    heads.swap(slot_head_);
+    const size_t mask = slot_key_.size() - 1;
+    for (size_t s = 0; s < keys.size(); ++s) {
+      if (keys[s] == 0) continue;
+      size_t slot = MixKey(keys[s] - 1) & mask;
+      while (slot_key_[slot] != 0) slot = (slot + 1) & mask;
+      slot_key_[slot] = keys[s];
+      slot_head_[slot] = heads[s];
     }
-  };
-  replace(i, UINT32_MAX);
+  }
+  const size_t mask = slot_key_.size() - 1;
+  size_t slot = MixKey(key) & mask;
+  while (slot_key_[slot] != 0) slot = (slot + 1) & mask;
+  slot_key_[slot] = key + 1;
+  slot_head_[slot] = kNone;
+  ++slots_used_;
+  return slot;
+}
+
+void PostMap::Link(uint32_t i, uint64_t key) {
+  const size_t slot = InsertSlot(key);
+  next_[i] = slot_head_[slot];
+  slot_head_[slot] = i;
+}
+
+void PostMap::Unlink(uint32_t i, uint64_t key) {
+  const int64_t slot = FindSlot(key);
+  if (slot < 0) return;
+  uint32_t* link = &slot_head_[slot];
+  while (*link != kNone && *link != i) link = &next_[*link];
+  if (*link == i) *link = next_[i];
+  next_[i] = kNone;
+}
+
+void PostMap::Relink(uint32_t from, uint32_t to, uint64_t key) {
+  const int64_t slot = FindSlot(key);
+  if (slot < 0) return;
+  uint32_t* link = &slot_head_[slot];
+  while (*link != kNone && *link != from) link = &next_[*link];
+  if (*link == from) *link = to;
+  next_[to] = next_[from];
+}
+
+void PostMap::RemovePost(uint32_t i) {
+  // Swap-remove: the last post moves to index i. (Emptied cells keep their
+  // slot; slots are bounded by the cells ever used.)
+  Unlink(i, CellKey(posts_[i].position_W));
   alternatives_.erase(i);
   const uint32_t last = static_cast<uint32_t>(posts_.size() - 1);
   if (i != last) {
-    replace(last, i);
+    Relink(last, i, CellKey(posts_[last].position_W));
     posts_[i] = posts_[last];
     const auto alt = alternatives_.find(last);
     if (alt != alternatives_.end()) {
@@ -248,6 +307,7 @@ void PostMap::RemovePost(uint32_t i) {
     }
   }
   posts_.pop_back();
+  next_.pop_back();
 }
 
 void PostMap::Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& k,
@@ -339,9 +399,8 @@ double PostMap::MemoryBytesPerPost() const {
   if (posts_.empty()) return 0.0;
   double bytes = posts_.capacity() * sizeof(Post);
   // unordered_map nodes: key + vector header + next pointer, plus bucket array.
-  bytes += cells_.size() * (sizeof(uint64_t) + sizeof(std::vector<uint32_t>) + sizeof(void*)) +
-           cells_.bucket_count() * sizeof(void*);
-  for (const auto& [key, v] : cells_) bytes += v.capacity() * sizeof(uint32_t);
+  bytes += next_.capacity() * sizeof(uint32_t) + slot_key_.capacity() * sizeof(uint64_t) +
+           slot_head_.capacity() * sizeof(uint32_t);
   for (const auto& [key, v] : alternatives_) bytes += 48 + v.capacity() * sizeof(v[0]);
   return bytes / posts_.size();
 }

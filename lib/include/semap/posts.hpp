@@ -114,6 +114,12 @@ class PostMap {
 
  private:
   uint64_t CellKey(const Eigen::Vector3f& p_W) const;
+  int64_t FindSlot(uint64_t key) const;
+  size_t InsertSlot(uint64_t key);
+  void Link(uint32_t i, uint64_t key);
+  void Unlink(uint32_t i, uint64_t key);
+  /// Post `from` now lives at index `to`: fix its cell's list.
+  void Relink(uint32_t from, uint32_t to, uint64_t key);
   void RemovePost(uint32_t i);
   void Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& intrinsics,
              const std::vector<BoxDetection>& detections, PostsReport& report);
@@ -123,7 +129,12 @@ class PostMap {
   std::vector<Post> posts_;
   std::vector<std::string> labels_;
   std::unordered_map<std::string, uint16_t> label_index_;
-  std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;  ///< merge grid, cell = merge_m
+  // Merge grid (cell = merge_m): open-addressing table from cell to its first
+  // post; the posts of a cell are linked through next_ (4 bytes per post).
+  std::vector<uint64_t> slot_key_;   ///< packed cell + 1, 0 = empty
+  std::vector<uint32_t> slot_head_;  ///< first post of the cell, UINT32_MAX = none
+  size_t slots_used_ = 0;
+  std::vector<uint32_t> next_;       ///< per post: next post of its cell, UINT32_MAX = end
   std::unordered_map<uint32_t, std::vector<std::pair<uint16_t, float>>> alternatives_;
   std::vector<double> frame_timestamps_;
   PostsReport total_;
