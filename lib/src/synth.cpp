@@ -66,6 +66,17 @@ const Confusion kConfusions[] = {
     {"desk", "table", 0.3},            {"bookcase", "library", 0.5},
     {"bookcase", "bookshop", 0.4},     {"trash can", "bucket", 0.4}};
 
+/// ImageNet networks respond to small but distinctive objects (screens,
+/// appliances) more than their image share suggests.
+double Salience(const std::string& label) {
+  static const std::pair<const char*, double> kSalience[] = {
+      {"monitor", 1.4}, {"microwave", 1.6}, {"trash can", 1.4}, {"chair", 1.3}, {"table", 1.3}, {"desk", 1.2}};
+  for (const auto& [name, value] : kSalience) {
+    if (label == name) return value;
+  }
+  return 1.0;
+}
+
 /// Detector label swaps (same pairs as the paper's classifier confusions).
 const std::pair<const char*, const char*> kDetectorSwaps[] = {
     {"door", "file cabinet"}, {"file cabinet", "door"}, {"monitor", "microwave"}, {"microwave", "monitor"}};
@@ -201,7 +212,8 @@ std::vector<double> SimulateClassifier(const SynthScene& scene, const ClassVisib
   std::vector<double> evidence(labels.size(), 0.0);
   for (size_t i = 0; i < objects; ++i) {
     const double fraction = total_pixels > 0 ? vis.pixels[i + 1] / total_pixels : 0.0;
-    evidence[i] = std::sqrt(fraction) * (0.35 + 0.65 * vis.centrality[i + 1]);
+    evidence[i] = Salience(labels[i]) * std::pow(fraction, model.size_exponent) *
+                  (0.35 + 0.65 * vis.centrality[i + 1]);
   }
   std::uniform_real_distribution<double> jitter(0.5, 1.5);
   std::vector<double> confused = evidence;
@@ -224,7 +236,7 @@ std::vector<double> SimulateClassifier(const SynthScene& scene, const ClassVisib
   return logits;
 }
 
-std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat& objects,
+std::vector<BoxDetection> SimulateDetections(const SynthScene& scene, const cv::Mat& objects,
                                           std::mt19937_64& rng) {
   const int n = static_cast<int>(scene.objects.size());
   const double image_pixels = static_cast<double>(objects.rows) * objects.cols;
@@ -243,13 +255,13 @@ std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat
   std::normal_distribution<double> gauss(0.0, 1.0);
   const float x_max_image = static_cast<float>(objects.cols - 1);
   const float y_max_image = static_cast<float>(objects.rows - 1);
-  auto clamp_box = [&](Detection& d) {
+  auto clamp_box = [&](BoxDetection& d) {
     d.x_min = std::clamp(d.x_min, 0.0f, x_max_image), d.x_max = std::clamp(d.x_max, 0.0f, x_max_image);
     d.y_min = std::clamp(d.y_min, 0.0f, y_max_image), d.y_max = std::clamp(d.y_max, 0.0f, y_max_image);
     if (d.x_min > d.x_max) std::swap(d.x_min, d.x_max);
     if (d.y_min > d.y_max) std::swap(d.y_min, d.y_max);
   };
-  std::vector<Detection> detections;
+  std::vector<BoxDetection> detections;
   const double min_pixels = std::max(30.0, 0.002 * image_pixels);
   for (int o = 0; o < n; ++o) {
     // Draw every random number for every object, so that one object's
@@ -260,17 +272,17 @@ std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat
     const double fraction = count[o] / image_pixels;
     const double p_miss = 0.08 + 0.5 * std::exp(-fraction / 0.01);
     if (r_miss < p_miss) continue;
-    Detection d;
+    BoxDetection d;
     d.label = scene.classes[scene.objects[o].label];
-    d.score = 0.5 + 0.35 * std::min(1.0, fraction / 0.05) + 0.08 * r_score;
+    double score = 0.5 + 0.35 * std::min(1.0, fraction / 0.05) + 0.08 * r_score;
     for (const auto& [from, to] : kDetectorSwaps) {
       if (d.label == from && IndexOf(scene.classes, to) > 0 && r_swap < 0.12) {
         d.label = to;
-        d.score -= 0.15;
+        score -= 0.15;
         break;
       }
     }
-    d.score = std::clamp(d.score, 0.05, 1.0);
+    d.score = static_cast<float>(std::clamp(score, 0.05, 1.0));
     const double w = u_hi[o] - u_lo[o] + 1, h = v_hi[o] - v_lo[o] + 1;
     d.x_min = static_cast<float>(u_lo[o] + 0.04 * w * jx0);
     d.y_min = static_cast<float>(v_lo[o] + 0.04 * h * jy0);
@@ -281,11 +293,11 @@ std::vector<Detection> SimulateDetections(const SynthScene& scene, const cv::Mat
   }
   // Occasional false positive: a random class in a random box.
   if (uniform(rng) < 0.25 && scene.classes.size() > 1) {
-    Detection d;
+    BoxDetection d;
     const int label = 1 + static_cast<int>(uniform(rng) * (scene.classes.size() - 1)) %
                               static_cast<int>(scene.classes.size() - 1);
     d.label = scene.classes[label];
-    d.score = 0.05 + 0.4 * uniform(rng);
+    d.score = static_cast<float>(0.05 + 0.4 * uniform(rng));
     const double w = (0.1 + 0.3 * uniform(rng)) * objects.cols, h = (0.1 + 0.3 * uniform(rng)) * objects.rows;
     d.x_min = static_cast<float>(uniform(rng) * (objects.cols - w));
     d.y_min = static_cast<float>(uniform(rng) * (objects.rows - h));
@@ -311,7 +323,10 @@ bool GroundTruthSurface::Insert(uint64_t key) {
     }
   }
   const size_t mask = keys_.size() - 1;
-  for (size_t slot = (key * 0x9E3779B97F4A7C15ull) >> 20 & mask;; slot = (slot + 1) & mask) {
+  uint64_t h = key ^ (key >> 33);  // mix all three axes into the low bits
+  h *= 0xFF51AFD7ED558CCDull;
+  h ^= h >> 33;
+  for (size_t slot = h & mask;; slot = (slot + 1) & mask) {
     if (keys_[slot] == key) return false;
     if (keys_[slot] == 0) {
       keys_[slot] = key;
@@ -326,11 +341,13 @@ void GroundTruthSurface::Add(const RenderedView& view, const cv::Mat& labels, co
   const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
   const Eigen::Vector3f t = T_W_C.translation().cast<float>();
   const double inv = 1.0 / voxel_m_;
+  row_keys_.assign(view.depth_m.cols, 0);
   for (int v = 0; v < view.depth_m.rows; ++v) {
     const float* z_row = view.depth_m.ptr<float>(v);
     const uint16_t* d_row = sensor_depth.ptr<uint16_t>(v);
     const int* l_row = labels.ptr<int>(v);
     uint64_t previous_key = 0;  // neighbouring pixels often share a voxel
+    uint64_t* above = row_keys_.data();
     for (int u = 0; u < view.depth_m.cols; ++u) {
       if (d_row[u] == 0) continue;
       const float z = z_row[u];
@@ -344,8 +361,11 @@ void GroundTruthSurface::Add(const RenderedView& view, const cv::Mat& labels, co
         key = key << 21 | (static_cast<uint64_t>(cell) & 0x1FFFFF);
       }
       key |= 1ull << 63;
-      if (key == previous_key) continue;
+      // Keys remembered here are in the set already, so skipping them is exact.
+      const bool repeat = key == previous_key || key == above[u];
       previous_key = key;
+      above[u] = key;
+      if (repeat) continue;
       if (!Insert(key)) continue;
       pcl::PointXYZL p;
       p.x = p_W.x(), p.y = p_W.y(), p.z = p_W.z();
@@ -403,17 +423,19 @@ SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config
     const cv::Mat depth = SimulateDepth(view, config.sensor, k.depth_scale, sensor_rng);
     report.sensor_ms += Ms(t);
 
+    t = std::chrono::steady_clock::now();
     const cv::Mat objects = ObjectImage(scene, view);
-    cv::Mat label_image = LabelImage(scene, view);
+    const cv::Mat label_image = LabelImage(scene, view);
     surface.Add(view, label_image, depth, k, pose.T_W_C);
 
     std::mt19937_64 classifier_rng = Stream(config.seed, i, 3);
     const std::vector<double> probabilities =
         SimulateClassifier(scene, MeasureVisibility(scene, objects), bias, classifier, classifier_rng);
     std::mt19937_64 detector_rng = Stream(config.seed, i, 4);
-    const std::vector<Detection> detections = SimulateDetections(scene, objects, detector_rng);
+    const std::vector<BoxDetection> detections = SimulateDetections(scene, objects, detector_rng);
     std::mt19937_64 time_rng = Stream(config.seed, i, 5);
     const double depth_time = pose.timestamp + lag(time_rng);
+    report.annotate_ms += Ms(t);
 
     t = std::chrono::steady_clock::now();
     WriteImage(fs::path(dir) / FrameName("rgb", i), view.color, config.png_compression);
@@ -430,7 +452,7 @@ SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config
       labels_csv << buf;
     }
     labels_csv << '\n';
-    for (const Detection& d : detections) {
+    for (const BoxDetection& d : detections) {
       detections_csv << stamp << ',' << d.label << ',' << Fixed(d.score, 4) << ',' << Fixed(d.x_min, 1) << ','
                      << Fixed(d.y_min, 1) << ',' << Fixed(d.x_max, 1) << ',' << Fixed(d.y_max, 1) << '\n';
     }

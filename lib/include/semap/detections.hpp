@@ -17,8 +17,7 @@ struct ScoredLabel {
   float score = 0.0f;  ///< detector confidence, >= 0 (need not be <= 1)
 };
 
-/// One detector box. (Not semap::Detection: that name is the synthetic
-/// detector's output in synth.hpp.)
+/// One detector box (read from detections.csv or made by semap synth).
 struct BoxDetection {
   std::string label;
   float score = 0.0f;                    ///< >= 0
