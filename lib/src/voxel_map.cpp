@@ -124,22 +124,35 @@ uint32_t VoxelMap::FindOrAdd(const VoxelKey& key) {
 void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched) {
   if (touched) touched->clear();
   ++insert_stamp_;
-  // Consecutive pixels mostly fall into the same voxel and block: remember
-  // the last block so that most points need no hashing.
+  const size_t n = points_W.size();
+  // Pass 1: the voxel slot of every point. Consecutive pixels mostly fall
+  // into the same block, so most points need no hashing.
+  slot_of_point_.resize(n);
   VoxelKey last_block(INT32_MIN, INT32_MIN, INT32_MIN);
   int32_t* last_slots = nullptr;  // stable: chunks never move
-  for (const auto& p : points_W.points) {
-    const Eigen::Vector3f pos(p.x, p.y, p.z);
-    const VoxelKey key = KeyOf(pos);
+  for (size_t i = 0; i < n; ++i) {
+    const VoxelKey key = KeyOf(points_W.points[i].getVector3fMap());
     const VoxelKey block = BlockOf(key, kBlockBits);
     if (block != last_block) {
       last_slots = FindOrAddBlock(block);
       last_block = block;
     }
-    int32_t& slot = last_slots[LocalOf(key, kBlockBits)];
+    slot_of_point_[i] = last_slots + LocalOf(key, kBlockBits);
+  }
+  // Pass 2: accumulate. The voxels are scattered in memory, so their cache
+  // lines are prefetched a few points ahead (slot first, then voxel).
+  constexpr size_t kSlotAhead = 24, kVoxelAhead = 12;
+  for (size_t i = 0; i < n; ++i) {
+    if (i + kSlotAhead < n) __builtin_prefetch(slot_of_point_[i + kSlotAhead]);
+    if (i + kVoxelAhead < n) {
+      const int32_t ahead = *slot_of_point_[i + kVoxelAhead];
+      if (ahead >= 0) __builtin_prefetch(&voxels_[static_cast<size_t>(ahead)], 1);
+    }
+    int32_t& slot = *slot_of_point_[i];
+    const auto& p = points_W.points[i];
     if (slot < 0) {
       Voxel fresh;
-      fresh.key = key;
+      fresh.key = KeyOf(p.getVector3fMap());
       slot = static_cast<int32_t>(voxels_.Append(1, fresh));
     }
     Voxel& voxel = voxels_[static_cast<size_t>(slot)];
@@ -149,7 +162,7 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
       voxel.stamp = insert_stamp_;
       touched->push_back(static_cast<uint32_t>(slot));
     }
-    voxel.sum += pos;
+    voxel.sum += p.getVector3fMap();
     voxel.rgb_sum += Eigen::Vector3f(p.r, p.g, p.b);
     ++voxel.count;
   }

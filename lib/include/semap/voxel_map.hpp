@@ -102,6 +102,7 @@ class VoxelMap {
   Chunked<int32_t, 20> block_voxels_;  ///< block * 512 + local -> voxel or -1
   Chunked<Voxel, 16> voxels_;
   uint32_t insert_stamp_ = 0;
+  std::vector<int32_t*> slot_of_point_;  ///< Insert() scratch
 };
 
 }  // namespace semap
