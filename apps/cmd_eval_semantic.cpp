@@ -28,7 +28,7 @@ int RunEvalSemantic(int argc, char** argv) {
        "output of semap map (map.pcd + classes.txt)")
       ("gt", po::value(&gt_dir)->required()->value_name("SEQ_DIR"),
        "sequence with ground truth (gt_labels.pcd + gt_classes.txt, written by semap synth)")
-      ("tolerance", po::value(&tolerance_m)->default_value(tolerance_m),
+      ("tolerance", Bound(&tolerance_m),
        "voxel size of the comparison; a voxel matches within its 3x3x3 neighbourhood [m]")
       ("json", po::value(&json_path)->value_name("FILE"), "also write the scores as JSON");
   po::positional_options_description positional;

@@ -72,9 +72,9 @@ int RunEvalTrajectory(int argc, char** argv) {
       ("est", po::value(&est_path)->required()->value_name("FILE"),
        "estimated trajectory, TUM format (timestamp tx ty tz qx qy qz qw, camera to world)")
       ("gt", po::value(&gt_path)->required()->value_name("FILE"), "ground-truth trajectory, TUM format")
-      ("max-dt", po::value(&config.max_dt_s)->default_value(config.max_dt_s)->value_name("S"),
+      ("max-dt", Bound(&config.max_dt_s)->value_name("S"),
        "association window between estimated and ground-truth timestamps [s]")
-      ("delta", po::value(&config.rpe_delta_s)->default_value(config.rpe_delta_s)->value_name("S"),
+      ("delta", Bound(&config.rpe_delta_s)->value_name("S"),
        "time delta of the relative pose error [s]")
       ("json", po::value(&json_path)->value_name("FILE"), "also write the figures as JSON");
   po::variables_map vm;

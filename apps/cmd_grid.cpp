@@ -82,25 +82,25 @@ int RunGrid(int argc, char** argv) {
       ("map-dir", po::value(&map_dir)->required()->value_name("DIR"),
        "output directory of semap map (cloud.pcd or map.pcd, classes.txt, poses.txt, posts.csv)")
       ("out", po::value(&out_dir)->value_name("DIR"), "output directory [default: MAP_OUT_DIR/grid]")
-      ("resolution", po::value(&grid_config.resolution_m)->default_value(grid_config.resolution_m),
+      ("resolution", Bound(&grid_config.resolution_m),
        "cell size [m]")
-      ("z-min", po::value(&grid_config.z_min_m)->default_value(grid_config.z_min_m),
+      ("z-min", Bound(&grid_config.z_min_m),
        "map points from this height up are obstacles; below it they are floor (free) [m]")
-      ("z-max", po::value(&grid_config.z_max_m)->default_value(grid_config.z_max_m),
+      ("z-max", Bound(&grid_config.z_max_m),
        "map points above this height are ignored [m]")
-      ("posts-2d", po::value(&posts_2d)->default_value(posts_2d),
+      ("posts-2d", Bound(&posts_2d),
        "2D posts: 'beam' (first occupied cell on the beam from the pose at the post's frame towards it) "
        "or 'project' (the post's own x-y)")
-      ("beam-slack", po::value(&slack_m)->default_value(slack_m),
+      ("beam-slack", Bound(&slack_m),
        "the 2D beam walks this far past the 3D post [m]")
-      ("radius", po::value(&influence_config.radius_m)->default_value(influence_config.radius_m),
+      ("radius", Bound(&influence_config.radius_m),
        "influence radius D of a post on the grid [m]")
-      ("influence", po::value(&influence)->default_value(influence), "linear or gaussian (Sec. IV-C)")
-      ("epsilon", po::value(&influence_config.epsilon_per_m2)->default_value(influence_config.epsilon_per_m2),
+      ("influence", Bound(&influence), "linear or gaussian (Sec. IV-C)")
+      ("epsilon", Bound(&influence_config.epsilon_per_m2),
        "epsilon of the gaussian influence [1/m^2]")
       ("score-weight", po::bool_switch(&influence_config.score_weight),
        "weight each post by its mean score x strength")
-      ("min-influence", po::value(&influence_config.min_influence)->default_value(influence_config.min_influence),
+      ("min-influence", Bound(&influence_config.min_influence),
        "cells below this influence stay unlabeled");
   po::positional_options_description positional;
   positional.add("map-dir", 1);

@@ -39,14 +39,14 @@ int RunSynth(int argc, char** argv) {
   po::options_description options("Synth options");
   options.add_options()
       ("out", po::value(&out_dir)->required()->value_name("OUT_DIR"), "output sequence directory")
-      ("scene", po::value(&config.scene)->default_value(config.scene), "scene: office | kitchen")
-      ("trajectory", po::value(&config.trajectory)->default_value(config.trajectory),
+      ("scene", Bound(&config.scene), "scene: office | kitchen")
+      ("trajectory", Bound(&config.trajectory),
        "camera path: spin (360 degree turn on the spot) | walk (hand-held 6-DoF loop)")
       ("frames", po::value(&config.frames)->default_value(0),
        "number of frames (0 = trajectory default: spin 63, walk 300)")
-      ("size", po::value(&size)->default_value(size), "image size WIDTHxHEIGHT [px]")
-      ("seed", po::value(&config.seed)->default_value(config.seed), "random seed")
-      ("gt-voxel", po::value(&config.gt_voxel_m)->default_value(config.gt_voxel_m),
+      ("size", Bound(&size), "image size WIDTHxHEIGHT [px]")
+      ("seed", Bound(&config.seed), "random seed")
+      ("gt-voxel", Bound(&config.gt_voxel_m),
        "ground-truth surface voxel size [m]");
   po::positional_options_description positional;
   positional.add("out", 1);
