@@ -30,6 +30,12 @@ size_t Hash(uint64_t key) {
 
 }  // namespace
 
+bool LocalModel::Planar(uint32_t i) const {
+  // The mean of the unit normals is long only when they agree; a voxel on an
+  // edge or corner mixes two surfaces and its plane would bias the fit.
+  return sum_normal_[i].squaredNorm() >= kMinNormalAgreement * kMinNormalAgreement * count_[i] * count_[i];
+}
+
 LocalModel::LocalModel(double voxel_m, int window_frames, int max_weight)
     : voxel_m_(voxel_m),
       inv_voxel_(static_cast<float>(1.0 / voxel_m)),
@@ -127,7 +133,7 @@ void LocalModel::Export(int frame, std::vector<Eigen::Vector3f>& points_W,
   points_W.clear();
   normals_W.clear();
   for (uint32_t i = 0; i < count_.size(); ++i) {
-    if (!Active(i, frame)) continue;
+    if (!Active(i, frame) || !Planar(i)) continue;
     const float norm = sum_normal_[i].norm();
     if (!(norm > 0)) continue;
     points_W.push_back(sum_point_[i] / count_[i]);
@@ -157,7 +163,7 @@ PointPyramid LocalModel::Render(const Eigen::Isometry3d& T_W_V, const Intrinsics
   std::vector<Splat> splats;
   splats.reserve(count_.size());
   for (uint32_t i = 0; i < count_.size(); ++i) {
-    if (!Active(i, frame)) continue;
+    if (!Active(i, frame) || !Planar(i)) continue;
     const Eigen::Vector3f p_W = sum_point_[i] / count_[i];
     if (sum_normal_[i].dot(p_W - c_W) >= 0) continue;  // back-facing
     const Eigen::Vector3f p_V = T_VW * p_W;
@@ -166,7 +172,7 @@ PointPyramid LocalModel::Render(const Eigen::Isometry3d& T_W_V, const Intrinsics
     const float inv_z = 1.0f / z;
     const int u0 = static_cast<int>(level.fx * p_V.x() * inv_z + level.cx + 0.5f + 1024.0f) - 1024;
     const int v0 = static_cast<int>(level.fy * p_V.y() * inv_z + level.cy + 0.5f + 1024.0f) - 1024;
-    const int half = std::min(kMaxHalf, static_cast<int>(splat_scale * inv_z));
+    const int half = std::min(kMaxHalf, static_cast<int>(splat_scale * inv_z + 0.5f));
     if (u0 + half < 0 || v0 + half < 0 || u0 - half >= w || v0 - half >= h) continue;
     splats.push_back({i, u0, v0, half, z});
   }

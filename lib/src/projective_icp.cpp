@@ -240,9 +240,14 @@ ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyr
   std::vector<PackedSource> packed;
   for (int level = 0; level < levels; ++level) packed.push_back(Pack(source_C[level]));
   // Coarse to fine (Newcombe et al. 2011, Sec. 3.5).
+  // The figures come from the finest level's last linearisation (the pose
+  // before its last, below-threshold update when converged).
+  NormalEquations finest;
+  bool have_finest = false;
   for (int level = levels - 1; level >= 0; --level) {
     for (int it = 0; it < config.iterations[level]; ++it) {
       const NormalEquations eq = Linearize(packed[level], target_W[level], T_W_V, T, config);
+      if (level == 0) finest = eq, have_finest = true;
       if (eq.inliers < kMinInliers) break;
       Eigen::Matrix<double, 6, 6> A = eq.A;
       A.diagonal().array() += config.damping * A.trace() / 6.0;
@@ -256,8 +261,9 @@ ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyr
       }
     }
   }
-  // Figures of the final pose at the finest level.
-  const NormalEquations eq = Linearize(packed[0], target_W[0], T_W_V, T, config);
+  // Not converged: evaluate the final pose.
+  if (!finest_converged || !have_finest) finest = Linearize(packed[0], target_W[0], T_W_V, T, config);
+  const NormalEquations& eq = finest;
   result.T_W_C = T;
   result.valid_source = eq.valid;
   result.inliers = eq.inliers;

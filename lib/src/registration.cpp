@@ -64,6 +64,8 @@ void Validate(const RegistrationConfig& c) {
   if (!(c.max_normal_angle_deg > 0 && c.max_normal_angle_deg <= 180)) {
     throw UsageError("--max-normal-angle", "must be in (0, 180] deg");
   }
+  if (!positive(c.huber_m)) throw UsageError("--huber", "must be > 0 m");
+  if (c.finest_halvings < 0 || c.finest_halvings > 3) throw UsageError("--icp-downsample", "must be in [0, 3]");
   if (c.pyramid_levels < 1 || c.pyramid_levels > 5) throw UsageError("--pyramid-levels", "must be in [1, 5]");
   if (c.model_window_frames < 1) throw UsageError("--model-window", "must be at least 1 frame");
   if (!(c.min_depth_m >= 0) || !std::isfinite(c.min_depth_m)) throw UsageError("--icp-min-depth", "must be >= 0 m");
@@ -149,6 +151,9 @@ void RunPcl(Icp& icp, const Eigen::Isometry3d& init_T_W_C, const RegistrationCon
   icp.setMaximumIterations(config.pcl_max_iterations);
   icp.setTransformationEpsilon(1e-10);
   icp.setEuclideanFitnessEpsilon(1e-10);
+  // PCL's default also stops when the MSE changes by < 1e-5 relative, which
+  // ends point-to-plane ICP after a few steps, millimetres short.
+  icp.getConvergeCriteria()->setRelativeMSE(1e-12);
   typename Icp::PointCloudSource aligned;
   icp.align(aligned, init_T_W_C.matrix().cast<float>());
   out.converged = icp.hasConverged();
@@ -252,7 +257,7 @@ std::string Describe(const char* what, double value, const char* op, double limi
 
 struct Tracker::State {
   Intrinsics intrinsics;
-  Intrinsics half;  // intrinsics of the finest pyramid level
+  Intrinsics finest;  // intrinsics of the finest pyramid level
   RegistrationConfig config;
   ProjectiveIcpConfig icp;
   LocalModel model;
@@ -261,12 +266,14 @@ struct Tracker::State {
   int consecutive_failures = 0;
 
   State(const Intrinsics& k, const RegistrationConfig& c)
-      : intrinsics(k), half(HalvedIntrinsics(k)), config(c), model(c.voxel_m, c.model_window_frames) {
+      : intrinsics(k), finest(k), config(c), model(c.voxel_m, c.model_window_frames) {
+    for (int i = 0; i < c.finest_halvings; ++i) finest = HalvedIntrinsics(finest);
     icp.iterations = {c.max_iterations, std::max(1, (c.max_iterations + 1) / 2),
                       std::max(1, (c.max_iterations + 1) / 2 - 1)};
     icp.iterations.resize(static_cast<size_t>(c.pyramid_levels), icp.iterations.back());
     icp.max_correspondence_m = c.max_correspondence_m;
     icp.max_normal_angle_deg = c.max_normal_angle_deg;
+    icp.huber_m = c.huber_m;
   }
 
   void Remember(double t, const Eigen::Isometry3d& T) {
@@ -275,11 +282,11 @@ struct Tracker::State {
   }
 
   void Integrate(PointPyramid& source_C, const Eigen::Isometry3d& T_W_C) {
-    PointPyramid finest(source_C.begin(), source_C.begin() + 1);
-    TransformPyramid(T_W_C, finest);
+    PointPyramid level0(source_C.begin(), source_C.begin() + 1);
+    TransformPyramid(T_W_C, level0);
     // About 2 points per voxel and pixel row at 1 m are enough for the mean.
-    const int stride = std::clamp(static_cast<int>(config.voxel_m * half.fx / 2.5), 1, 4);
-    model.Insert(finest[0], frame, stride);
+    const int stride = std::clamp(static_cast<int>(config.voxel_m * finest.fx / 2.5), 1, 4);
+    model.Insert(level0[0], frame, stride);
   }
 };
 
@@ -330,8 +337,15 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   // 1. Depth in metres, halved to the finest pyramid level, filtered.
   const cv::Mat depth_m = DepthToMetres(depth, s.intrinsics.depth_scale, c.min_depth_m, c.max_depth_m);
   row.valid_depth_pixels = CountValidDepth(depth_m);
-  cv::Mat half = HalveDepth(depth_m, c.depth_filter.sigma_depth_m);
-  if (c.filter_depth && !half.empty()) half = FilterDepth(half, c.depth_filter);
+  // The filter runs at half resolution (at most): on coarser images its
+  // window spans so much of a slanted surface that the curvature of z(u, v)
+  // biases the mean (1 mm on the synthetic pair at 160x120).
+  cv::Mat half = depth_m;
+  for (int i = 0; i < c.finest_halvings; ++i) {
+    half = HalveDepth(half, c.depth_filter.sigma_depth_m);
+    if (i == 0 && c.filter_depth && !half.empty()) half = FilterDepth(half, c.depth_filter);
+  }
+  if (c.finest_halvings == 0 && c.filter_depth && !half.empty()) half = FilterDepth(half, c.depth_filter);
 
   // 2. Motion prior.
   const Eigen::Isometry3d T_prior =
@@ -343,7 +357,7 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   if (row.valid_depth_pixels < c.min_valid_pixels) {
     row.failure = Describe("valid depth pixels", row.valid_depth_pixels, "<", c.min_valid_pixels);
   } else {
-    source_C = BuildPointPyramid(half, s.half, c.pyramid_levels);
+    source_C = BuildPointPyramid(half, s.finest, c.pyramid_levels);
   }
   row.preprocess_ms = MsSince(lap);
 
@@ -355,7 +369,7 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
     // 3b. Register against the local model.
     Eigen::Isometry3d T = T_prior;
     if (c.method == IcpMethod::kProjective) {
-      const PointPyramid model_W = s.model.Render(T_prior, s.half, c.pyramid_levels, s.frame);
+      const PointPyramid model_W = s.model.Render(T_prior, s.finest, c.pyramid_levels, s.frame);
       row.model_ms = MsSince(lap);
       const ProjectiveIcpResult r = AlignProjective(source_C, model_W, T_prior, T_prior, s.icp);
       T = r.T_W_C, row.converged = r.converged, row.iterations = r.iterations;

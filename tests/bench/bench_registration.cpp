@@ -81,31 +81,46 @@ Frames SynthWalk(int frames) {
 struct Row {
   std::string sequence, method, note;
   int frames = 0, failed = 0;
-  double ate_cm = 0, rpe_cm_s = 0, rpe_deg_s = 0, ms = 0;
+  double ate_cm = 0, rpe_cm_s = 0, rpe_deg_s = 0, ms = 0, cpu_ms = 0, iterations = 0;
+  int rpe_pairs = 0;
 };
 
-Row Run(const Frames& f, IcpMethod method, int max_frames, const semap::RegistrationConfig& base) {
+// Runs the sequence `repeat` times (results are deterministic) and keeps,
+// per frame, the smallest time: other processes on the 2 shared cores then
+// inflate the figure less.
+Row Run(const Frames& f, IcpMethod method, int max_frames, int repeat, const semap::RegistrationConfig& base) {
   semap::RegistrationConfig config = base;
   config.method = method;
-  semap::Tracker tracker(f.intrinsics, config);
-  semap::Trajectory est;
   Row row;
   row.sequence = f.name;
   row.method = semap::ToString(method);
   const int n = std::min<int>(max_frames, static_cast<int>(f.depth.size()));
-  double total_ms = 0;
-  for (int i = 0; i < n; ++i) {
-    const semap::FrameRegistration r = tracker.Track(f.timestamps[i], f.depth[i]);
-    total_ms += r.elapsed_ms;
-    row.failed += r.fallback ? 1 : 0;
-    est.push_back({r.timestamp, r.T_W_C});
+  std::vector<double> wall_ms(n, 1e30), cpu_ms(n, 1e30);
+  semap::Trajectory est;
+  for (int k = 0; k < repeat; ++k) {
+    semap::Tracker tracker(f.intrinsics, config);
+    est.clear();
+    row.iterations = 0, row.failed = 0;
+    for (int i = 0; i < n; ++i) {
+      const semap::FrameRegistration r = tracker.Track(f.timestamps[i], f.depth[i]);
+      wall_ms[i] = std::min(wall_ms[i], r.elapsed_ms);
+      cpu_ms[i] = std::min(cpu_ms[i], r.cpu_ms);
+      row.iterations += r.iterations;
+      row.failed += r.fallback ? 1 : 0;
+      est.push_back({r.timestamp, r.T_W_C});
+    }
   }
+  double total_ms = 0, total_cpu_ms = 0;
+  for (int i = 0; i < n; ++i) total_ms += wall_ms[i], total_cpu_ms += cpu_ms[i];
   row.frames = n;
   row.ms = total_ms / std::max(1, n);
+  row.cpu_ms = total_cpu_ms / std::max(1, n);
+  row.iterations /= std::max(1, n);
   const semap::TrajectoryEvaluation e = semap::EvaluateTrajectory(est, f.groundtruth);
   row.ate_cm = 100 * e.ate.rmse_m;
   row.rpe_cm_s = 100 * e.rpe.trans_rmse_m_per_s;
   row.rpe_deg_s = e.rpe.rot_rmse_deg_per_s;
+  row.rpe_pairs = e.rpe.pairs;
   return row;
 }
 
@@ -114,7 +129,7 @@ Row Run(const Frames& f, IcpMethod method, int max_frames, const semap::Registra
 int main(int argc, char** argv) {
   const char* env = std::getenv("SEMAP_SHARED_DIR");
   std::string data = env ? std::string(env) + "/data" : "../shared/data";
-  int pcl_frames = 50, synth_frames = 150;
+  int pcl_frames = 50, synth_frames = 150, repeat = 3;
   std::vector<std::string> methods = semap::IcpMethodNames();
   std::vector<std::string> sequences = {"redkitchen", "icl-livingroom", "princeton-box", "synth-walk"};
   semap::RegistrationConfig config;
@@ -130,6 +145,7 @@ int main(int argc, char** argv) {
     if (a == "--data") data = next();
     else if (a == "--pcl-frames") pcl_frames = std::stoi(next());
     else if (a == "--synth-frames") synth_frames = std::stoi(next());
+    else if (a == "--repeat") repeat = std::stoi(next());
     else if (a == "--methods") methods = Split(next());
     else if (a == "--sequences") sequences = Split(next());
     else if (a == "--voxel") config.voxel_m = std::stod(next());
@@ -137,6 +153,10 @@ int main(int argc, char** argv) {
     else if (a == "--no-filter") config.filter_depth = false;
     else if (a == "--iterations") config.max_iterations = std::stoi(next());
     else if (a == "--max-depth") config.max_depth_m = std::stod(next());
+    else if (a == "--downsample") config.finest_halvings = std::stoi(next());
+    else if (a == "--huber") config.huber_m = std::stod(next());
+    else if (a == "--max-correspondence") config.max_correspondence_m = std::stod(next());
+    else if (a == "--max-normal-angle") config.max_normal_angle_deg = std::stod(next());
     else {
       std::cerr << "usage: bench_registration [--data DIR] [--pcl-frames N] [--methods a,b] "
                    "[--sequences a,b] [--voxel M] [--synth-frames N]\n";
@@ -146,9 +166,11 @@ int main(int argc, char** argv) {
   std::printf("$");
   for (int i = 0; i < argc; ++i) std::printf(" %s", argv[i]);
   std::printf("\n# voxel %.3f m, model window %d frames, depth %.1f-%.1f m, bilateral filter %s; "
-              "PCL methods and 'projective (subset)' on the first %d frames; one thread\n",
+              "PCL methods and 'projective (first)' on the first %d frames; one thread; no loop closure\n"
+              "# times: Tracker::Track per frame (depth -> pose, incl. filter and model update; decoding "
+              "excluded), min over %d runs for projective, 1 run for PCL\n",
               config.voxel_m, config.model_window_frames, config.min_depth_m, config.max_depth_m,
-              config.filter_depth ? "on" : "off", pcl_frames);
+              config.filter_depth ? "on" : "off", pcl_frames, repeat);
   std::vector<Row> rows;
   for (const auto& name : sequences) {
     Frames f;
@@ -168,26 +190,34 @@ int main(int argc, char** argv) {
     for (const auto& m : methods) {
       const IcpMethod method = semap::ParseIcpMethod(m);
       if (method == IcpMethod::kProjective) {
-        rows.push_back(Run(f, method, static_cast<int>(f.depth.size()), config));
+        rows.push_back(Run(f, method, static_cast<int>(f.depth.size()), repeat, config));
         rows.back().note = "all";
         if (methods.size() > 1) {
-          rows.push_back(Run(f, method, pcl_frames, config));
+          rows.push_back(Run(f, method, pcl_frames, repeat, config));
           rows.back().note = "subset";
         }
       } else {
-        rows.push_back(Run(f, method, pcl_frames, config));
+        rows.push_back(Run(f, method, pcl_frames, 1, config));
         rows.back().note = "subset";
       }
-      std::fprintf(stderr, "%s %s %d frames: %.2f cm, %.1f ms/frame\n", name.c_str(), m.c_str(),
-                   rows.back().frames, rows.back().ate_cm, rows.back().ms);
+      std::fprintf(stderr, "%s %s %d frames: %.2f cm, %.1f ms/frame CPU, %.1f iterations\n", name.c_str(),
+                   m.c_str(), rows.back().frames, rows.back().ate_cm, rows.back().cpu_ms, rows.back().iterations);
     }
   }
-  std::printf("| sequence | method | frames | ATE RMSE [cm] | RPE [cm/s] | RPE [deg/s] | registration [ms/frame] | [frames/s] | failed |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| sequence | method | frames | ATE RMSE [cm] | RPE [cm/s] | RPE [deg/s] | CPU [ms/frame] | wall [ms/frame] | frames/s (CPU) | iterations | failed |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& r : rows) {
-    std::printf("| %s | %s | %d%s | %.2f | %.2f | %.2f | %.1f | %.1f | %d |\n", r.sequence.c_str(), r.method.c_str(),
-                r.frames, r.note == "subset" ? " (first)" : "", r.ate_cm, r.rpe_cm_s, r.rpe_deg_s, r.ms,
-                1000.0 / r.ms, r.failed);
+    char rpe[64];
+    if (r.rpe_pairs > 0) {
+      std::snprintf(rpe, sizeof rpe, "%.2f | %.2f", r.rpe_cm_s, r.rpe_deg_s);
+    } else {
+      std::snprintf(rpe, sizeof rpe, "n/a | n/a");
+    }
+    std::printf("| %s | %s | %d%s | %.2f | %s | %.1f | %.1f | %.1f | %.1f | %d |\n", r.sequence.c_str(),
+                r.method.c_str(), r.frames, r.note == "subset" ? " (first)" : "", r.ate_cm, rpe, r.cpu_ms, r.ms,
+                1000.0 / r.cpu_ms, r.iterations, r.failed);
   }
+  double load[3] = {0, 0, 0};
+  if (getloadavg(load, 3) == 3) std::printf("# load average at the end: %.2f %.2f %.2f (2 cores)\n", load[0], load[1], load[2]);
   return 0;
 }

@@ -2,7 +2,8 @@
 // sparse voxel map in the world frame W of the surfaces seen in the last
 // `window_frames` frames. Each voxel keeps the running mean of its points and
 // normals (weight capped so the model follows the latest views) and the last
-// frame that saw it. It can be rendered into a camera view (z-buffered
+// frame that saw it. Voxels whose normals disagree (edges, corners) are
+// left out of rendering and export. It can be rendered into a camera view (z-buffered
 // splats) for projective association, or exported as a cloud for search.
 #pragma once
 
@@ -46,6 +47,9 @@ class LocalModel {
 
  private:
   bool Active(uint32_t index, int frame) const { return last_seen_[index] >= frame - window_; }
+  /// |mean of the voxel's unit normals| >= kMinNormalAgreement.
+  bool Planar(uint32_t index) const;
+  static constexpr float kMinNormalAgreement = 0.9f;
   uint32_t FindOrAdd(uint64_t key);
   void Rehash(size_t slots);
 

@@ -63,9 +63,11 @@ struct ProjectiveIcpResult {
   bool converged = false;    ///< the finest level's last update was below min_update
   int iterations = 0;        ///< Gauss-Newton steps over all levels
   int valid_source = 0;      ///< valid source pixels at level 0
-  int inliers = 0;           ///< associated source pixels at level 0, final pose
+  // Figures of the final linearisation at level 0 (when converged, the pose
+  // before the last update, which was below min_update).
+  int inliers = 0;           ///< associated source pixels at level 0
   double inlier_ratio = 0;   ///< inliers / valid_source [-]
-  double rmse_m = 0;         ///< point-to-plane RMSE of the inliers, final pose [m]
+  double rmse_m = 0;         ///< point-to-plane RMSE of the inliers [m]
   /// lambda_min / lambda_max of J^T J at the final pose with rotation scaled
   /// by the mean inlier range (dimensionless, 0 = degenerate: a plane has 3
   /// unconstrained directions).

@@ -32,13 +32,17 @@ struct RegistrationConfig {
   IcpMethod method = IcpMethod::kProjective;  ///< --icp
   /// Local-model voxel; PCL methods also downsample the frame to it [m] (--icp-voxel)
   double voxel_m = 0.02;
-  /// Gauss-Newton steps at the finest pyramid level (projective; the two
-  /// coarser levels get about half) [-] (--icp-iterations)
-  int max_iterations = 10;
+  /// Projective: Gauss-Newton steps at the finest pyramid level; the next
+  /// levels get (n+1)/2 and (n+1)/2 - 1 (5 -> 5, 3, 2) [-] (--icp-iterations)
+  int max_iterations = 5;
   int pcl_max_iterations = 30;         ///< iterations of the PCL methods [-] (--pcl-iterations)
   double max_correspondence_m = 0.1;   ///< max distance of an associated pair [m] (--max-correspondence)
   double max_normal_angle_deg = 30.0;  ///< projective: max angle of associated normals [deg] (--max-normal-angle)
-  int pyramid_levels = 3;              ///< projective: levels, the finest at half resolution [-] (--pyramid-levels)
+  double huber_m = 0.01;               ///< projective: Huber threshold of the residual [m] (--huber)
+  /// The finest pyramid level has the depth resolution halved this many
+  /// times (2: 160x120 of 640x480) [-] (--icp-downsample)
+  int finest_halvings = 2;
+  int pyramid_levels = 3;              ///< projective: pyramid levels [-] (--pyramid-levels)
   int model_window_frames = 30;        ///< frames a model voxel survives unseen [frames] (--model-window)
   double min_depth_m = 0.1;            ///< nearer depth readings are ignored [m] (--icp-min-depth)
   double max_depth_m = 4.0;            ///< farther depth readings are ignored [m] (--icp-max-depth)

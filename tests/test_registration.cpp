@@ -1,0 +1,220 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "semap/error.hpp"
+#include "semap/registration.hpp"
+#include "semap/rgbd.hpp"
+#include "semap/sequence.hpp"
+#include "semap/trajectory_eval.hpp"
+#include "support/synthetic_scene.hpp"
+
+namespace semap {
+namespace {
+
+using testing::CameraPose;
+using testing::FurnishedRoom;
+using testing::RenderDepth;
+
+double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd((a.inverse() * b).rotation()).angle() * 180.0 / M_PI;
+}
+
+double TranslationError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.inverse() * b).translation().norm();
+}
+
+TEST(Registration, ParsesMethodNames) {
+  for (const std::string& name : IcpMethodNames()) EXPECT_EQ(ToString(ParseIcpMethod(name)), name);
+  EXPECT_EQ(ParseIcpMethod("gicp"), IcpMethod::kGicp);
+  EXPECT_EQ(RegistrationConfig{}.method, IcpMethod::kProjective);
+  try {
+    ParseIcpMethod("ndt");
+    FAIL() << "expected UsageError";
+  } catch (const UsageError& e) {
+    EXPECT_EQ(e.field(), "--icp");
+  }
+}
+
+TEST(Registration, ValidateNamesTheFlag) {
+  const auto field_of = [](const RegistrationConfig& c) {
+    try {
+      Validate(c);
+    } catch (const UsageError& e) {
+      return e.field();
+    }
+    return std::string();
+  };
+  RegistrationConfig c;
+  EXPECT_EQ(field_of(c), "");
+  c.voxel_m = 0;
+  EXPECT_EQ(field_of(c), "--icp-voxel");
+  c = {}, c.max_rmse_m = -1;
+  EXPECT_EQ(field_of(c), "--max-rmse");
+  c = {}, c.min_inlier_ratio = 2;
+  EXPECT_EQ(field_of(c), "--min-inlier-ratio");
+  c = {}, c.max_depth_m = c.min_depth_m;
+  EXPECT_EQ(field_of(c), "--icp-max-depth");
+  c = {}, c.depth_filter.sigma_depth_m = 0;
+  EXPECT_EQ(field_of(c), "--depth-filter-sigma-depth");
+  c = {}, c.voxel_m = 0;
+  EXPECT_THROW(Tracker(Intrinsics{}, c), UsageError);
+}
+
+// Two noise-free frames of the furnished room 1.5 cm and 1.1 deg apart (a
+// fast hand-held motion at 30 Hz); the second frame starts from the first
+// frame's pose (no motion prior).
+struct Pair {
+  Intrinsics k;
+  Eigen::Isometry3d T_W_A = CameraPose({0.0, 0.0, -0.5}, 0.0);
+  Eigen::Isometry3d T_W_B = CameraPose({0.01, -0.008, -0.49}, 0.015, 0.012);
+  cv::Mat a = RenderDepth(FurnishedRoom(), k, T_W_A);
+  cv::Mat b = RenderDepth(FurnishedRoom(), k, T_W_B);
+};
+
+// Tolerances per method on the noise-free pair with the default settings
+// (2 cm voxels, 160x120 finest level). Measured: projective 0.3 mm / 0.003
+// deg, GICP 0.4 mm / 0.006 deg, PCL point-to-plane 1.6 mm / 0.02 deg (its
+// nearest-neighbour pairs on voxel means stop short), PCL point-to-point
+// 4 cm / 0.7 deg (slides along the walls: the issue's own measurement has it
+// 3 cm off; it is the paper's baseline, kept for comparison).
+struct Tolerance {
+  double translation_m, rotation_deg;
+};
+
+Tolerance ToleranceOf(IcpMethod method) {
+  switch (method) {
+    case IcpMethod::kProjective:
+    case IcpMethod::kGicp:
+      return {0.001, 0.1};
+    case IcpMethod::kPointToPlane:
+      return {0.0025, 0.1};
+    case IcpMethod::kPointToPoint:
+      return {0.06, 1.0};
+  }
+  return {0, 0};
+}
+
+class EveryMethod : public ::testing::TestWithParam<IcpMethod> {};
+
+TEST_P(EveryMethod, RecoversKnownMotionBetweenTwoSyntheticFrames) {
+  static const Pair pair;
+  RegistrationConfig config;
+  config.method = GetParam();
+  config.initial_T_W_C = pair.T_W_A;
+  Tracker tracker(pair.k, config);
+  const FrameRegistration first = tracker.Track(0.0, pair.a);
+  EXPECT_TRUE(first.T_W_C.isApprox(pair.T_W_A));
+  EXPECT_FALSE(first.fallback);
+  const FrameRegistration r = tracker.Track(1.0 / 30, pair.b);
+  const Tolerance tol = ToleranceOf(GetParam());
+  EXPECT_LT(TranslationError(r.T_W_C, pair.T_W_B), tol.translation_m) << ToString(GetParam());
+  EXPECT_LT(RotationErrorDeg(r.T_W_C, pair.T_W_B), tol.rotation_deg) << ToString(GetParam());
+  EXPECT_GT(r.iterations, 0);
+  EXPECT_GT(r.valid_depth_pixels, 0.8 * pair.k.width * pair.k.height);  // the rest is beyond 4 m
+  if (GetParam() != IcpMethod::kPointToPoint) {
+    EXPECT_FALSE(r.fallback) << r.failure;
+    EXPECT_EQ(r.failure, "");
+    EXPECT_GT(r.inlier_ratio, 0.5);
+    EXPECT_LT(r.rmse_m, 0.003);
+    EXPECT_GT(r.conditioning, 0.005);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, EveryMethod,
+                         ::testing::Values(IcpMethod::kProjective, IcpMethod::kPointToPoint,
+                                           IcpMethod::kPointToPlane, IcpMethod::kGicp),
+                         [](const auto& info) {
+                           std::string name = ToString(info.param);
+                           for (char& c : name) c = c == '-' ? '_' : c;
+                           return name;
+                         });
+
+TEST(Tracker, FrameWithoutValidDepthIsFlaggedAndKeepsTheMotionPrior) {
+  const Intrinsics k;
+  const auto scene = FurnishedRoom();
+  // Constant velocity: 1 cm per frame along x.
+  const auto pose = [](int i) { return CameraPose({0.01 * i, 0.0, -0.5}, 0.0); };
+  Tracker tracker(k, RegistrationConfig{});
+  const FrameRegistration f0 = tracker.Track(0.0, RenderDepth(scene, k, pose(0)));
+  const FrameRegistration f1 = tracker.Track(0.1, RenderDepth(scene, k, pose(1)));
+  ASSERT_FALSE(f1.fallback) << f1.failure;
+  // Frame 2 has no depth at all: flagged, pose = constant-velocity prediction.
+  const FrameRegistration f2 = tracker.Track(0.2, cv::Mat(k.height, k.width, CV_16UC1, cv::Scalar(0)));
+  EXPECT_TRUE(f2.fallback);
+  EXPECT_FALSE(f2.converged);
+  EXPECT_EQ(f2.valid_depth_pixels, 0);
+  EXPECT_NE(f2.failure.find("valid depth"), std::string::npos) << f2.failure;
+  EXPECT_TRUE(f2.T_W_C.matrix().allFinite());
+  const Eigen::Isometry3d expected = f1.T_W_C * (f0.T_W_C.inverse() * f1.T_W_C);
+  EXPECT_LT(TranslationError(f2.T_W_C, expected), 1e-9);
+  // An empty image is the same case; an external prior is the fallback.
+  Eigen::Isometry3d prior = pose(3) * pose(0).inverse();
+  const FrameRegistration f3 = tracker.Track(0.3, cv::Mat(), prior);
+  EXPECT_TRUE(f3.fallback);
+  EXPECT_TRUE(f3.T_W_C.isApprox(prior));
+  // Depth is back: tracking resumes from the prior, against the model.
+  const FrameRegistration f4 = tracker.Track(0.4, RenderDepth(scene, k, pose(4)));
+  EXPECT_FALSE(f4.fallback) << f4.failure;
+  EXPECT_LT(TranslationError(f4.T_W_C, pose(0).inverse() * pose(4)), 0.002);
+}
+
+TEST(Tracker, TexturelessPlaneIsFlaggedAsDegenerate) {
+  const Intrinsics k;
+  Tracker tracker(k, RegistrationConfig{});
+  tracker.Track(0.0, RenderDepth(testing::Wall(), k, CameraPose({0, 0, 0}, 0)));
+  const FrameRegistration r = tracker.Track(0.1, RenderDepth(testing::Wall(), k, CameraPose({0.03, 0, 0.01}, 0)));
+  EXPECT_TRUE(r.fallback);
+  EXPECT_NE(r.failure.find("degenerate"), std::string::npos) << r.failure;
+  EXPECT_LT(r.conditioning, RegistrationConfig{}.min_conditioning);
+  EXPECT_TRUE(r.T_W_C.matrix().allFinite());
+}
+
+TEST(Tracker, RejectsDepthOfWrongTypeOrSize) {
+  Tracker tracker(Intrinsics{}, RegistrationConfig{});
+  EXPECT_THROW(tracker.Track(0.0, cv::Mat(480, 640, CV_8UC1, cv::Scalar(1))), Error);
+  EXPECT_THROW(tracker.Track(0.0, cv::Mat(240, 320, CV_16UC1, cv::Scalar(1))), Error);
+}
+
+TEST(Registration, WritesCsvAtomically) {
+  const auto path = (std::filesystem::temp_directory_path() / "semap_test_registration.csv").string();
+  std::vector<FrameRegistration> rows(2);
+  rows[0].timestamp = 1.5;
+  rows[0].converged = true;
+  rows[1].timestamp = 1.6;
+  rows[1].fallback = true;
+  rows[1].failure = "inlier ratio 0.1, too low";
+  WriteRegistrationCsv(path, rows);
+  std::ifstream in(path);
+  std::string header, line0, line1, extra;
+  std::getline(in, header), std::getline(in, line0), std::getline(in, line1);
+  EXPECT_FALSE(std::getline(in, extra));
+  EXPECT_EQ(header.rfind("timestamp,tx,ty,tz,qx,qy,qz,qw,converged,fallback,", 0), 0u);
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), std::count(line1.begin(), line1.end(), ','));
+  EXPECT_NE(line1.find("inlier ratio 0.1; too low"), std::string::npos);
+  EXPECT_EQ(line0.rfind("1.500000,0,0,0,0,0,0,1,1,0,", 0), 0u) << line0;
+  EXPECT_THROW(WriteRegistrationCsv("/nonexistent/dir/registration.csv", rows), Error);
+}
+
+TEST(Registration, ShortRealSequenceStaysUnderAteCeiling) {
+  const std::string dir = std::string(SEMAP_SHARED_DIR) + "/data/icl-livingroom";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " not available";
+  const Sequence seq = OpenSequence(dir);
+  ASSERT_TRUE(seq.groundtruth.has_value());
+  Tracker tracker(seq.intrinsics, RegistrationConfig{});
+  Trajectory est;
+  int failed = 0;
+  for (int i = 0; i < 30; ++i) {
+    const FrameRegistration r = tracker.Track(seq.frames[i].timestamp, LoadRgbd(seq.frames[i], seq.intrinsics).depth);
+    failed += r.fallback;
+    est.push_back({r.timestamp, r.T_W_C});
+  }
+  EXPECT_EQ(failed, 0);
+  const TrajectoryEvaluation e = EvaluateTrajectory(est, *seq.groundtruth);
+  EXPECT_EQ(e.associated, 30);
+  EXPECT_LT(e.ate.rmse_m, 0.01);  // measured 0.3 cm
+}
+
+}  // namespace
+}  // namespace semap
