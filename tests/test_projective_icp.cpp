@@ -71,7 +71,7 @@ TEST(ProjectiveIcp, RecoversKnownMotionBetweenTwoSyntheticFrames) {
   EXPECT_GT(r.conditioning, 0.01);
 }
 
-TEST(ProjectiveIcp, NoisyPairNeedsTheFilter) {
+TEST(ProjectiveIcp, RecoversMotionOfNoisyPairWithTheFilter) {
   const Intrinsics k;
   const auto scene = FurnishedRoom();
   const Eigen::Isometry3d T_W_A = CameraPose({0.0, 0.0, -0.5}, 0.0);

@@ -160,6 +160,25 @@ TEST(Tracker, FrameWithoutValidDepthIsFlaggedAndKeepsTheMotionPrior) {
   EXPECT_LT(TranslationError(f4.T_W_C, pose(0).inverse() * pose(4)), 0.002);
 }
 
+TEST(Tracker, FirstFramesWithoutDepthThenTrackingStarts) {
+  const Intrinsics k;
+  const auto scene = FurnishedRoom();
+  const auto pose = [](int i) { return CameraPose({0.005 * i, 0.0, -0.5}, 0.0); };
+  Tracker tracker(k, RegistrationConfig{});
+  const FrameRegistration f0 = tracker.Track(0.0, cv::Mat(k.height, k.width, CV_16UC1, cv::Scalar(0)));
+  EXPECT_TRUE(f0.fallback);
+  EXPECT_TRUE(f0.T_W_C.isApprox(Eigen::Isometry3d::Identity()));
+  // The first frame with depth starts the model at the prior: flagged, since
+  // it was not registered.
+  const FrameRegistration f1 = tracker.Track(0.1, RenderDepth(scene, k, pose(1)));
+  EXPECT_TRUE(f1.fallback);
+  EXPECT_NE(f1.failure.find("no local model"), std::string::npos) << f1.failure;
+  EXPECT_GT(tracker.ModelSize(), 1000u);
+  const FrameRegistration f2 = tracker.Track(0.2, RenderDepth(scene, k, pose(2)));
+  EXPECT_FALSE(f2.fallback) << f2.failure;
+  EXPECT_LT(TranslationError(f2.T_W_C, pose(1).inverse() * pose(2)), 0.001);
+}
+
 TEST(Tracker, TexturelessPlaneIsFlaggedAsDegenerate) {
   const Intrinsics k;
   Tracker tracker(k, RegistrationConfig{});

@@ -361,10 +361,15 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   }
   row.preprocess_ms = MsSince(lap);
 
-  if (first && row.failure.empty()) {
-    // 3a. The first frame defines the world frame and seeds the model.
-    row.converged = true;
+  // No model yet (first frame, or only frames without depth so far): this
+  // frame's pose is the prior and it seeds the model.
+  const bool seed = s.model.ActiveSize(s.frame) == 0;
+  if (seed && row.failure.empty()) {
+    // 3a. The first frame defines the world frame and seeds the model. A
+    // later seed (the model emptied while depth was missing) is a fallback.
     s.Integrate(source_C, T_prior);
+    row.converged = first;
+    if (!first) row.failure = "no local model to register against: restarted it at the prior pose";
   } else if (row.failure.empty()) {
     // 3b. Register against the local model.
     Eigen::Isometry3d T = T_prior;
@@ -403,12 +408,12 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   // model from the current frame so tracking can resume.
   lap = ThreadCpuMs();
   if (row.failure.empty()) {
-    if (!first) s.Integrate(source_C, row.T_W_C);
+    if (!seed) s.Integrate(source_C, row.T_W_C);
     s.consecutive_failures = 0;
   } else {
     row.fallback = true;
     ++s.consecutive_failures;
-    if (!source_C.empty() && (first || s.consecutive_failures >= c.reseed_after_failures)) {
+    if (!source_C.empty() && s.consecutive_failures >= c.reseed_after_failures) {
       s.model = LocalModel(c.voxel_m, c.model_window_frames);
       s.Integrate(source_C, row.T_W_C);
       s.consecutive_failures = 0;

@@ -40,7 +40,8 @@ struct RegistrationConfig {
   double max_normal_angle_deg = 30.0;  ///< projective: max angle of associated normals [deg] (--max-normal-angle)
   double huber_m = 0.01;               ///< projective: Huber threshold of the residual [m] (--huber)
   /// The finest pyramid level has the depth resolution halved this many
-  /// times (2: 160x120 of 640x480) [-] (--icp-downsample)
+  /// times (2: 160x120 of 640x480); the PCL methods take their cloud from
+  /// that level too [-] (--icp-downsample)
   int finest_halvings = 2;
   int pyramid_levels = 3;              ///< projective: pyramid levels [-] (--pyramid-levels)
   int model_window_frames = 30;        ///< frames a model voxel survives unseen [frames] (--model-window)
