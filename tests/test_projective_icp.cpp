@@ -50,7 +50,8 @@ TEST(DepthFilter, HalvesAndConvertsWithRange) {
   EXPECT_EQ(m.at<float>(0, 2), 0.0f);
   const cv::Mat h = HalveDepth(m);
   ASSERT_EQ(h.cols, 2);
-  EXPECT_FLOAT_EQ(h.at<float>(0, 0), 1.005f);  // the 3 m pixel is not averaged in
+  // Harmonic mean of 1.0 and 1.01 m; the 3 m pixel is not averaged in.
+  EXPECT_NEAR(h.at<float>(0, 0), 2.0 / (1.0 / 1.0 + 1.0 / 1.01), 1e-6);
   EXPECT_EQ(h.at<float>(0, 1), 0.0f);
 }
 

@@ -216,6 +216,28 @@ TEST(Registration, WritesCsvAtomically) {
   EXPECT_THROW(WriteRegistrationCsv("/nonexistent/dir/registration.csv", rows), Error);
 }
 
+TEST(Registration, ShortSyntheticWalkStaysUnderAteCeiling) {
+  // 30 frames (1 s) of a walk through the furnished room with noisy depth
+  // (sigma 1.5 mm at 1 m, growing with z^2) and 2 % holes.
+  const Intrinsics k;
+  const auto scene = FurnishedRoom();
+  Tracker tracker(k, RegistrationConfig{});
+  Trajectory est, gt;
+  int failed = 0;
+  for (int i = 0; i < 30; ++i) {
+    const double t = i / 30.0;
+    const Eigen::Isometry3d T_W_C =
+        CameraPose({0.4 * std::sin(0.5 * t), 0.05 * std::sin(1.3 * t), -0.6 + 0.15 * t}, 0.25 * std::sin(0.4 * t));
+    const FrameRegistration r = tracker.Track(t, RenderDepth(scene, k, T_W_C, 0.0015, 0.02, 100 + i));
+    failed += r.fallback;
+    est.push_back({t, r.T_W_C});
+    gt.push_back({t, T_W_C});
+  }
+  EXPECT_EQ(failed, 0);
+  const TrajectoryEvaluation e = EvaluateTrajectory(est, gt);
+  EXPECT_LT(e.ate.rmse_m, 0.015);  // measured 1.0 cm
+}
+
 TEST(Registration, ShortRealSequenceStaysUnderAteCeiling) {
   const std::string dir = std::string(SEMAP_SHARED_DIR) + "/data/icl-livingroom";
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " not available";

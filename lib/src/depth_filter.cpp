@@ -44,12 +44,18 @@ cv::Mat FilterDepth(const cv::Mat& depth_m, const DepthFilterConfig& config) {
   const float sigma_1m = static_cast<float>(config.sigma_depth_m);
   // Per centre pixel 1 / (9 sigma_r^2), so x = dz^2 / (9 sigma_r^2) is 1 at 3 sigma.
   cv::Mat inv_9s2(depth_m.size(), CV_32FC1);
+  // The weighted mean is taken of inverse depth: 1/z is linear in (u, v) on
+  // a plane, z is not, so a mean of z over a slanted plane would be biased
+  // away from the camera (0.3-1 mm on the synthetic pair).
+  cv::Mat inverse(depth_m.size(), CV_32FC1);
   for (int v = 0; v < rows; ++v) {
     const float* d = depth_m.ptr<float>(v);
     float* o = inv_9s2.ptr<float>(v);
+    float* id = inverse.ptr<float>(v);
     for (int u = 0; u < cols; ++u) {
       const float s = sigma_1m * d[u] * d[u];
       o[u] = d[u] > 0 ? 1.0f / (9.0f * s * s) : 0.0f;
+      id[u] = d[u] > 0 ? 1.0f / d[u] : 0.0f;
     }
   }
   cv::Mat out(depth_m.size(), CV_32FC1, cv::Scalar(0));
@@ -65,10 +71,12 @@ cv::Mat FilterDepth(const cv::Mat& depth_m, const DepthFilterConfig& config) {
     for (int dv = -r; dv <= r; ++dv) {
       if (v + dv < 0 || v + dv >= rows) continue;
       const float* row = depth_m.ptr<float>(v + dv);
+      const float* inv_row = inverse.ptr<float>(v + dv);
       for (int du = -r; du <= r; ++du) {
         const float ws = std::exp(-(du * du + dv * dv) * inv_2s2);
         const int u0 = std::max(0, -du), u1 = std::min(cols, cols - du);
         const float* __restrict nb = row + du;
+        const float* __restrict nb_inv = inv_row + du;
         const float* __restrict c = centre;
         const float* __restrict iv = inv;
         float* __restrict s_out = sum.data();
@@ -84,13 +92,13 @@ cv::Mat FilterDepth(const cv::Mat& depth_m, const DepthFilterConfig& config) {
           // A neighbour without reading (d = 0) has dz = -z, so x >= 1 and no
           // weight for any z < 1 / (3 sigma_depth_m) (33 m at 1 cm).
           const float wt = ws * k2 * k2;
-          s_out[u] += wt * d;
+          s_out[u] += wt * nb_inv[u];
           w_out[u] += wt;
         }
       }
     }
     float* o = out.ptr<float>(v);
-    for (int u = 0; u < cols; ++u) o[u] = centre[u] > 0 ? sum[u] / weight[u] : 0.0f;
+    for (int u = 0; u < cols; ++u) o[u] = centre[u] > 0 ? weight[u] / sum[u] : 0.0f;
   }
   return out;
 }
@@ -121,9 +129,9 @@ cv::Mat HalveDepth(const cv::Mat& depth_m, double sigma_depth_m) {
       float sum = 0;
       int n = 0;
       for (float d : block) {
-        if (d > 0 && std::abs(d - ref) < limit) sum += d, ++n;
+        if (d > 0 && std::abs(d - ref) < limit) sum += 1.0f / d, ++n;
       }
-      o[u] = sum / n;
+      o[u] = n / sum;  // harmonic mean: the mean of 1/z, see FilterDepth
     }
   }
   return out;

@@ -24,14 +24,16 @@ void Validate(const DepthFilterConfig& config);
 /// An empty input gives an empty output. Throws Error on another type.
 cv::Mat DepthToMetres(const cv::Mat& raw, double depth_scale, double min_depth_m, double max_depth_m);
 
-/// Bilateral filter of a metric depth map: out(p) = sum_q w_s w_r d(q) / sum_q w_s w_r
-/// over valid q in the window; w_s Gaussian in pixels, w_r = (1 - x)^4 with
+/// Bilateral filter of a metric depth map, averaging inverse depth (linear
+/// in the pixel coordinates on a plane, so slanted planes stay unbiased):
+/// 1 / out(p) = sum_q w_s w_r / d(q) / sum_q w_s w_r over valid q in the window; w_s Gaussian in pixels, w_r = (1 - x)^4 with
 /// x = dz^2 / (3 sigma_r)^2 < 1 (a compact Gaussian), sigma_r = sigma_depth_m * z^2:
 /// neighbours beyond 3 sigma_r (across a depth edge) get no weight. Invalid
 /// pixels stay 0. Same size as the input.
 cv::Mat FilterDepth(const cv::Mat& depth_m, const DepthFilterConfig& config = {});
 
-/// Halves the resolution: each output pixel is the mean of the valid pixels
+/// Halves the resolution: each output pixel is the harmonic mean (mean of
+/// inverse depth, unbiased on planes) of the valid pixels
 /// of its 2x2 block that lie within 3 sigma_r of the block's first valid
 /// pixel (KinectFusion's pyramid rule), 0 if none.
 cv::Mat HalveDepth(const cv::Mat& depth_m, double sigma_depth_m = 0.01);
