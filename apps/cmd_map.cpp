@@ -103,6 +103,8 @@ int RunMap(int argc, char** argv) {
       ("on-icp-failure", Bound(&on_failure), "skip: failed frames are not integrated; integrate: they are")
       ("icp-voxel", Bound(&reg.voxel_m), "voxel of the local model and of the PCL methods' clouds [m]")
       ("icp-iterations", Bound(&reg.max_iterations), "Gauss-Newton steps at the finest level (projective)")
+      ("icp-downsample", Bound(&reg.finest_halvings),
+       "halvings of the depth image for the finest ICP level (-1: keep it >= 160 px wide)")
       ("max-correspondence", Bound(&reg.max_correspondence_m), "max distance of an associated pair [m]")
       ("icp-max-depth", Bound(&reg.max_depth_m), "depth used for registration up to [m]")
       ("min-inlier-ratio", Bound(&reg.min_inlier_ratio), "registration fails below this inlier share")

@@ -65,7 +65,9 @@ void Validate(const RegistrationConfig& c) {
     throw UsageError("--max-normal-angle", "must be in (0, 180] deg");
   }
   if (!positive(c.huber_m)) throw UsageError("--huber", "must be > 0 m");
-  if (c.finest_halvings < 0 || c.finest_halvings > 3) throw UsageError("--icp-downsample", "must be in [0, 3]");
+  if (c.finest_halvings < -1 || c.finest_halvings > 3) {
+    throw UsageError("--icp-downsample", "must be in [0, 3], or -1 for automatic");
+  }
   if (c.pyramid_levels < 1 || c.pyramid_levels > 5) throw UsageError("--pyramid-levels", "must be in [1, 5]");
   if (c.model_window_frames < 1) throw UsageError("--model-window", "must be at least 1 frame");
   if (!(c.min_depth_m >= 0) || !std::isfinite(c.min_depth_m)) throw UsageError("--icp-min-depth", "must be >= 0 m");
@@ -264,10 +266,16 @@ struct Tracker::State {
   std::vector<StampedPose> history;  // last two poses (for the velocity)
   int frame = 0;
   int consecutive_failures = 0;
+  int halvings = 0;  // finest_halvings, resolved for the image size
 
   State(const Intrinsics& k, const RegistrationConfig& c)
       : intrinsics(k), finest(k), config(c), model(c.voxel_m, c.model_window_frames) {
-    for (int i = 0; i < c.finest_halvings; ++i) finest = HalvedIntrinsics(finest);
+    halvings = c.finest_halvings;
+    if (halvings < 0) {
+      halvings = 0;
+      while (halvings < 3 && (k.width >> (halvings + 1)) >= 160) ++halvings;
+    }
+    for (int i = 0; i < halvings; ++i) finest = HalvedIntrinsics(finest);
     icp.iterations = {c.max_iterations, std::max(1, (c.max_iterations + 1) / 2),
                       std::max(1, (c.max_iterations + 1) / 2 - 1)};
     icp.iterations.resize(static_cast<size_t>(c.pyramid_levels), icp.iterations.back());
@@ -341,11 +349,11 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   // window spans so much of a slanted surface that the curvature of z(u, v)
   // biases the mean (1 mm on the synthetic pair at 160x120).
   cv::Mat half = depth_m;
-  for (int i = 0; i < c.finest_halvings; ++i) {
+  for (int i = 0; i < s.halvings; ++i) {
     half = HalveDepth(half, c.depth_filter.sigma_depth_m);
     if (i == 0 && c.filter_depth && !half.empty()) half = FilterDepth(half, c.depth_filter);
   }
-  if (c.finest_halvings == 0 && c.filter_depth && !half.empty()) half = FilterDepth(half, c.depth_filter);
+  if (s.halvings == 0 && c.filter_depth && !half.empty()) half = FilterDepth(half, c.depth_filter);
 
   // 2. Motion prior.
   const Eigen::Isometry3d T_prior =

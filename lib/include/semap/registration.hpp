@@ -41,8 +41,9 @@ struct RegistrationConfig {
   double huber_m = 0.01;               ///< projective: Huber threshold of the residual [m] (--huber)
   /// The finest pyramid level has the depth resolution halved this many
   /// times (2: 160x120 of 640x480); the PCL methods take their cloud from
-  /// that level too [-] (--icp-downsample)
-  int finest_halvings = 2;
+  /// that level too. -1: as often as the level stays at least 160 px wide
+  /// (2 at 640x480, 1 at 320x240) [-] (--icp-downsample)
+  int finest_halvings = -1;
   int pyramid_levels = 3;              ///< projective: pyramid levels [-] (--pyramid-levels)
   int model_window_frames = 30;        ///< frames a model voxel survives unseen [frames] (--model-window)
   double min_depth_m = 0.1;            ///< nearer depth readings are ignored [m] (--icp-min-depth)
