@@ -45,6 +45,35 @@ TEST(BackProject, DepthRangeAndStride) {
   EXPECT_THROW(Validate(bad), UsageError);
 }
 
+TEST(BackProject, ToWorldEqualsCameraCloudTransformedAndBoxesBoth) {
+  cv::Mat depth(3, 4, CV_16UC1, cv::Scalar(0));
+  depth.at<uint16_t>(0, 0) = 2000;
+  depth.at<uint16_t>(2, 3) = 500;
+  depth.at<uint16_t>(1, 2) = 1000;
+  Eigen::Isometry3f T_W_C = Eigen::Isometry3f::Identity();
+  T_W_C.linear() = Eigen::AngleAxisf(0.7f, Eigen::Vector3f(1, 2, 3).normalized()).toRotationMatrix();
+  T_W_C.translation() = Eigen::Vector3f(0.5f, -1.0f, 2.0f);
+  ColorCloud points_C;
+  BackProject(depth, cv::Mat(), Small(), BackProjectConfig{}, points_C);
+  WorldCloud world;
+  BackProjectToWorld(depth, cv::Mat(), Small(), BackProjectConfig{}, T_W_C, world);
+  ASSERT_EQ(world.points_W.size(), 3u);
+  Eigen::AlignedBox3f box_C, box_W;
+  for (size_t i = 0; i < 3; ++i) {
+    const Eigen::Vector3f p_W = T_W_C * points_C[i].getVector3fMap();
+    EXPECT_TRUE(world.points_W[i].getVector3fMap().isApprox(p_W, 1e-6f));
+    box_C.extend(points_C[i].getVector3fMap());
+    box_W.extend(p_W);
+  }
+  EXPECT_TRUE(world.bounds_C.isApprox(box_C, 1e-6f));
+  EXPECT_TRUE(world.bounds_W.isApprox(box_W, 1e-5f));
+  EXPECT_FLOAT_EQ(world.bounds_C.min().z(), 0.5f);
+  EXPECT_FLOAT_EQ(world.bounds_C.max().z(), 2.0f);
+  BackProjectToWorld(cv::Mat(), cv::Mat(), Small(), BackProjectConfig{}, T_W_C, world);
+  EXPECT_TRUE(world.points_W.empty());
+  EXPECT_TRUE(world.bounds_W.isEmpty());
+}
+
 TEST(BackProject, EmptyDepth) {
   ColorCloud cloud;
   BackProject(cv::Mat(), cv::Mat(), Small(), BackProjectConfig{}, cloud);

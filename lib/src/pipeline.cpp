@@ -1,7 +1,5 @@
 #include "semap/pipeline.hpp"
 
-#include <pcl/common/transforms.h>
-
 #include <chrono>
 
 #include "semap/error.hpp"
@@ -57,17 +55,16 @@ FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const FrameInputs& inpu
   const Eigen::Isometry3d T_W_C = Localize(inputs, report);
   if (!report.integrated) return report;
 
-  // Depth to cloud in the camera frame (Escalona et al. Sec. III-A).
+  // Depth to cloud, placed in the world (Escalona et al. Sec. III-A).
   auto start = Clock::now();
-  BackProject(frame.depth, frame.color, intrinsics_, config_.cloud, points_C_);
-  report.points = points_C_.size();
+  const Eigen::Isometry3f T_W_C_f = T_W_C.cast<float>();
+  BackProjectToWorld(frame.depth, frame.color, intrinsics_, config_.cloud, T_W_C_f, cloud_);
+  report.points = cloud_.points_W.size();
   report.cloud_ms = MsSince(start);
 
-  // Into the world frame and the voxel map.
+  // Integrate into the voxel map.
   start = Clock::now();
-  const Eigen::Isometry3f T_W_C_f = T_W_C.cast<float>();
-  pcl::transformPointCloud(points_C_, points_W_, T_W_C_f.matrix());
-  map_.Insert(points_W_, &touched_);
+  map_.Insert(cloud_.points_W, &touched_);
   report.voxels = touched_.size();
   report.integrate_ms = MsSince(start);
 
@@ -120,9 +117,12 @@ void Mapper::UpdateLabelClouds(const Eigen::VectorXf& probabilities, const Eigen
   }
   if (to_crop.empty()) return;
   // Crop the leaving labels with the frame's bounding box (Sec. III-C).
-  const CropRegion region = config_.hysteresis.crop == CropBox::kObb
-                                ? BoundingRegion(points_C_, T_W_C)
-                                : BoundingRegion(points_W_, Eigen::Isometry3f::Identity());
+  CropRegion region;
+  const bool obb = config_.hysteresis.crop == CropBox::kObb;
+  const Eigen::AlignedBox3f& box = obb ? cloud_.bounds_C : cloud_.bounds_W;
+  region.T_F_W = obb ? T_W_C.inverse() : Eigen::Isometry3f::Identity();
+  region.min = box.min();
+  region.max = box.max();
   report.points_cropped = labels_.Crop(to_crop, region, map_);
   for (int l : to_crop) ++stats_[l].crops;
   report.labels_cropped = static_cast<int>(to_crop.size());

@@ -3,6 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
+#include <limits>
 #include <filesystem>
 
 #include "semap/error.hpp"
@@ -51,10 +52,12 @@ void Validate(const BackProjectConfig& c) {
   if (c.stride < 1) throw UsageError("--stride", "must be at least 1");
 }
 
-void BackProject(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
-                 const BackProjectConfig& config, ColorCloud& points_C) {
-  points_C.clear();
-  if (depth.empty()) return;
+namespace {
+
+/// The pixel loop of both back-projections; `emit(p_C, pixel_color)`.
+template <typename Emit>
+void ForEachDepthPixel(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
+                       const BackProjectConfig& config, Emit&& emit) {
   const bool has_color = !color.empty() && color.size == depth.size && color.type() == CV_8UC3;
   const float inv_scale = static_cast<float>(1.0 / k.depth_scale);
   const float fx_inv = static_cast<float>(1.0 / k.fx), fy_inv = static_cast<float>(1.0 / k.fy);
@@ -64,7 +67,7 @@ void BackProject(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k
   const double hi = std::min(65535.0, std::floor(config.max_depth_m * k.depth_scale));
   const uint16_t min_raw = static_cast<uint16_t>(lo), max_raw = static_cast<uint16_t>(std::max(lo, hi));
   const int stride = std::max(1, config.stride);
-  points_C.reserve(static_cast<size_t>(depth.rows / stride + 1) * (depth.cols / stride + 1));
+  static const cv::Vec3b kWhite(255, 255, 255);
   for (int v = 0; v < depth.rows; v += stride) {
     const uint16_t* d_row = depth.ptr<uint16_t>(v);
     const cv::Vec3b* c_row = has_color ? color.ptr<cv::Vec3b>(v) : nullptr;
@@ -72,22 +75,61 @@ void BackProject(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k
     for (int u = 0; u < depth.cols; u += stride) {
       const uint16_t d = d_row[u];
       if (d < min_raw || d > max_raw) continue;
-      pcl::PointXYZRGB p;
-      p.z = d * inv_scale;
-      p.x = (u - cx) * fx_inv * p.z;
-      p.y = y_over_z * p.z;
-      if (c_row) {
-        p.b = c_row[u][0], p.g = c_row[u][1], p.r = c_row[u][2];
-      } else {
-        p.r = p.g = p.b = 255;
-      }
-      p.a = 255;
-      points_C.push_back(p);
+      const float z = d * inv_scale;
+      emit(Eigen::Vector3f((u - cx) * fx_inv * z, y_over_z * z, z), c_row ? c_row[u] : kWhite);
     }
   }
-  points_C.width = static_cast<uint32_t>(points_C.size());
-  points_C.height = 1;
-  points_C.is_dense = true;
+}
+
+pcl::PointXYZRGB MakePoint(const Eigen::Vector3f& p, const cv::Vec3b& bgr) {
+  pcl::PointXYZRGB q;
+  q.x = p.x(), q.y = p.y(), q.z = p.z();
+  q.b = bgr[0], q.g = bgr[1], q.r = bgr[2], q.a = 255;
+  return q;
+}
+
+void Finish(ColorCloud& cloud) {
+  cloud.width = static_cast<uint32_t>(cloud.size());
+  cloud.height = 1;
+  cloud.is_dense = true;
+}
+
+}  // namespace
+
+void BackProject(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
+                 const BackProjectConfig& config, ColorCloud& points_C) {
+  points_C.clear();
+  if (depth.empty()) return;
+  const int stride = std::max(1, config.stride);
+  points_C.reserve(static_cast<size_t>(depth.rows / stride + 1) * (depth.cols / stride + 1));
+  ForEachDepthPixel(depth, color, k, config,
+                    [&](const Eigen::Vector3f& p_C, const cv::Vec3b& bgr) { points_C.push_back(MakePoint(p_C, bgr)); });
+  Finish(points_C);
+}
+
+void BackProjectToWorld(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
+                        const BackProjectConfig& config, const Eigen::Isometry3f& T_W_C, WorldCloud& cloud) {
+  cloud.points_W.clear();
+  cloud.bounds_C.setEmpty();
+  cloud.bounds_W.setEmpty();
+  if (depth.empty()) return;
+  const int stride = std::max(1, config.stride);
+  cloud.points_W.reserve(static_cast<size_t>(depth.rows / stride + 1) * (depth.cols / stride + 1));
+  const Eigen::Matrix3f R = T_W_C.linear();
+  const Eigen::Vector3f t = T_W_C.translation();
+  Eigen::Vector3f lo_C = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi_C = -lo_C;
+  Eigen::Vector3f lo_W = lo_C, hi_W = hi_C;
+  ForEachDepthPixel(depth, color, k, config, [&](const Eigen::Vector3f& p_C, const cv::Vec3b& bgr) {
+    const Eigen::Vector3f p_W = R * p_C + t;
+    lo_C = lo_C.cwiseMin(p_C), hi_C = hi_C.cwiseMax(p_C);
+    lo_W = lo_W.cwiseMin(p_W), hi_W = hi_W.cwiseMax(p_W);
+    cloud.points_W.push_back(MakePoint(p_W, bgr));
+  });
+  Finish(cloud.points_W);
+  if (!cloud.points_W.empty()) {
+    cloud.bounds_C = Eigen::AlignedBox3f(lo_C, hi_C);
+    cloud.bounds_W = Eigen::AlignedBox3f(lo_W, hi_W);
+  }
 }
 
 }  // namespace semap

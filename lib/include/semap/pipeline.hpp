@@ -129,7 +129,7 @@ class Mapper {
   std::vector<LabelStats> stats_;
   std::unique_ptr<PostMap> posts_;
   size_t points_labeled_ = 0, points_unlabeled_ = 0;
-  ColorCloud points_C_, points_W_;  // reused buffers
+  WorldCloud cloud_;  // reused buffer
   std::vector<uint32_t> touched_;
 };
 

@@ -2,6 +2,7 @@
 // Depth images are 16-bit, in units of 1/depth_scale metres, 0 = no reading.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -39,5 +40,17 @@ void Validate(const BackProjectConfig& config);
 /// `color` may be empty (points are then white). Result is unorganized.
 void BackProject(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& intrinsics,
                  const BackProjectConfig& config, ColorCloud& points_C);
+
+/// A frame's cloud placed in the world, with its bounding boxes in both frames.
+struct WorldCloud {
+  ColorCloud points_W;
+  Eigen::AlignedBox3f bounds_C;  ///< box of the points in the camera frame (empty if no point)
+  Eigen::AlignedBox3f bounds_W;  ///< box of the points in the world frame
+};
+
+/// BackProject() and the transform T_W_C in one pass over the pixels (the
+/// per-frame hot path: no second pass or copy of the cloud).
+void BackProjectToWorld(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& intrinsics,
+                        const BackProjectConfig& config, const Eigen::Isometry3f& T_W_C, WorldCloud& cloud);
 
 }  // namespace semap
