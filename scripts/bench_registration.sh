@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Whole `semap map` runs with ICP poses (decode + registration + labels +
+# outputs, wall time of the command) on the real recordings in ../shared/data and a synth walk: ATE/RPE
+# against ground truth, frames/s of the run, failed frames. The default method
+# runs on every sequence; the PCL methods (100x slower) on princeton-box, or on
+# every sequence with --all. Registration-only timings of every method on the
+# same frames: build/tests/bench/bench_registration --data ../shared/data
+#   scripts/bench_registration.sh [--all] [WORK_DIR]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+all=0; [ "${1:-}" = "--all" ] && { all=1; shift; }
+work=${1:-/tmp/semap-registration}
+semap=build/apps/semap
+data=../shared/data
+mkdir -p "$work"
+[ -f "$work/synth-walk/rgb.txt" ] || $semap synth "$work/synth-walk" --trajectory walk -q > /dev/null
+seqs=()
+for s in redkitchen icl-livingroom princeton-box; do [ -d "$data/$s" ] && seqs+=("$data/$s"); done
+seqs+=("$work/synth-walk")
+echo "| sequence | method | frames | ATE RMSE [cm] | RPE [cm/s] | RPE [deg/s] | registration [ms/frame] | whole run [frames/s] | failed |"
+echo "|---|---|---|---|---|---|---|---|---|"
+for seq in "${seqs[@]}"; do
+  name=$(basename "$seq")
+  for method in projective point-to-plane gicp point-to-point; do
+    if [ "$method" != projective ] && [ $all = 0 ] && [ "$name" != princeton-box ]; then continue; fi
+    out="$work/out-$name-$method"
+    echo "    semap map $seq --icp $method --out $out" >&2
+    start=$(date +%s.%N)
+    $semap map "$seq" --icp "$method" --out "$out" -q > /dev/null
+    wall=$(python3 -c "print($(date +%s.%N) - $start)")
+    $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out/ate.json" > /dev/null
+    python3 - "$name" "$method" "$out" "$wall" <<'PY'
+import csv, json, sys
+name, method, out, wall = sys.argv[1:]
+s = json.load(open(f"{out}/summary.json"))
+e = json.load(open(f"{out}/ate.json"))
+rows = list(csv.DictReader(open(f"{out}/registration.csv")))
+ms = sum(float(r["elapsed_ms"]) for r in rows) / max(1, len(rows))
+f = s["frames"]
+print(f"| {name} | {method} | {f['associated']} | {100 * e['ate']['rmse_m']:.2f} | {100 * e['rpe']['trans_rmse_m_per_s']:.2f} | "
+      f"{e['rpe']['rot_rmse_deg_per_s']:.2f} | {ms:.1f} | {f['associated'] / float(wall):.1f} | {f['failed_registration']} |")
+PY
+  done
+done
