@@ -1,25 +1,21 @@
 #include "semap/label_clouds.hpp"
 
 #include <algorithm>
-#include <limits>
 
 namespace semap {
 
-CropRegion BoundingRegion(const ColorCloud& points_F, const Eigen::Isometry3f& T_W_F) {
+CropRegion RegionOf(const Eigen::AlignedBox3f& box_F, const Eigen::Isometry3f& T_W_F) {
   CropRegion region;
   region.T_F_W = T_W_F.inverse();
-  if (points_F.empty()) {
-    // An empty box: min > max, contains nothing.
-    region.min = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
-    region.max = Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest());
-    return region;
-  }
-  region.min = region.max = points_F.points[0].getVector3fMap();
-  for (const auto& p : points_F.points) {
-    region.min = region.min.cwiseMin(p.getVector3fMap());
-    region.max = region.max.cwiseMax(p.getVector3fMap());
-  }
+  region.min = box_F.min();  // an empty box has min > max: Crop() removes nothing
+  region.max = box_F.max();
   return region;
+}
+
+CropRegion BoundingRegion(const ColorCloud& points_F, const Eigen::Isometry3f& T_W_F) {
+  Eigen::AlignedBox3f box;
+  for (const auto& p : points_F.points) box.extend(p.getVector3fMap());
+  return RegionOf(box, T_W_F);
 }
 
 LabelClouds::LabelClouds(int num_labels)

@@ -117,12 +117,9 @@ void Mapper::UpdateLabelClouds(const Eigen::VectorXf& probabilities, const Eigen
   }
   if (to_crop.empty()) return;
   // Crop the leaving labels with the frame's bounding box (Sec. III-C).
-  CropRegion region;
-  const bool obb = config_.hysteresis.crop == CropBox::kObb;
-  const Eigen::AlignedBox3f& box = obb ? cloud_.bounds_C : cloud_.bounds_W;
-  region.T_F_W = obb ? T_W_C.inverse() : Eigen::Isometry3f::Identity();
-  region.min = box.min();
-  region.max = box.max();
+  const CropRegion region = config_.hysteresis.crop == CropBox::kObb
+                                ? RegionOf(cloud_.bounds_C, T_W_C)
+                                : RegionOf(cloud_.bounds_W, Eigen::Isometry3f::Identity());
   report.points_cropped = labels_.Crop(to_crop, region, map_);
   for (int l : to_crop) ++stats_[l].crops;
   report.labels_cropped = static_cast<int>(to_crop.size());

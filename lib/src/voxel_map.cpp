@@ -121,16 +121,6 @@ int64_t VoxelMap::Find(const VoxelKey& key) const {
   return block ? block[LocalOf(key, kBlockBits)] : -1;
 }
 
-uint32_t VoxelMap::FindOrAdd(const VoxelKey& key) {
-  int32_t& slot = FindOrAddBlock(BlockOf(key, kBlockBits))[LocalOf(key, kBlockBits)];
-  if (slot < 0) {
-    Voxel voxel;
-    voxel.key = key;
-    slot = static_cast<int32_t>(voxels_.Append(1, voxel));
-  }
-  return static_cast<uint32_t>(slot);
-}
-
 void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched) {
   if (touched) touched->clear();
   ++insert_stamp_;

@@ -21,7 +21,11 @@ struct CropRegion {
   Eigen::Vector3f max = Eigen::Vector3f::Zero();  ///< [m]
 };
 
-/// Bounding box of `points` (frame F): T_F_W is the inverse of T_W_F.
+/// The region of a box given in frame F, where T_W_F places F in the world.
+/// An empty box gives a region that contains nothing.
+CropRegion RegionOf(const Eigen::AlignedBox3f& box_F, const Eigen::Isometry3f& T_W_F);
+
+/// The bounding box of `points_F` as a region.
 CropRegion BoundingRegion(const ColorCloud& points_F, const Eigen::Isometry3f& T_W_F);
 
 class LabelClouds {

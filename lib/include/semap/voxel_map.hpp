@@ -110,7 +110,6 @@ class VoxelMap {
 
   int32_t* FindOrAddBlock(const VoxelKey& block);
   const int32_t* FindBlock(const VoxelKey& block) const;
-  uint32_t FindOrAdd(const VoxelKey& key);
 
   double voxel_m_;
   float inv_voxel_;
