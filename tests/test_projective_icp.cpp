@@ -12,13 +12,8 @@ using testing::CameraPose;
 using testing::FurnishedRoom;
 using testing::RenderDepth;
 
-double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return Eigen::AngleAxisd((a.inverse() * b).rotation()).angle() * 180.0 / M_PI;
-}
-
-double TranslationError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return (a.inverse() * b).translation().norm();
-}
+using testing::RotationErrorDeg;
+using testing::TranslationError;
 
 PointPyramid Pyramid(const cv::Mat& raw, const Intrinsics& k, bool filter) {
   cv::Mat half = HalveDepth(DepthToMetres(raw, k.depth_scale, 0.1, 8.0));

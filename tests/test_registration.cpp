@@ -17,13 +17,8 @@ using testing::CameraPose;
 using testing::FurnishedRoom;
 using testing::RenderDepth;
 
-double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return Eigen::AngleAxisd((a.inverse() * b).rotation()).angle() * 180.0 / M_PI;
-}
-
-double TranslationError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return (a.inverse() * b).translation().norm();
-}
+using testing::RotationErrorDeg;
+using testing::TranslationError;
 
 TEST(Registration, ParsesMethodNames) {
   for (const std::string& name : IcpMethodNames()) EXPECT_EQ(ToString(ParseIcpMethod(name)), name);

@@ -127,4 +127,14 @@ inline Eigen::Isometry3d CameraPose(const Eigen::Vector3d& position, double yaw_
   return T;
 }
 
+/// Rotation angle of a^-1 b [deg].
+inline double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd((a.inverse() * b).rotation()).angle() * 180.0 / M_PI;
+}
+
+/// Translation length of a^-1 b [m].
+inline double TranslationError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return (a.inverse() * b).translation().norm();
+}
+
 }  // namespace semap::testing
