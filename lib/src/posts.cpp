@@ -398,7 +398,8 @@ std::vector<std::pair<uint16_t, float>> PostMap::Alternatives(size_t i) const {
 double PostMap::MemoryBytesPerPost() const {
   if (posts_.empty()) return 0.0;
   double bytes = posts_.capacity() * sizeof(Post);
-  // unordered_map nodes: key + vector header + next pointer, plus bucket array.
+  // Merge grid: the open-addressing table and the per-post cell links; the
+  // top-k side table is an unordered_map (about 48 bytes per node).
   bytes += next_.capacity() * sizeof(uint32_t) + slot_key_.capacity() * sizeof(uint64_t) +
            slot_head_.capacity() * sizeof(uint32_t);
   for (const auto& [key, v] : alternatives_) bytes += 48 + v.capacity() * sizeof(v[0]);
