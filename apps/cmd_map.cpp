@@ -118,6 +118,7 @@ int RunMap(int argc, char** argv) {
       ("max-range", Bound(&pc.max_range_m), "beam length before falling back to the frame's depth [m]")
       ("post-merge", Bound(&pc.post_merge_m), "same-label posts closer than this merge; 0 = one voxel [m]")
       ("post-decay", Bound(&pc.decay), "strength lost per unsupported view (0 = keep all posts)")
+      ("post-remove-below", Bound(&pc.remove_below), "a post whose strength falls below this is removed")
       ("radius", Bound(&pc.influence.radius_m), "D: influence radius of a post [m]")
       ("influence", Bound(&influence), "linear (nth-root formula) or gaussian (RBF)")
       ("epsilon", Bound(&pc.influence.epsilon_per_m2), "eps of the gaussian formula [1/m^2]")

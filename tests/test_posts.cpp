@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
-#include <random>
 #include <fstream>
+#include <random>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -49,6 +51,11 @@ BoxDetection Box(const std::string& label, float score, float x_min, float y_min
   d.x_max = x_max;
   d.y_max = y_max;
   return d;
+}
+
+// Post positions are stored on the 2^-11 m lattice: equal up to half a step.
+bool OnLattice(const Eigen::Vector3f& stored, const Eigen::Vector3f& expected) {
+  return (stored - expected).cwiseAbs().maxCoeff() <= 0.5 * kPostLatticeM + 1e-6;
 }
 
 ColorCloud Points(const std::vector<Eigen::Vector3f>& points) {
@@ -123,9 +130,9 @@ TEST(Posts, AddFramePlacesPostsByHitFallbackAndCountsMisses) {
   EXPECT_EQ(r.beams_cast, 1);
   EXPECT_EQ(r.map_hits, 1);
   ASSERT_EQ(posts.size(), 1u);
-  EXPECT_TRUE(posts.posts()[0].position_W.isApprox(Eigen::Vector3f(0.06f, 0.04f, 1.06f)));
-  EXPECT_EQ(posts.labels()[posts.posts()[0].label], "chair");
-  EXPECT_DOUBLE_EQ(posts.FrameTimestamp(posts.posts()[0]), 1.0);
+  EXPECT_TRUE(OnLattice(posts.post(0).position_W(), Eigen::Vector3f(0.06f, 0.04f, 1.06f)));
+  EXPECT_EQ(posts.labels()[posts.post(0).label], "chair");
+  EXPECT_DOUBLE_EQ(posts.FrameTimestamp(posts.post(0)), 1.0);
 
   // Miss (empty map) -> depth 1.5 m at pixel round(31.5, 23.5) = (32, 24):
   // x = y = 0.5 * 1.5 / 50 = 0.015 in C, plus the camera offset.
@@ -134,7 +141,7 @@ TEST(Posts, AddFramePlacesPostsByHitFallbackAndCountsMisses) {
   r = fallback.AddFrame(empty, Frame(1.0, 1500), CameraPose(), k, {centre});
   EXPECT_EQ(r.depth_fallbacks, 1);
   ASSERT_EQ(fallback.size(), 1u);
-  EXPECT_TRUE(fallback.posts()[0].position_W.isApprox(Eigen::Vector3f(0.065f, 0.065f, 1.5f)));
+  EXPECT_TRUE(OnLattice(fallback.post(0).position_W(), Eigen::Vector3f(0.065f, 0.065f, 1.5f)));
 
   // Hit beyond max_range also falls back to depth.
   config.max_range_m = 0.5;
@@ -170,59 +177,151 @@ TEST(Posts, MergesSameLabelPostsCloserThanMergeDistance) {
   EXPECT_FALSE(posts.AddPost({0.02f, 0, 0}, book, 0.7f, 1));   // other label
   EXPECT_FALSE(posts.AddPost({0.08f, 0, 0}, cup, 0.7f, 2));    // 6 cm from the mean
   ASSERT_EQ(posts.size(), 3u);
-  const Post& merged = posts.posts()[0];
+  const Post& merged = posts.post(0);
   EXPECT_EQ(merged.count, 2);
-  EXPECT_TRUE(merged.position_W.isApprox(Eigen::Vector3f(0.02f, 0, 0)));
+  EXPECT_TRUE(OnLattice(merged.position_W(), Eigen::Vector3f(0.02f, 0, 0)));
   EXPECT_FLOAT_EQ(merged.score_max, 0.9f);
   EXPECT_FLOAT_EQ(merged.score_mean(), 0.7f);
-  EXPECT_EQ(merged.frame, 1u);
+  EXPECT_EQ(merged.frame(), 1u);
   ASSERT_EQ(posts.Alternatives(0).size(), 1u);
   EXPECT_EQ(posts.Alternatives(0)[0].first, book);
   // The third cup merges into the nearest one (the one at 8 cm).
   EXPECT_TRUE(posts.AddPost({0.075f, 0, 0}, cup, 0.7f, 3));
-  EXPECT_EQ(posts.posts()[2].count, 2);
-  EXPECT_EQ(posts.posts()[0].count, 2);
+  EXPECT_EQ(posts.post(2).count, 2);
+  EXPECT_EQ(posts.post(0).count, 2);
 }
 
-TEST(Posts, MergingEqualsANaiveReferenceOnRandomPosts) {
-  // Reference: the nearest same-label post strictly closer than merge_m
-  // absorbs the new one (running mean), else a new post; O(N^2).
-  struct Ref {
+// Reference merging, O(N^2): positions on the 2^-11 m lattice; the nearest
+// same-label post strictly closer than merge_m absorbs a new one (running
+// mean, rounded to the lattice), else it is a new post.
+class ReferencePosts {
+ public:
+  struct Post {
     Eigen::Vector3f p;
     uint16_t label;
     int count;
   };
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  PostsConfig config = OneBeam();
-  config.post_merge_m = 0.05;
-  PostMap posts(config, 0.01);
-  std::vector<Ref> ref;
-  for (int n = 0; n < 3000; ++n) {
-    const Eigen::Vector3f p(u(rng), u(rng), 0.2f * u(rng));
-    const uint16_t label = static_cast<uint16_t>(rng() % 3);
+  explicit ReferencePosts(float merge_m) : merge2_(merge_m * merge_m) {}
+  static Eigen::Vector3f Snap(const Eigen::Vector3d& p) {
+    return ((p / kPostLatticeM).array().round() * kPostLatticeM).matrix().cast<float>();  // half away from 0
+  }
+  bool Add(const Eigen::Vector3f& position, uint16_t label) {
+    const Eigen::Vector3f p = Snap(position.cast<double>());
     int best = -1;
-    float best_d2 = 0.05f * 0.05f;
-    for (size_t i = 0; i < ref.size(); ++i) {
-      const float d2 = (ref[i].p - p).squaredNorm();
-      if (ref[i].label == label && d2 < best_d2) {
+    float best_d2 = merge2_;
+    for (size_t i = 0; i < posts.size(); ++i) {
+      const float d2 = (posts[i].p - p).squaredNorm();
+      if (posts[i].label == label && d2 < best_d2) {
         best_d2 = d2;
         best = static_cast<int>(i);
       }
     }
     if (best < 0) {
-      ref.push_back({p, label, 1});
-    } else {
-      ref[best].p = (ref[best].p * ref[best].count + p) / (ref[best].count + 1.0f);
-      ++ref[best].count;
+      posts.push_back({p, label, 1});
+      return false;
     }
-    ASSERT_EQ(posts.AddPost(p, label, 0.5f, 0), best >= 0) << "post " << n;
+    Post& post = posts[best];
+    post.p = Snap((post.p.cast<double>() * post.count + p.cast<double>()) / (post.count + 1.0));
+    ++post.count;
+    return true;
   }
-  ASSERT_EQ(posts.size(), ref.size());
-  for (size_t i = 0; i < ref.size(); ++i) {
-    EXPECT_EQ(posts.posts()[i].count, ref[i].count);
-    EXPECT_TRUE(posts.posts()[i].position_W.isApprox(ref[i].p, 1e-5f));
+  std::vector<Post> posts;
+
+ private:
+  float merge2_;
+};
+
+// (label, x, y, z, count) of every post, sorted: compares maps whose post
+// order differs (removal moves the last post into the hole).
+std::vector<std::tuple<int, float, float, float, int>> Sorted(const PostMap& map) {
+  std::vector<std::tuple<int, float, float, float, int>> out;
+  for (size_t i = 0; i < map.size(); ++i) {
+    const Eigen::Vector3f p = map.post(i).position_W();
+    out.emplace_back(map.post(i).label, p.x(), p.y(), p.z(), map.post(i).count);
   }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<std::tuple<int, float, float, float, int>> Sorted(const ReferencePosts& ref) {
+  std::vector<std::tuple<int, float, float, float, int>> out;
+  for (const auto& post : ref.posts) out.emplace_back(post.label, post.p.x(), post.p.y(), post.p.z(), post.count);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(Posts, PositionsLiveOnTheLatticeWithinTheirRange) {
+  const Eigen::Vector3f p(1.23456f, -0.5f, 511.9f);
+  const Eigen::Vector3f q = UnpackPostPosition(PackPostPosition(p));
+  EXPECT_LE((q - p).cwiseAbs().maxCoeff(), 0.5 * kPostLatticeM + 1e-4);
+  EXPECT_EQ(q, ReferencePosts::Snap(p.cast<double>()));
+  EXPECT_THROW(PackPostPosition(Eigen::Vector3f(0, 600.0f, 0)), Error);
+  EXPECT_THROW(PackPostPosition(Eigen::Vector3f(-513.0f, 0, 0)), Error);
+  PostMap posts(OneBeam(), 0.01);
+  EXPECT_THROW(posts.AddPost({0, 0, 1000.0f}, 0, 0.5f, 0), Error);
+  EXPECT_EQ(posts.size(), 0u);
+}
+
+TEST(Posts, MergingEqualsANaiveReferenceOnRandomPosts) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  PostsConfig config = OneBeam();
+  config.post_merge_m = 0.05;
+  PostMap posts(config, 0.01);
+  ReferencePosts ref(0.05f);
+  for (int n = 0; n < 3000; ++n) {
+    const Eigen::Vector3f p(u(rng), u(rng), 0.2f * u(rng));
+    const uint16_t label = static_cast<uint16_t>(rng() % 3);
+    ASSERT_EQ(posts.AddPost(p, label, 0.5f, 0), ref.Add(p, label)) << "post " << n;
+  }
+  ASSERT_EQ(posts.size(), ref.posts.size());
+  for (size_t i = 0; i < ref.posts.size(); ++i) {  // same order: no removals
+    EXPECT_EQ(posts.post(i).count, ref.posts[i].count);
+    EXPECT_EQ(posts.post(i).position_W(), ref.posts[i].p) << "post " << i;
+  }
+}
+
+TEST(Posts, MergeTableStaysExactThroughDecayRemovals) {
+  // Posts at z = 1 m with x < 0.6 m are seen by the frame (depth 1 m) and,
+  // with decay 1, removed; the others (z = 2 m, or x > 0.9 m) survive. The
+  // swap-removals must leave the merge table exact: later merges equal the
+  // reference's on the survivors.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  auto random_post = [&](Eigen::Vector3f& p, uint16_t& label) {
+    const bool visible = rng() % 2 == 0;
+    p = visible ? Eigen::Vector3f(-0.4f + 0.8f * u(rng), -0.3f + 0.6f * u(rng), 1.0f)
+                : (rng() % 2 ? Eigen::Vector3f(-1.5f + 3.0f * u(rng), -1.0f + 2.0f * u(rng), 2.0f)
+                             : Eigen::Vector3f(0.9f + 0.6f * u(rng), -0.3f + 0.6f * u(rng), 1.0f));
+    label = static_cast<uint16_t>(rng() % 3);
+  };
+  PostsConfig config = OneBeam();
+  config.post_merge_m = 0.05;
+  config.decay = 1.0;
+  config.remove_below = 0.5;
+  PostMap posts(config, 0.01, {"a", "b", "c"});
+  ReferencePosts ref(0.05f);
+  Eigen::Vector3f p;
+  uint16_t label;
+  for (int n = 0; n < 4000; ++n) {
+    random_post(p, label);
+    ASSERT_EQ(posts.AddPost(p, label, 0.5f, 0), ref.Add(p, label));
+  }
+  const size_t before = ref.posts.size();
+  ref.posts.erase(std::remove_if(ref.posts.begin(), ref.posts.end(),
+                                 [](const ReferencePosts::Post& q) { return q.p.z() < 1.5f && q.p.x() < 0.6f; }),
+                  ref.posts.end());
+  const PostsReport r = posts.AddFrame(VoxelMap(0.1), Frame(1.0, 1000), CameraPose(), SmallCamera(), {});
+  EXPECT_GT(r.removed, 300);
+  EXPECT_EQ(static_cast<size_t>(r.removed), before - ref.posts.size());
+  ASSERT_EQ(Sorted(posts), Sorted(ref));
+  // Survivors keep their order relative to the reference only up to the
+  // swaps, so compare merges as sets after more posts.
+  for (int n = 0; n < 3000; ++n) {
+    random_post(p, label);
+    ASSERT_EQ(posts.AddPost(p, label, 0.5f, 1), ref.Add(p, label)) << "post " << n;
+  }
+  EXPECT_EQ(Sorted(posts), Sorted(ref));
 }
 
 TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
@@ -240,8 +339,8 @@ TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
   // Seen at the right depth, no detection: weakened to 0.5.
   PostsReport r = posts.AddFrame(empty, Frame(1.0, 1000), CameraPose(), k, {});
   EXPECT_EQ(r.weakened, 1);
-  EXPECT_FLOAT_EQ(posts.posts()[0].strength, 0.5f);
-  EXPECT_FLOAT_EQ(posts.posts()[1].strength, 1.0f);  // not in view
+  EXPECT_FLOAT_EQ(posts.Strength(posts.post(0)), 0.5f);
+  EXPECT_FLOAT_EQ(posts.Strength(posts.post(1)), 1.0f);  // not in view
   // Depth says the surface is elsewhere (2 m): not observed, unchanged.
   r = posts.AddFrame(empty, Frame(2.0, 2000), CameraPose(), k, {});
   EXPECT_EQ(r.weakened, 0);
@@ -249,7 +348,7 @@ TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
   r = posts.AddFrame(empty, Frame(3.0, 1000), CameraPose(), k, {chair});
   EXPECT_EQ(r.weakened, 0);
   EXPECT_EQ(r.merged, 1);
-  EXPECT_FLOAT_EQ(posts.posts()[0].strength, 1.0f);
+  EXPECT_FLOAT_EQ(posts.Strength(posts.post(0)), 1.0f);
   // A cup box over it does not support the chair: 0.5, then 0.25 < 0.3: removed.
   r = posts.AddFrame(empty, Frame(4.0, 1000), CameraPose(), k, {cup});
   EXPECT_EQ(r.weakened, 1);
@@ -259,7 +358,9 @@ TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
   EXPECT_EQ(r.weakened, 2);  // chair and cup
   ASSERT_EQ(posts.size(), 2u);
   const uint16_t chair_label = posts.LabelIndex("chair");
-  for (const Post& p : posts.posts()) EXPECT_FALSE(p.label == chair_label && p.position_W.z() > 0);  // 1 m chair gone
+  for (size_t i = 0; i < posts.size(); ++i) {  // the 1 m chair is gone
+    EXPECT_FALSE(posts.post(i).label == chair_label && posts.post(i).position_W().z() > 0);
+  }
   EXPECT_EQ(posts.total().removed, 1);
 
   // decay = 0 keeps everything.
@@ -284,6 +385,19 @@ TEST(Posts, ValidateNamesTheFlag) {
   config = OneBeam();
   config.decay = 1.5;
   EXPECT_THROW(Validate(config), UsageError);
+  // A post counts at most 255 unsupported views: a decay so small that
+  // 255 views neither remove a post nor make it negligible is refused.
+  config = OneBeam();
+  config.decay = 0.001;
+  config.remove_below = 0.25;
+  try {
+    Validate(config);
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_EQ(e.field(), "--post-decay");
+  }
+  config.decay = 0.01;  // 0.99^138 < 0.25: removed within 255 views
+  EXPECT_NO_THROW(Validate(config));
 }
 
 TEST(Posts, LabelsPointsAndWritesFilesReadBack) {

@@ -36,8 +36,6 @@ double DepthAt(const cv::Mat& depth, const Intrinsics& k, double u, double v, do
   return (z >= min_m && z <= max_m) ? z : 0.0;
 }
 
-constexpr uint32_t kNone = UINT32_MAX;
-
 inline uint64_t MixKey(uint64_t key) {  // splitmix64 finalizer
   key ^= key >> 30;
   key *= 0xbf58476d1ce4e5b9ULL;
@@ -87,6 +85,12 @@ void Validate(const PostsConfig& c) {
   if (!(c.post_merge_m >= 0.0) || !std::isfinite(c.post_merge_m)) throw UsageError("--post-merge", "must be >= 0");
   if (!(c.decay >= 0.0 && c.decay <= 1.0)) throw UsageError("--post-decay", "must be in [0, 1]");
   if (!(c.remove_below >= 0.0 && c.remove_below <= 1.0)) throw UsageError("--post-remove-below", "must be in [0, 1]");
+  // A post counts at most 255 unsupported views: by then it must be removed
+  // or its strength negligible.
+  if (c.decay > 0.0 && !(std::pow(1.0 - c.decay, 255) < std::max(c.remove_below, 1e-3))) {
+    throw UsageError("--post-decay", "must be 0 (off) or large enough that (1 - decay)^255 is below "
+                                     "max(--post-remove-below, 0.001): posts count at most 255 unsupported views");
+  }
   if (!(c.depth_tolerance_m > 0.0)) throw UsageError("--depth-tolerance", "must be > 0");
   if (!(c.min_depth_m >= 0.0 && c.min_depth_m < c.max_depth_m)) {
     throw UsageError("--min-depth", "must be >= 0 and below --max-depth");
@@ -146,10 +150,59 @@ std::vector<Eigen::Vector2d> BeamPixels(const BoxDetection& box, int beams, doub
   return pixels;
 }
 
+namespace {
+constexpr int kLatticeBits = 21;
+constexpr int64_t kLatticeOffset = int64_t{1} << (kLatticeBits - 1);
+constexpr uint64_t kLatticeMask = (uint64_t{1} << kLatticeBits) - 1;
+constexpr int kIndexBits = 27;  ///< merge-table entries: index + 1 below 2^27
+constexpr uint32_t kIndexMask = (uint32_t{1} << kIndexBits) - 1;
+constexpr uint32_t kMaxPosts = kIndexMask - 1;
+constexpr uint32_t kMaxFrames = 0xFFFFFFu;
+constexpr size_t kTableMinSlots = 64;
+
+int64_t LatticeAxis(uint64_t q, int axis) {  // axis 0 = x (high bits)
+  return static_cast<int64_t>((q >> ((2 - axis) * kLatticeBits)) & kLatticeMask) - kLatticeOffset;
+}
+
+uint64_t PackLattice(const int64_t (&c)[3]) {
+  return (static_cast<uint64_t>(c[0] + kLatticeOffset) << (2 * kLatticeBits)) |
+         (static_cast<uint64_t>(c[1] + kLatticeOffset) << kLatticeBits) | static_cast<uint64_t>(c[2] + kLatticeOffset);
+}
+
+uint64_t CellHash(const Eigen::Vector3i& cell) { return MixKey(PackCell(cell.x(), cell.y(), cell.z())); }
+uint32_t Fingerprint(uint64_t hash) { return static_cast<uint32_t>(hash & 31u) << kIndexBits; }
+}  // namespace
+
+uint64_t PackPostPosition(const Eigen::Vector3f& p_W) {
+  int64_t c[3];
+  for (int a = 0; a < 3; ++a) {
+    const double v = std::round(p_W[a] / kPostLatticeM);
+    if (!(v >= -kLatticeOffset && v < kLatticeOffset)) {
+      std::ostringstream what;
+      what << "posts: a post at (" << p_W.x() << ", " << p_W.y() << ", " << p_W.z() << ") m lies outside +-"
+           << kPostRangeM << " m of the world origin, the range of stored posts";
+      throw Error(what.str());
+    }
+    c[a] = static_cast<int64_t>(v);
+  }
+  return PackLattice(c);
+}
+
+Eigen::Vector3f UnpackPostPosition(uint64_t q) {
+  return Eigen::Vector3f(static_cast<float>(LatticeAxis(q, 0) * kPostLatticeM),
+                         static_cast<float>(LatticeAxis(q, 1) * kPostLatticeM),
+                         static_cast<float>(LatticeAxis(q, 2) * kPostLatticeM));
+}
+
+Eigen::Vector3f Post::position_W() const { return UnpackPostPosition(position_q); }
+
 PostMap::PostMap(const PostsConfig& config, double voxel_m, std::vector<std::string> labels)
     : config_(config), merge_m_(config.post_merge_m > 0.0 ? config.post_merge_m : voxel_m) {
   Validate(config_);
-  if (!(merge_m_ > 0.0)) throw UsageError("--voxel", "must be > 0");
+  if (!(merge_m_ > 0.0) || !std::isfinite(merge_m_)) throw UsageError("--voxel", "must be > 0");
+  cells_per_unit_ = kPostLatticeM / merge_m_;
+  const double keep = 1.0 - config_.decay;
+  for (int m = 0; m < 256; ++m) strength_of_misses_[m] = static_cast<float>(std::pow(keep, m));
   for (const std::string& name : labels) LabelIndex(name);
 }
 
@@ -163,142 +216,163 @@ uint16_t PostMap::LabelIndex(const std::string& name) {
   return index;
 }
 
-uint64_t PostMap::CellKey(const Eigen::Vector3f& p_W) const {
-  const double inv = 1.0 / merge_m_;
-  return PackCell(static_cast<int64_t>(std::floor(p_W.x() * inv)), static_cast<int64_t>(std::floor(p_W.y() * inv)),
-                  static_cast<int64_t>(std::floor(p_W.z() * inv)));
+Eigen::Vector3i PostMap::CellOf(uint64_t q) const {
+  return Eigen::Vector3i(static_cast<int>(std::floor(LatticeAxis(q, 0) * cells_per_unit_)),
+                         static_cast<int>(std::floor(LatticeAxis(q, 1) * cells_per_unit_)),
+                         static_cast<int>(std::floor(LatticeAxis(q, 2) * cells_per_unit_)));
 }
 
-bool PostMap::AddPost(const Eigen::Vector3f& position_W, uint16_t label, float score, uint32_t frame,
-                      const std::vector<std::pair<uint16_t, float>>& alternatives) {
-  // Sec. IV-E/F: the nearest same-label post closer than merge_m absorbs the new one.
-  const double inv = 1.0 / merge_m_;
-  const int64_t cx = static_cast<int64_t>(std::floor(position_W.x() * inv));
-  const int64_t cy = static_cast<int64_t>(std::floor(position_W.y() * inv));
-  const int64_t cz = static_cast<int64_t>(std::floor(position_W.z() * inv));
-  const float merge2 = static_cast<float>(merge_m_ * merge_m_);
+size_t PostMap::HomeSlot(uint64_t hash) const {
+  return static_cast<size_t>((static_cast<unsigned __int128>(hash) * slots_.size()) >> 64);
+}
+
+int64_t PostMap::FindMergeTarget(uint64_t q, uint16_t label) const {
+  // Sec. IV-E/F: the nearest same-label post strictly closer than merge_m
+  // (ties: the lower index). Its cell is one of the 27 around q's cell; cells
+  // farther than merge_m from q are skipped.
+  if (slots_.empty()) return -1;
+  const Eigen::Vector3f p = UnpackPostPosition(q);
+  const Eigen::Vector3i cell = CellOf(q);
+  const float merge = static_cast<float>(merge_m_), merge2 = merge * merge;
+  float gap2[3][3];  // [axis][offset + 1]: squared distance from p to the neighbour cell on that axis
+  for (int a = 0; a < 3; ++a) {
+    const float lo = p[a] - static_cast<float>(cell[a] * merge_m_);
+    const float hi = static_cast<float>((cell[a] + 1) * merge_m_) - p[a];
+    gap2[a][0] = lo * lo;
+    gap2[a][1] = 0.0f;
+    gap2[a][2] = hi * hi;
+  }
   int64_t best = -1;
   float best_d2 = merge2;
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
-        const int64_t slot = FindSlot(PackCell(cx + dx, cy + dy, cz + dz));
-        if (slot < 0) continue;
-        for (uint32_t i = slot_head_[slot]; i != kNone; i = next_[i]) {
-          if (posts_[i].label != label) continue;
-          const float d2 = (posts_[i].position_W - position_W).squaredNorm();
-          if (d2 < best_d2) {  // strictly closer than merge_m
+        if (gap2[0][dx + 1] + gap2[1][dy + 1] + gap2[2][dz + 1] >= merge2) continue;
+        const uint64_t hash = CellHash(cell + Eigen::Vector3i(dx, dy, dz));
+        const uint32_t fingerprint = Fingerprint(hash);
+        for (size_t slot = HomeSlot(hash);; slot = slot + 1 == slots_.size() ? 0 : slot + 1) {
+          const uint32_t entry = slots_[slot];
+          if (entry == 0) break;
+          if ((entry & ~kIndexMask) != fingerprint) continue;
+          const uint32_t i = (entry & kIndexMask) - 1;
+          const Post& post = posts_[i];
+          if (post.label != label) continue;
+          const float d2 = (post.position_W() - p).squaredNorm();
+          if (d2 < best_d2 || (d2 == best_d2 && best >= 0 && i < best)) {
             best_d2 = d2;
             best = i;
           }
         }
       }
+  return best;
+}
+
+void PostMap::TableGrow() {
+  // Grow by 1.25 (not 2) so the load stays in 0.6 .. 0.75: 5.3 .. 6.7 bytes per post.
+  const size_t n = std::max(kTableMinSlots, slots_.size() + slots_.size() / 4);
+  std::vector<uint32_t>(n, 0).swap(slots_);
+  slots_used_ = 0;
+  for (size_t i = 0; i < posts_.size(); ++i) TableInsert(static_cast<uint32_t>(i));
+}
+
+void PostMap::TableInsert(uint32_t index) {
+  const uint64_t hash = CellHash(CellOf(posts_[index].position_q));
+  size_t slot = HomeSlot(hash);
+  while (slots_[slot] != 0) slot = slot + 1 == slots_.size() ? 0 : slot + 1;
+  slots_[slot] = Fingerprint(hash) | (index + 1);
+  ++slots_used_;
+}
+
+size_t PostMap::TableFind(uint32_t index) const {
+  const uint64_t hash = CellHash(CellOf(posts_[index].position_q));
+  const uint32_t entry = Fingerprint(hash) | (index + 1);
+  size_t slot = HomeSlot(hash);
+  while (slots_[slot] != entry) {
+    if (slots_[slot] == 0) throw Error("posts: merge table lost post " + std::to_string(index));
+    slot = slot + 1 == slots_.size() ? 0 : slot + 1;
+  }
+  return slot;
+}
+
+void PostMap::TableErase(uint32_t index) {
+  // Backward-shift deletion: later entries of the probe run move up into the
+  // hole unless their home slot lies after the hole.
+  const size_t n = slots_.size();
+  size_t hole = TableFind(index);
+  slots_[hole] = 0;
+  --slots_used_;
+  for (size_t slot = hole + 1 == n ? 0 : hole + 1; slots_[slot] != 0; slot = slot + 1 == n ? 0 : slot + 1) {
+    const uint32_t i = (slots_[slot] & kIndexMask) - 1;
+    const size_t home = HomeSlot(CellHash(CellOf(posts_[i].position_q)));
+    // Distance (cyclic) from home to the entry's slot and to the hole.
+    const size_t to_slot = (slot + n - home) % n, to_hole = (hole + n - home) % n;
+    if (to_hole < to_slot) {
+      slots_[hole] = slots_[slot];
+      slots_[slot] = 0;
+      hole = slot;
+    }
+  }
+}
+
+bool PostMap::AddPost(const Eigen::Vector3f& position_W, uint16_t label, float score, uint32_t frame,
+                      const std::vector<std::pair<uint16_t, float>>& alternatives) {
+  if (frame > kMaxFrames) throw Error("posts: more than 16.7 M frames");
+  const uint64_t q = PackPostPosition(position_W);
+  const int64_t best = FindMergeTarget(q, label);
   if (best < 0) {
+    if (posts_.size() >= kMaxPosts) throw Error("posts: more than 134 M posts; raise --post-merge");
+    if (4 * (slots_used_ + 1) > 3 * slots_.size()) TableGrow();
     Post post;
-    post.position_W = position_W;
+    post.position_q = q;
     post.score_max = post.score_sum = score;
-    post.frame = frame;
+    post.frame_misses = frame;
     post.label = label;
     const uint32_t index = static_cast<uint32_t>(posts_.size());
     posts_.push_back(post);
-    next_.push_back(kNone);
-    Link(index, CellKey(position_W));
+    TableInsert(index);
     if (!alternatives.empty()) alternatives_[index] = alternatives;
     return false;
   }
-  Post& post = posts_[best];
-  const uint64_t old_cell = CellKey(post.position_W);
+  const uint32_t b = static_cast<uint32_t>(best);
+  Post& post = posts_[b];
+  const uint64_t old_q = post.position_q;
   if (post.count < 65535) {
-    const float n = post.count;
-    post.position_W = (post.position_W * n + position_W) / (n + 1.0f);
+    // Running mean on the lattice: round((old * n + new) / (n + 1)) per axis, halves away from 0.
+    const double n = post.count;
+    int64_t c[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = static_cast<int64_t>(std::round((LatticeAxis(old_q, a) * n + LatticeAxis(q, a)) / (n + 1.0)));
+    }
     post.score_sum += score;
     ++post.count;
+    if (CellOf(PackLattice(c)) != CellOf(old_q)) {
+      TableErase(b);
+      post.position_q = PackLattice(c);
+      TableInsert(b);
+    } else {
+      post.position_q = PackLattice(c);
+    }
   }
   if (score > post.score_max) {
     post.score_max = score;
     if (alternatives.empty()) {
-      alternatives_.erase(static_cast<uint32_t>(best));
+      alternatives_.erase(b);
     } else {
-      alternatives_[static_cast<uint32_t>(best)] = alternatives;
+      alternatives_[b] = alternatives;
     }
   }
-  post.strength = 1.0f;
-  post.frame = frame;
-  const uint64_t new_cell = CellKey(post.position_W);
-  if (new_cell != old_cell) {
-    Unlink(static_cast<uint32_t>(best), old_cell);
-    Link(static_cast<uint32_t>(best), new_cell);
-  }
+  post.frame_misses = frame;  // supported: misses = 0
   return true;
 }
 
-int64_t PostMap::FindSlot(uint64_t key) const {
-  if (slot_key_.empty()) return -1;
-  const size_t mask = slot_key_.size() - 1;
-  for (size_t slot = MixKey(key) & mask;; slot = (slot + 1) & mask) {
-    if (slot_key_[slot] == key + 1) return static_cast<int64_t>(slot);
-    if (slot_key_[slot] == 0) return -1;
-  }
-}
-
-size_t PostMap::InsertSlot(uint64_t key) {
-  const int64_t found = FindSlot(key);
-  if (found >= 0) return static_cast<size_t>(found);
-  if (2 * (slots_used_ + 1) > slot_key_.size()) {  // grow, load <= 1/2
-    std::vector<uint64_t> keys(std::max<size_t>(64, 2 * slot_key_.size()), 0);
-    std::vector<uint32_t> heads(keys.size(), kNone);
-    keys.swap(slot_key_);
-    heads.swap(slot_head_);
-    const size_t mask = slot_key_.size() - 1;
-    for (size_t s = 0; s < keys.size(); ++s) {
-      if (keys[s] == 0) continue;
-      size_t slot = MixKey(keys[s] - 1) & mask;
-      while (slot_key_[slot] != 0) slot = (slot + 1) & mask;
-      slot_key_[slot] = keys[s];
-      slot_head_[slot] = heads[s];
-    }
-  }
-  const size_t mask = slot_key_.size() - 1;
-  size_t slot = MixKey(key) & mask;
-  while (slot_key_[slot] != 0) slot = (slot + 1) & mask;
-  slot_key_[slot] = key + 1;
-  slot_head_[slot] = kNone;
-  ++slots_used_;
-  return slot;
-}
-
-void PostMap::Link(uint32_t i, uint64_t key) {
-  const size_t slot = InsertSlot(key);
-  next_[i] = slot_head_[slot];
-  slot_head_[slot] = i;
-}
-
-void PostMap::Unlink(uint32_t i, uint64_t key) {
-  const int64_t slot = FindSlot(key);
-  if (slot < 0) return;
-  uint32_t* link = &slot_head_[slot];
-  while (*link != kNone && *link != i) link = &next_[*link];
-  if (*link == i) *link = next_[i];
-  next_[i] = kNone;
-}
-
-void PostMap::Relink(uint32_t from, uint32_t to, uint64_t key) {
-  const int64_t slot = FindSlot(key);
-  if (slot < 0) return;
-  uint32_t* link = &slot_head_[slot];
-  while (*link != kNone && *link != from) link = &next_[*link];
-  if (*link == from) *link = to;
-  next_[to] = next_[from];
-}
-
 void PostMap::RemovePost(uint32_t i) {
-  // Swap-remove: the last post moves to index i. (Emptied cells keep their
-  // slot; slots are bounded by the cells ever used.)
-  Unlink(i, CellKey(posts_[i].position_W));
+  // Swap-remove: the last post moves to index i.
+  TableErase(i);
   alternatives_.erase(i);
   const uint32_t last = static_cast<uint32_t>(posts_.size() - 1);
   if (i != last) {
-    Relink(last, i, CellKey(posts_[last].position_W));
+    const size_t slot = TableFind(last);
+    slots_[slot] = (slots_[slot] & ~kIndexMask) | (i + 1);
     posts_[i] = posts_[last];
     const auto alt = alternatives_.find(last);
     if (alt != alternatives_.end()) {
@@ -307,7 +381,6 @@ void PostMap::RemovePost(uint32_t i) {
     }
   }
   posts_.pop_back();
-  next_.pop_back();
 }
 
 void PostMap::Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& k,
@@ -317,10 +390,9 @@ void PostMap::Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, cons
   // it supports loses strength; below remove_below it is removed.
   if (config_.decay <= 0.0 || posts_.empty()) return;
   const Eigen::Isometry3f T_C_W = T_W_C.inverse().cast<float>();
-  const float keep = static_cast<float>(1.0 - config_.decay);
   for (size_t n = posts_.size(); n-- > 0;) {
-    const Post& post = posts_[n];
-    const Eigen::Vector3f p_C = T_C_W * post.position_W;
+    Post& post = posts_[n];
+    const Eigen::Vector3f p_C = T_C_W * post.position_W();
     if (p_C.z() < config_.min_depth_m) continue;
     const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
     if (u < -0.5 || v < -0.5 || u >= k.width - 0.5 || v >= k.height - 0.5) continue;
@@ -338,8 +410,8 @@ void PostMap::Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, cons
     }
     if (supported) continue;
     ++report.weakened;
-    posts_[n].strength *= keep;
-    if (posts_[n].strength < config_.remove_below) {
+    if (post.misses() < 255) post.frame_misses += uint32_t{1} << 24;
+    if (Strength(post) < config_.remove_below) {
       RemovePost(static_cast<uint32_t>(n));
       ++report.removed;
     }
@@ -349,6 +421,7 @@ void PostMap::Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, cons
 PostsReport PostMap::AddFrame(const VoxelMap& map_W, const RgbdImage& frame, const Eigen::Isometry3d& T_W_C,
                               const Intrinsics& k, const std::vector<BoxDetection>& detections) {
   PostsReport report;
+  if (frame_timestamps_.size() > kMaxFrames) throw Error("posts: more than 16.7 M frames");
   const uint32_t frame_index = static_cast<uint32_t>(frame_timestamps_.size());
   frame_timestamps_.push_back(frame.timestamp);
   // 1. Noise resistance: weaken posts this frame sees without support.
@@ -395,15 +468,12 @@ std::vector<std::pair<uint16_t, float>> PostMap::Alternatives(size_t i) const {
   return it == alternatives_.end() ? std::vector<std::pair<uint16_t, float>>{} : it->second;
 }
 
-double PostMap::MemoryBytesPerPost() const {
-  if (posts_.empty()) return 0.0;
-  double bytes = posts_.capacity() * sizeof(Post);
-  // Merge grid: the open-addressing table and the per-post cell links; the
-  // top-k side table is an unordered_map (about 48 bytes per node).
-  bytes += next_.capacity() * sizeof(uint32_t) + slot_key_.capacity() * sizeof(uint64_t) +
-           slot_head_.capacity() * sizeof(uint32_t);
+size_t PostMap::MemoryBytes() const {
+  // The top-k side table is an unordered_map: about 48 bytes per node.
+  size_t bytes = posts_.MemoryBytes() + slots_.capacity() * sizeof(uint32_t) +
+                 frame_timestamps_.capacity() * sizeof(double);
   for (const auto& [key, v] : alternatives_) bytes += 48 + v.capacity() * sizeof(v[0]);
-  return bytes / posts_.size();
+  return bytes;
 }
 
 InfluencePosts ToInfluencePosts(const PostMap& posts) {
@@ -411,10 +481,11 @@ InfluencePosts ToInfluencePosts(const PostMap& posts) {
   out.positions_W.reserve(posts.size());
   out.labels.reserve(posts.size());
   out.weights.reserve(posts.size());
-  for (const Post& p : posts.posts()) {
-    out.positions_W.push_back(p.position_W);
+  for (size_t i = 0; i < posts.size(); ++i) {
+    const Post& p = posts.post(i);
+    out.positions_W.push_back(p.position_W());
     out.labels.push_back(p.label);
-    out.weights.push_back(p.score_mean() * p.strength);
+    out.weights.push_back(p.score_mean() * posts.Strength(p));
   }
   return out;
 }
@@ -433,10 +504,10 @@ void WritePostsCsv(const std::string& path, const PostMap& posts) {
     for (size_t j = 0; j < k; ++j) os << ",label" << j + 2 << ",score" << j + 2;
     os << "\n" << std::setprecision(9);
     for (size_t i = 0; i < posts.size(); ++i) {
-      const Post& p = posts.posts()[i];
-      os << p.position_W.x() << "," << p.position_W.y() << "," << p.position_W.z() << ","
-         << posts.labels()[p.label] << "," << p.score_max << "," << p.score_mean() << "," << p.count << ","
-         << p.strength << "," << std::setprecision(17) << posts.FrameTimestamp(p) << std::setprecision(9);
+      const Post& p = posts.post(i);
+      const Eigen::Vector3f x = p.position_W();
+      os << x.x() << "," << x.y() << "," << x.z() << "," << posts.labels()[p.label] << "," << p.score_max << ","
+         << p.score_mean() << "," << p.count << "," << posts.Strength(p) << "," << std::setprecision(17) << posts.FrameTimestamp(p) << std::setprecision(9);
       const auto alts = posts.Alternatives(i);
       for (size_t j = 0; j < k; ++j) {
         if (j < alts.size()) {
@@ -457,8 +528,10 @@ void WritePostsPcd(const std::string& path, const PostMap& posts) {
           "SIZE 4 4 4 4 4 4\nTYPE F F F U F U\nCOUNT 1 1 1 1 1 1\nWIDTH "
        << n << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA ascii\n"
        << std::setprecision(9);
-    for (const Post& p : posts.posts()) {
-      os << p.position_W.x() << " " << p.position_W.y() << " " << p.position_W.z() << " " << p.label << " "
+    for (size_t i = 0; i < n; ++i) {
+      const Post& p = posts.post(i);
+      const Eigen::Vector3f x = p.position_W();
+      os << x.x() << " " << x.y() << " " << x.z() << " " << p.label << " "
          << p.score_mean() << " " << p.count << "\n";
     }
   });

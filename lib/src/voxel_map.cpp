@@ -1,7 +1,5 @@
 #include "semap/voxel_map.hpp"
 
-#include <sys/mman.h>
-
 #include <climits>
 #include <cmath>
 
@@ -34,14 +32,6 @@ uint64_t Hash(uint64_t key) {
 }
 
 }  // namespace
-
-void AdviseHugePages(void* p, size_t bytes) {
-#ifdef MADV_HUGEPAGE
-  madvise(p, bytes, MADV_HUGEPAGE);
-#else
-  (void)p, (void)bytes;
-#endif
-}
 
 VoxelMap::VoxelMap(double voxel_m) : voxel_m_(voxel_m), inv_voxel_(static_cast<float>(1.0 / voxel_m)) {
   if (!(voxel_m > 0) || !std::isfinite(voxel_m)) throw UsageError("--voxel", "must be a positive size in m");

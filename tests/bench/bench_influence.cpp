@@ -98,6 +98,16 @@ struct Room {
   }
 };
 
+// Resident set size of the process [B] (/proc/self/statm).
+double ResidentBytes() {
+  long pages = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return static_cast<double>(resident) * 4096.0;
+}
+
 // Posts: surface samples jittered by 1 cm, label by 1 m region (20 labels).
 semap::InfluencePosts MakePosts(const Room& room, size_t n, std::mt19937& rng) {
   std::normal_distribution<float> jitter(0.0f, 0.01f);
@@ -257,13 +267,32 @@ int main(int argc, char** argv) {
                 static_cast<double>(big_index.MemoryBytes()) / big_index.size());
   }
 
-  // 5. Memory of stored posts (PostMap: 32-byte Post + merge grid).
+  // 5. Memory of stored posts (PostMap: 24-byte Post + merge table + chunk slack),
+  //    at the default 1 cm merge and, for the 3.2 GB question, n_big posts
+  //    at a 1 mm merge (nearly all stored); cross-checked by the RSS growth.
   semap::PostMap post_map(semap::PostsConfig{}, 0.01);
   for (size_t i = 0; i < n_posts; ++i) {
     post_map.AddPost(posts.positions_W[i], static_cast<uint16_t>(posts.labels[i]), posts.weights[i], 0);
   }
   std::printf("\n[post map] sizeof(Post) = %zu bytes; %zu posts stored (of %zu added, 1 cm merge): %.1f bytes/post "
-              "including the merge grid\n",
+              "including the merge table\n",
               sizeof(semap::Post), post_map.size(), n_posts, post_map.MemoryBytesPerPost());
+  if (n_big > 0) {
+    const semap::InfluencePosts big = MakePosts(room, n_big, rng);
+    semap::PostsConfig fine;
+    fine.post_merge_m = 0.001;
+    const double rss_before = ResidentBytes();
+    const auto t0 = std::chrono::steady_clock::now();
+    semap::PostMap big_map(fine, 0.01);
+    for (size_t i = 0; i < n_big; ++i) {
+      big_map.AddPost(big.positions_W[i], static_cast<uint16_t>(big.labels[i]), big.weights[i], 0);
+    }
+    const double t_add = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double rss_growth = ResidentBytes() - rss_before;
+    std::printf("[post map] %zu posts stored (of %zu added, 1 mm merge) in %.2f s (%.2f M posts/s, 1 thread): "
+                "%.1f bytes/post counted, %.1f bytes/post RSS growth\n",
+                big_map.size(), n_big, t_add, n_big / t_add / 1e6, big_map.MemoryBytesPerPost(),
+                rss_growth / big_map.size());
+  }
   return 0;
 }

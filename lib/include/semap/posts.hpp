@@ -13,6 +13,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "semap/chunked.hpp"
 #include "semap/detections.hpp"
 #include "semap/influence.hpp"
 #include "semap/rgbd.hpp"
@@ -40,19 +41,36 @@ struct PostsConfig {
 /// --post-merge, --post-decay, ...). Also validates `influence`.
 void Validate(const PostsConfig& config);
 
-/// A stored post: 32 bytes. Top-k alternatives live in a side table of
-/// PostMap, the frame timestamp in its per-frame table.
+/// Posts are kept on a lattice of 2^-11 m (about 0.5 mm) within +-512 m of
+/// the world origin; a post outside that range is an Error.
+constexpr double kPostLatticeM = 1.0 / 2048.0;
+constexpr double kPostRangeM = 512.0;
+
+/// A stored post: 24 bytes, so that with the merge table a post costs at
+/// most 32 bytes (100 M posts in 3.2 GB). Top-k alternatives live in a side
+/// table of PostMap, the frame timestamp in its per-frame table; strength is
+/// (1 - decay)^misses (PostMap::Strength).
 struct Post {
-  Eigen::Vector3f position_W = Eigen::Vector3f::Zero();  ///< mean of merged positions [m]
-  float score_max = 0.0f;   ///< max detector score of merged detections
-  float score_sum = 0.0f;   ///< sum of scores (mean = score_sum / count)
-  float strength = 1.0f;    ///< 1 when supported, times (1 - decay) per unsupported view
-  uint32_t frame = 0;       ///< index of the last frame that placed or merged it
-  uint16_t label = 0;       ///< index into PostMap::labels()
-  uint16_t count = 1;       ///< merged posts (saturates at 65535)
+  uint64_t position_q = 0;     ///< lattice coordinates, 21 bits per axis (x high, z low), offset by 2^20
+  float score_max = 0.0f;      ///< max detector score of merged detections
+  float score_sum = 0.0f;      ///< sum of scores (mean = score_sum / count)
+  uint32_t frame_misses = 0;   ///< last frame that placed or merged it (low 24 bits) | misses (high 8 bits)
+  uint16_t label = 0;          ///< index into PostMap::labels()
+  uint16_t count = 1;          ///< merged posts (saturates at 65535)
+
+  /// Mean of the merged positions, on the lattice [m].
+  Eigen::Vector3f position_W() const;
+  /// Index of the last frame that placed or merged the post.
+  uint32_t frame() const { return frame_misses & 0xFFFFFFu; }
+  /// Unsupported views since the post was last supported (saturates at 255).
+  int misses() const { return static_cast<int>(frame_misses >> 24); }
   float score_mean() const { return score_sum / count; }
 };
-static_assert(sizeof(Post) <= 32, "a post must fit in 32 bytes");
+static_assert(sizeof(Post) == 24, "a post must fit in 24 bytes");
+
+/// Lattice coordinates of `p_W`; throws Error when p_W is outside +-kPostRangeM.
+uint64_t PackPostPosition(const Eigen::Vector3f& p_W);
+Eigen::Vector3f UnpackPostPosition(uint64_t position_q);
 
 /// Counts of one AddFrame call or, summed, of a sequence.
 struct PostsReport {
@@ -91,50 +109,56 @@ class PostMap {
   PostsReport AddFrame(const VoxelMap& map_W, const RgbdImage& frame, const Eigen::Isometry3d& T_W_C,
                        const Intrinsics& intrinsics, const std::vector<BoxDetection>& detections);
 
-  const std::vector<Post>& posts() const { return posts_; }
   size_t size() const { return posts_.size(); }
+  const Post& post(size_t i) const { return posts_[i]; }
   const std::vector<std::string>& labels() const { return labels_; }
+  /// 1 when supported, (1 - decay) per unsupported view since.
+  float Strength(const Post& post) const { return strength_of_misses_[post.misses()]; }
   /// Timestamp [s] of the frame a post names (0 for a frame AddFrame never saw).
   double FrameTimestamp(const Post& post) const {
-    return post.frame < frame_timestamps_.size() ? frame_timestamps_[post.frame] : 0.0;
+    return post.frame() < frame_timestamps_.size() ? frame_timestamps_[post.frame()] : 0.0;
   }
   /// Top-k alternatives (label index, score) of the best detection merged into post i.
   std::vector<std::pair<uint16_t, float>> Alternatives(size_t i) const;
   const PostsConfig& config() const { return config_; }
   const PostsReport& total() const { return total_; }
-  /// Bytes held per post by the map (posts, merge grid, side table).
-  double MemoryBytesPerPost() const;
+  /// Bytes held by the map: posts, merge table, alternatives, frame table [B].
+  size_t MemoryBytes() const;
+  double MemoryBytesPerPost() const { return posts_.empty() ? 0.0 : static_cast<double>(MemoryBytes()) / size(); }
 
   /// Adds one post (a beam's result) and merges it; returns true when merged.
-  /// Public for tests and tools.
+  /// `frame` < 2^24. Public for tests and tools.
   bool AddPost(const Eigen::Vector3f& position_W, uint16_t label, float score, uint32_t frame,
                const std::vector<std::pair<uint16_t, float>>& alternatives = {});
   /// Label index of `name`, added when new.
   uint16_t LabelIndex(const std::string& name);
 
  private:
-  uint64_t CellKey(const Eigen::Vector3f& p_W) const;
-  int64_t FindSlot(uint64_t key) const;
-  size_t InsertSlot(uint64_t key);
-  void Link(uint32_t i, uint64_t key);
-  void Unlink(uint32_t i, uint64_t key);
-  /// Post `from` now lives at index `to`: fix its cell's list.
-  void Relink(uint32_t from, uint32_t to, uint64_t key);
+  /// Merge cell of a lattice position: cells of merge_m, packed and hashed.
+  Eigen::Vector3i CellOf(uint64_t position_q) const;
+  /// Nearest same-label post strictly closer than merge_m, or -1.
+  int64_t FindMergeTarget(uint64_t position_q, uint16_t label) const;
+  // Merge table: open addressing (linear probing) over post indices, keyed
+  // by the post's cell; an entry is (5-bit cell fingerprint << 27) | (index + 1),
+  // 0 = empty. 4 bytes per entry at a load of 0.6 .. 0.75.
+  size_t HomeSlot(uint64_t hash) const;
+  void TableInsert(uint32_t index);
+  size_t TableFind(uint32_t index) const;
+  void TableErase(uint32_t index);
+  void TableGrow();
   void RemovePost(uint32_t i);
   void Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& intrinsics,
              const std::vector<BoxDetection>& detections, PostsReport& report);
 
   PostsConfig config_;
   double merge_m_;
-  std::vector<Post> posts_;
+  double cells_per_unit_;  ///< kPostLatticeM / merge_m_
+  float strength_of_misses_[256];
+  Chunked<Post, 12> posts_;  // 4096 x 24 B = 96 KB chunks
+  std::vector<uint32_t> slots_;
+  size_t slots_used_ = 0;
   std::vector<std::string> labels_;
   std::unordered_map<std::string, uint16_t> label_index_;
-  // Merge grid (cell = merge_m): open-addressing table from cell to its first
-  // post; the posts of a cell are linked through next_ (4 bytes per post).
-  std::vector<uint64_t> slot_key_;   ///< packed cell + 1, 0 = empty
-  std::vector<uint32_t> slot_head_;  ///< first post of the cell, UINT32_MAX = none
-  size_t slots_used_ = 0;
-  std::vector<uint32_t> next_;       ///< per post: next post of its cell, UINT32_MAX = end
   std::unordered_map<uint32_t, std::vector<std::pair<uint16_t, float>>> alternatives_;
   std::vector<double> frame_timestamps_;
   PostsReport total_;

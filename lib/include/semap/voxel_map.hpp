@@ -9,20 +9,14 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <cstdlib>
-#include <memory>
-#include <new>
-#include <type_traits>
 #include <vector>
 
+#include "semap/chunked.hpp"
 #include "semap/rgbd.hpp"
 
 namespace semap {
 
 using VoxelKey = Eigen::Vector3i;
-
-/// madvise(MADV_HUGEPAGE) where available; no effect otherwise.
-void AdviseHugePages(void* p, size_t bytes);
 
 class VoxelMap {
  public:
@@ -68,46 +62,6 @@ class VoxelMap {
     VoxelKey key = VoxelKey::Zero();
   };
 
-  /// An array that grows in fixed chunks: elements never move and growth
-  /// never copies (a std::vector's doubling copy dominated integration).
-  template <typename T, int kChunkBits>
-  class Chunked {
-   public:
-    size_t size() const { return size_; }
-    T& operator[](size_t i) { return chunks_[i >> kChunkBits][i & kMask]; }
-    const T& operator[](size_t i) const { return chunks_[i >> kChunkBits][i & kMask]; }
-    /// Appends `n` copies of `value`; returns the index of the first.
-    size_t Append(size_t n, const T& value) {
-      const size_t first = size_;
-      for (size_t k = 0; k < n; ++k) {
-        if ((size_ & kMask) == 0) chunks_.emplace_back(AllocateChunk());
-        new (&chunks_.back()[size_ & kMask]) T(value);
-        ++size_;
-      }
-      return first;
-    }
-    size_t capacity() const { return chunks_.size() * (kMask + 1); }
-
-   private:
-    static_assert(std::is_trivially_destructible_v<T>, "chunks are freed without destructors");
-    static constexpr size_t kMask = (size_t{1} << kChunkBits) - 1;
-    struct Free {
-      void operator()(T* p) const { std::free(p); }
-    };
-    /// Raw storage for one chunk, in transparent huge pages where the kernel
-    /// offers them (first-touch page faults were a fifth of integration time).
-    static T* AllocateChunk() {
-      constexpr size_t kHuge = size_t{2} << 20;
-      const size_t bytes = ((kMask + 1) * sizeof(T) + kHuge - 1) / kHuge * kHuge;
-      void* p = std::aligned_alloc(kHuge, bytes);
-      if (!p) throw std::bad_alloc();
-      AdviseHugePages(p, bytes);
-      return static_cast<T*>(p);
-    }
-    std::vector<std::unique_ptr<T[], Free>> chunks_;
-    size_t size_ = 0;
-  };
-
   int32_t* FindOrAddBlock(const VoxelKey& block);
   const int32_t* FindBlock(const VoxelKey& block) const;
 
@@ -118,8 +72,8 @@ class VoxelMap {
   // of a frame, which fall into the same block, need no hashing.
   std::vector<uint64_t> slots_key_;
   std::vector<uint32_t> slots_block_;
-  Chunked<int32_t, 20> block_voxels_;  ///< block * 512 + local -> voxel or -1
-  Chunked<Voxel, 17> voxels_;  // 2^17 x 44 B = 5.8 MB: 4 % lost to 2 MB pages
+  Chunked<int32_t, 20, true> block_voxels_;  ///< block * 512 + local -> voxel or -1
+  Chunked<Voxel, 17, true> voxels_;  // 2^17 x 44 B = 5.8 MB: 4 % lost to 2 MB pages
   uint32_t insert_stamp_ = 0;
   std::vector<int32_t*> slot_of_point_;  ///< Insert() scratch
 };
