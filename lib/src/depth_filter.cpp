@@ -34,6 +34,10 @@ cv::Mat DepthToMetres(const cv::Mat& raw, double depth_scale, double min_depth_m
   return out;
 }
 
+// The window loop is compute-bound: an AVX2 clone (chosen at load time where
+// the CPU has it) runs it 8 floats wide; each pixel's arithmetic is the same,
+// so the result does not depend on the clone.
+__attribute__((target_clones("avx2", "default")))
 cv::Mat FilterDepth(const cv::Mat& depth_m, const DepthFilterConfig& config) {
   Validate(config);
   if (depth_m.empty()) return cv::Mat();
