@@ -112,7 +112,18 @@ NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const Ei
   const float min_cos = static_cast<float>(std::cos(config.max_normal_angle_deg * M_PI / 180.0));
   const float huber = static_cast<float>(config.huber_m);
   const float tw = static_cast<float>(tgt.width), th = static_cast<float>(tgt.height);
-  double a[21] = {0}, g[6] = {0};
+  // Sums of w J J^T (upper triangle, 21) and w J r (6): in float over
+  // chunks of 256 inliers (27 float multiply-adds per point, which the
+  // compiler packs 4 wide; double was a third of the registration time),
+  // added to double after each chunk.
+  constexpr int kChunk = 256;
+  double a[27] = {0};
+  float chunk[27] = {0};
+  int in_chunk = 0;
+  const auto flush = [&] {
+    for (int k = 0; k < 27; ++k) a[k] += chunk[k], chunk[k] = 0.0f;
+    in_chunk = 0;
+  };
   const int n_src = static_cast<int>(src.points.size());
   eq.valid = n_src;
   for (int i = 0; i < n_src; ++i) {
@@ -134,18 +145,21 @@ NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const Ei
     const Eigen::Vector3f pc = p_W - t_WC;
     const Eigen::Vector3f jr = pc.cross(n_W);
     const float abs_r = std::abs(r);
-    const double w = abs_r <= huber ? 1.0 : huber / abs_r;
-    const double J[6] = {jr.x(), jr.y(), jr.z(), n_W.x(), n_W.y(), n_W.z()};
+    const float w = abs_r <= huber ? 1.0f : huber / abs_r;
+    const float J[6] = {jr.x(), jr.y(), jr.z(), n_W.x(), n_W.y(), n_W.z()};
     int k = 0;
     for (int row = 0; row < 6; ++row) {
-      const double wj = w * J[row];
-      for (int col = row; col < 6; ++col) a[k++] += wj * J[col];
-      g[row] += wj * r;
+      const float wj = w * J[row];
+      for (int col = row; col < 6; ++col) chunk[k++] += wj * J[col];
+      chunk[21 + row] += wj * r;
     }
+    if (++in_chunk == kChunk) flush();
     ++eq.inliers;
     eq.sum_r2 += static_cast<double>(r) * r;
     eq.sum_range += pc.norm();
   }
+  flush();
+  const double* g = a + 21;
   int k = 0;
   for (int row = 0; row < 6; ++row) {
     for (int col = row; col < 6; ++col) eq.A(row, col) = eq.A(col, row) = a[k++];
