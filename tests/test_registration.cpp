@@ -69,11 +69,15 @@ struct Pair {
 };
 
 // Tolerances per method on the noise-free pair with the default settings
-// (2 cm voxels, 160x120 finest level). Measured: projective 0.3 mm / 0.003
-// deg, GICP 0.4 mm / 0.006 deg, PCL point-to-plane 1.6 mm / 0.02 deg (its
-// nearest-neighbour pairs on voxel means stop short), PCL point-to-point
-// 4 cm / 0.7 deg (slides along the walls: the issue's own measurement has it
-// 3 cm off; it is the paper's baseline, kept for comparison).
+// (2 cm voxels, 160x120 finest level): the 1 mm / 0.1 deg for all but
+// PCL point-to-point. Measured: projective 0.32 mm / 0.003 deg, PCL
+// point-to-plane (reciprocal pairs) 0.28 mm / 0.003 deg, GICP 0.25 mm / 0.004
+// deg, PCL point-to-point 41 mm / 0.71 deg. Point-to-point pairs voxel means
+// of two different samplings and stops in a biased minimum (the issue's own
+// measurement has it 3 cm off); denser clouds shrink the bias only slowly
+// (1.1 mm at the full 640x480 with 1 cm voxels, 10 m depth and reciprocal
+// pairs, in 62 s for this one pair). It is the paper's baseline, kept for
+// comparison with a tolerance that still catches a broken alignment.
 struct Tolerance {
   double translation_m, rotation_deg;
 };
@@ -82,9 +86,8 @@ Tolerance ToleranceOf(IcpMethod method) {
   switch (method) {
     case IcpMethod::kProjective:
     case IcpMethod::kGicp:
-      return {0.001, 0.1};
     case IcpMethod::kPointToPlane:
-      return {0.0025, 0.1};
+      return {0.001, 0.1};
     case IcpMethod::kPointToPoint:
       return {0.06, 1.0};
   }

@@ -198,6 +198,10 @@ CloudAlignment AlignPcl(IcpMethod method, const PointMap& source_level_C, const 
 
   if (method == IcpMethod::kPointToPlane) {
     WithIterations<pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal>> icp;
+    // Reciprocal pairs: one-way nearest neighbours stop 1.6 mm short on the
+    // two-frame test (0.3 mm with) and 1.2 cm ATE on princeton-box (0.4 cm
+    // with), at twice the time.
+    icp.setUseReciprocalCorrespondences(true);
     icp.setInputSource(source);
     icp.setInputTarget(target);
     RunPcl(icp, init_T_W_C, config, out);
