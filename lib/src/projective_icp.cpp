@@ -100,7 +100,10 @@ struct NormalEquations {
 
 // One pass of projective association + point-to-plane linearisation at the
 // pose T_W_C. The increment is parameterised about the camera centre c:
-// p' = c + (I + [w]x)(p - c) + t, so J = [ (p - c) x n, n ].
+// p' = c + (I + [w]x)(p - c) + t, so J = [ (p - c) x n, n ]. An AVX2 clone
+// (picked at load time where the CPU has it) sums each 8-float row as one
+// vector; every sum is the same in both clones.
+__attribute__((target_clones("avx2", "default")))
 NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const Eigen::Isometry3d& T_W_V,
                           const Eigen::Isometry3d& T_W_C, const ProjectiveIcpConfig& config) {
   NormalEquations eq;
@@ -112,16 +115,20 @@ NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const Ei
   const float min_cos = static_cast<float>(std::cos(config.max_normal_angle_deg * M_PI / 180.0));
   const float huber = static_cast<float>(config.huber_m);
   const float tw = static_cast<float>(tgt.width), th = static_cast<float>(tgt.height);
-  // Sums of w J J^T (upper triangle, 21) and w J r (6): in float over
-  // chunks of 256 inliers (27 float multiply-adds per point, which the
-  // compiler packs 4 wide; double was a third of the registration time),
-  // added to double after each chunk.
+  // Sums of w J [J^T r] (6 x 7, padded to 8 columns so each row is two
+  // 4-float vectors), of r^2 and of the range: in float over chunks of 256
+  // inliers, added to double after each chunk (double sums were a third of
+  // the registration time).
   constexpr int kChunk = 256;
-  double a[27] = {0};
-  float chunk[27] = {0};
+  alignas(32) float chunk[6][8] = {};
+  float chunk_r2 = 0.0f, chunk_range = 0.0f;
+  double sum[6][8] = {};
   int in_chunk = 0;
   const auto flush = [&] {
-    for (int k = 0; k < 27; ++k) a[k] += chunk[k], chunk[k] = 0.0f;
+    for (int row = 0; row < 6; ++row)
+      for (int col = 0; col < 8; ++col) sum[row][col] += chunk[row][col], chunk[row][col] = 0.0f;
+    eq.sum_r2 += chunk_r2, eq.sum_range += chunk_range;
+    chunk_r2 = chunk_range = 0.0f;
     in_chunk = 0;
   };
   const int n_src = static_cast<int>(src.points.size());
@@ -146,24 +153,20 @@ NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const Ei
     const Eigen::Vector3f jr = pc.cross(n_W);
     const float abs_r = std::abs(r);
     const float w = abs_r <= huber ? 1.0f : huber / abs_r;
-    const float J[6] = {jr.x(), jr.y(), jr.z(), n_W.x(), n_W.y(), n_W.z()};
-    int k = 0;
+    const float J[8] = {jr.x(), jr.y(), jr.z(), n_W.x(), n_W.y(), n_W.z(), r, 0.0f};
     for (int row = 0; row < 6; ++row) {
       const float wj = w * J[row];
-      for (int col = row; col < 6; ++col) chunk[k++] += wj * J[col];
-      chunk[21 + row] += wj * r;
+      for (int col = 0; col < 8; ++col) chunk[row][col] += wj * J[col];
     }
-    if (++in_chunk == kChunk) flush();
+    chunk_r2 += r * r;
+    chunk_range += pc.norm();
     ++eq.inliers;
-    eq.sum_r2 += static_cast<double>(r) * r;
-    eq.sum_range += pc.norm();
+    if (++in_chunk == kChunk) flush();
   }
   flush();
-  const double* g = a + 21;
-  int k = 0;
   for (int row = 0; row < 6; ++row) {
-    for (int col = row; col < 6; ++col) eq.A(row, col) = eq.A(col, row) = a[k++];
-    eq.b(row) = g[row];
+    for (int col = 0; col < 6; ++col) eq.A(row, col) = sum[std::min(row, col)][std::max(row, col)];
+    eq.b(row) = sum[row][6];
   }
   return eq;
 }

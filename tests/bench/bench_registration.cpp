@@ -6,6 +6,8 @@
 //
 //   bench_registration [--data DIR] [--pcl-frames N] [--methods a,b,...]
 //                      [--voxel M] [--synth-frames N] [--sequences a,b,...]
+//                      [--repeat N] [--pcl-repeat N]   (timing runs; per-frame median)
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -86,7 +88,7 @@ struct Row {
 };
 
 // Runs the sequence `repeat` times (results are deterministic) and keeps,
-// per frame, the smallest time: other processes on the 2 shared cores then
+// per frame, the median time: other processes on the 2 shared cores then
 // inflate the figure less.
 Row Run(const Frames& f, IcpMethod method, int max_frames, int repeat, const semap::RegistrationConfig& base) {
   semap::RegistrationConfig config = base;
@@ -95,7 +97,7 @@ Row Run(const Frames& f, IcpMethod method, int max_frames, int repeat, const sem
   row.sequence = f.name;
   row.method = semap::ToString(method);
   const int n = std::min<int>(max_frames, static_cast<int>(f.depth.size()));
-  std::vector<double> wall_ms(n, 1e30), cpu_ms(n, 1e30);
+  std::vector<std::vector<double>> wall_runs(n), cpu_runs(n);
   semap::Trajectory est;
   for (int k = 0; k < repeat; ++k) {
     semap::Tracker tracker(f.intrinsics, config);
@@ -103,15 +105,19 @@ Row Run(const Frames& f, IcpMethod method, int max_frames, int repeat, const sem
     row.iterations = 0, row.failed = 0;
     for (int i = 0; i < n; ++i) {
       const semap::FrameRegistration r = tracker.Track(f.timestamps[i], f.depth[i]);
-      wall_ms[i] = std::min(wall_ms[i], r.elapsed_ms);
-      cpu_ms[i] = std::min(cpu_ms[i], r.cpu_ms);
+      wall_runs[i].push_back(r.elapsed_ms);
+      cpu_runs[i].push_back(r.cpu_ms);
       row.iterations += r.iterations;
       row.failed += r.fallback ? 1 : 0;
       est.push_back({r.timestamp, r.T_W_C});
     }
   }
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
   double total_ms = 0, total_cpu_ms = 0;
-  for (int i = 0; i < n; ++i) total_ms += wall_ms[i], total_cpu_ms += cpu_ms[i];
+  for (int i = 0; i < n; ++i) total_ms += median(wall_runs[i]), total_cpu_ms += median(cpu_runs[i]);
   row.frames = n;
   row.ms = total_ms / std::max(1, n);
   row.cpu_ms = total_cpu_ms / std::max(1, n);
@@ -129,7 +135,7 @@ Row Run(const Frames& f, IcpMethod method, int max_frames, int repeat, const sem
 int main(int argc, char** argv) {
   const char* env = std::getenv("SEMAP_SHARED_DIR");
   std::string data = env ? std::string(env) + "/data" : "../shared/data";
-  int pcl_frames = 50, synth_frames = 150, repeat = 3;
+  int pcl_frames = 50, synth_frames = 150, repeat = 3, pcl_repeat = 1;
   std::vector<std::string> methods = semap::IcpMethodNames();
   std::vector<std::string> sequences = {"redkitchen", "icl-livingroom", "princeton-box", "synth-walk"};
   semap::RegistrationConfig config;
@@ -146,6 +152,7 @@ int main(int argc, char** argv) {
     else if (a == "--pcl-frames") pcl_frames = std::stoi(next());
     else if (a == "--synth-frames") synth_frames = std::stoi(next());
     else if (a == "--repeat") repeat = std::stoi(next());
+    else if (a == "--pcl-repeat") pcl_repeat = std::stoi(next());
     else if (a == "--methods") methods = Split(next());
     else if (a == "--sequences") sequences = Split(next());
     else if (a == "--voxel") config.voxel_m = std::stod(next());
@@ -159,7 +166,7 @@ int main(int argc, char** argv) {
     else if (a == "--max-normal-angle") config.max_normal_angle_deg = std::stod(next());
     else {
       std::cerr << "usage: bench_registration [--data DIR] [--pcl-frames N] [--methods a,b] "
-                   "[--sequences a,b] [--voxel M] [--synth-frames N]\n";
+                   "[--sequences a,b] [--voxel M] [--synth-frames N] [--repeat N] [--pcl-repeat N]\n";
       return a == "--help" ? 0 : 2;
     }
   }
@@ -168,9 +175,9 @@ int main(int argc, char** argv) {
   std::printf("\n# voxel %.3f m, model window %d frames, depth %.1f-%.1f m, bilateral filter %s; "
               "PCL methods and 'projective (first)' on the first %d frames; one thread; no loop closure\n"
               "# times: Tracker::Track per frame (depth -> pose, incl. filter and model update; decoding "
-              "excluded), min over %d runs for projective, 1 run for PCL\n",
+              "excluded), per-frame median over %d runs for projective, %d for PCL\n",
               config.voxel_m, config.model_window_frames, config.min_depth_m, config.max_depth_m,
-              config.filter_depth ? "on" : "off", pcl_frames, repeat);
+              config.filter_depth ? "on" : "off", pcl_frames, repeat, pcl_repeat);
   std::vector<Row> rows;
   for (const auto& name : sequences) {
     Frames f;
@@ -197,7 +204,7 @@ int main(int argc, char** argv) {
           rows.back().note = "subset";
         }
       } else {
-        rows.push_back(Run(f, method, pcl_frames, 1, config));
+        rows.push_back(Run(f, method, pcl_frames, pcl_repeat, config));
         rows.back().note = "subset";
       }
       std::fprintf(stderr, "%s %s %d frames: %.2f cm, %.1f ms/frame CPU, %.1f iterations\n", name.c_str(),
@@ -216,6 +223,17 @@ int main(int argc, char** argv) {
     std::printf("| %s | %s | %d%s | %.2f | %s | %.1f | %.1f | %.1f | %.1f | %d |\n", r.sequence.c_str(),
                 r.method.c_str(), r.frames, r.note == "subset" ? " (first)" : "", r.ate_cm, rpe, r.cpu_ms, r.ms,
                 1000.0 / r.cpu_ms, r.iterations, r.failed);
+  }
+  // The speed criterion, from the rows of this run: projective
+  // against GICP on the same first frames (CPU time per frame, and ATE).
+  for (const auto& g : rows) {
+    if (g.method != "gicp") continue;
+    for (const auto& p : rows) {
+      if (p.sequence != g.sequence || p.method != "projective" || p.frames != g.frames) continue;
+      std::printf("# %s: projective %.1fx faster than GICP (%.1f vs %.1f ms/frame), ATE %.2f vs %.2f cm\n",
+                  g.sequence.c_str(), g.cpu_ms / p.cpu_ms, p.cpu_ms, g.cpu_ms, p.ate_cm, g.ate_cm);
+      break;
+    }
   }
   double load[3] = {0, 0, 0};
   if (getloadavg(load, 3) == 3) std::printf("# load average at the end: %.2f %.2f %.2f (2 cores)\n", load[0], load[1], load[2]);
