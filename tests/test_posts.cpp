@@ -262,6 +262,24 @@ TEST(Posts, PositionsLiveOnTheLatticeWithinTheirRange) {
   EXPECT_EQ(posts.size(), 0u);
 }
 
+TEST(Posts, StoredPostsCostAtMost32Bytes) {
+  // 2 mm apart with a 1 mm merge: every post is stored. From 100 k posts on
+  // (below, the last 96 KB chunk weighs more) the budget holds at every
+  // size, including just after the merge table grew.
+  PostsConfig config = OneBeam();
+  config.post_merge_m = 0.001;
+  PostMap posts(config, 0.01);
+  double worst = 0.0;
+  for (int i = 0; i < 200000; ++i) {
+    const Eigen::Vector3f p(0.002f * (i % 100), 0.002f * ((i / 100) % 100), 0.002f * (i / 10000));
+    ASSERT_FALSE(posts.AddPost(p, static_cast<uint16_t>(i % 7), 0.5f, 0));
+    if (i >= 100000) worst = std::max(worst, posts.MemoryBytesPerPost());
+  }
+  EXPECT_EQ(posts.size(), 200000u);
+  EXPECT_LE(worst, 32.0);
+  EXPECT_GT(worst, 24.0);  // the record alone is 24
+}
+
 TEST(Posts, MergingEqualsANaiveReferenceOnRandomPosts) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
