@@ -4,7 +4,11 @@
 // output directory).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -140,6 +144,33 @@ TEST(CliMap, BadInputGetsOneClearMessageAndNoOutput) {
       EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
     }
   }
+}
+
+TEST(CliMap, PostsFarFromTheOriginAreOneClearError) {
+  // Stored posts live within +-512 m of the world origin: the bundled sample
+  // with its poses moved 1 km away fails with one message and no output.
+  test::TempDir dir("cli_far_posts");
+  const std::string sample = std::string(SEMAP_SOURCE_DIR) + "/data/sample";
+  std::ifstream in(sample + "/groundtruth.txt");
+  std::ofstream poses(dir / "far.txt");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream row(line);
+    double t, x;
+    std::string rest;
+    row >> t >> x;
+    std::getline(row, rest);
+    poses << std::setprecision(17) << t << " " << x + 1000.0 << rest << "\n";
+  }
+  poses.close();
+  std::string err;
+  EXPECT_EQ(test::RunSemap("map " + sample + " --method posts --poses " + (dir / "far.txt") + " --out " + (dir / "o") + " -q",
+                           nullptr, &err),
+            1);
+  EXPECT_NE(err.find("outside +-512 m of the world origin"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(dir / "o"));
 }
 
 TEST(CliMap, UsageErrorsExitTwo) {

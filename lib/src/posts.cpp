@@ -180,7 +180,8 @@ uint64_t PackPostPosition(const Eigen::Vector3f& p_W) {
     if (!(v >= -kLatticeOffset && v < kLatticeOffset)) {
       std::ostringstream what;
       what << "posts: a post at (" << p_W.x() << ", " << p_W.y() << ", " << p_W.z() << ") m lies outside +-"
-           << kPostRangeM << " m of the world origin, the range of stored posts";
+           << kPostRangeM << " m of the world origin, the range of stored posts (express the poses in a "
+                                "local frame)";
       throw Error(what.str());
     }
     c[a] = static_cast<int64_t>(v);
