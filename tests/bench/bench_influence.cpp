@@ -293,6 +293,19 @@ int main(int argc, char** argv) {
                 "%.1f bytes/post counted, %.1f bytes/post RSS growth\n",
                 big_map.size(), n_big, t_add, n_big / t_add / 1e6, big_map.MemoryBytesPerPost(),
                 rss_growth / big_map.size());
+    // Per-frame cost of post decay, which projects every post into the
+    // frame: one 640x480 frame from the room centre, no detections, depth
+    // 20 m (so no post is weakened and the map is unchanged).
+    semap::RgbdImage frame;
+    frame.depth = cv::Mat(480, 640, CV_16UC1, cv::Scalar(60000));
+    semap::Intrinsics k;
+    k.depth_scale = 3000.0;
+    Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+    T_W_C.translation() = Eigen::Vector3d(4.0, 4.0, 1.5);
+    const semap::VoxelMap empty_map(0.01);
+    const double t_decay = MedianOf(std::min(reps, 3), [&] { big_map.AddFrame(empty_map, frame, T_W_C, k, {}); });
+    std::printf("[post map] decay pass over %zu posts: %.1f ms per frame (%.1f ns per post)\n", big_map.size(),
+                1e3 * t_decay, 1e9 * t_decay / big_map.size());
   }
   return 0;
 }
