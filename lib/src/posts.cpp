@@ -223,6 +223,8 @@ Eigen::Vector3i PostMap::CellOf(uint64_t q) const {
                          static_cast<int>(std::floor(LatticeAxis(q, 2) * cells_per_unit_)));
 }
 
+uint64_t PostMap::HashOf(uint32_t index) const { return CellHash(CellOf(posts_[index].position_q)); }
+
 size_t PostMap::HomeSlot(uint64_t hash) const {
   return static_cast<size_t>((static_cast<unsigned __int128>(hash) * slots_.size()) >> 64);
 }
@@ -277,7 +279,7 @@ void PostMap::TableGrow() {
 }
 
 void PostMap::TableInsert(uint32_t index) {
-  const uint64_t hash = CellHash(CellOf(posts_[index].position_q));
+  const uint64_t hash = HashOf(index);
   size_t slot = HomeSlot(hash);
   while (slots_[slot] != 0) slot = slot + 1 == slots_.size() ? 0 : slot + 1;
   slots_[slot] = Fingerprint(hash) | (index + 1);
@@ -285,7 +287,7 @@ void PostMap::TableInsert(uint32_t index) {
 }
 
 size_t PostMap::TableFind(uint32_t index) const {
-  const uint64_t hash = CellHash(CellOf(posts_[index].position_q));
+  const uint64_t hash = HashOf(index);
   const uint32_t entry = Fingerprint(hash) | (index + 1);
   size_t slot = HomeSlot(hash);
   while (slots_[slot] != entry) {
@@ -304,7 +306,7 @@ void PostMap::TableErase(uint32_t index) {
   --slots_used_;
   for (size_t slot = hole + 1 == n ? 0 : hole + 1; slots_[slot] != 0; slot = slot + 1 == n ? 0 : slot + 1) {
     const uint32_t i = (slots_[slot] & kIndexMask) - 1;
-    const size_t home = HomeSlot(CellHash(CellOf(posts_[i].position_q)));
+    const size_t home = HomeSlot(HashOf(i));
     // Distance (cyclic) from home to the entry's slot and to the hole.
     const size_t to_slot = (slot + n - home) % n, to_hole = (hole + n - home) % n;
     if (to_hole < to_slot) {

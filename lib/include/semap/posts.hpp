@@ -141,6 +141,7 @@ class PostMap {
   // Merge table: open addressing (linear probing) over post indices, keyed
   // by the post's cell; an entry is (5-bit cell fingerprint << 27) | (index + 1),
   // 0 = empty. 4 bytes per entry at a load of 0.6 .. 0.75.
+  uint64_t HashOf(uint32_t index) const;  ///< hash of the cell of post `index`
   size_t HomeSlot(uint64_t hash) const;
   void TableInsert(uint32_t index);
   size_t TableFind(uint32_t index) const;
