@@ -128,5 +128,56 @@ TEST(LocalModel, RenderReproducesTheInsertedView) {
   EXPECT_EQ(model.Render(T_W_A, HalvedIntrinsics(k), 3, 20)[0].CountValid(), 0);
 }
 
+
+// A 20 x 20 cm patch of the plane z = 1.005 m (inside one layer of 2 cm
+// voxels), one point per 2 mm, as a point map in W.
+PointMap PlanePatch(const Eigen::Vector3f& normal) {
+  PointMap map;
+  map.width = map.height = 100;
+  for (int v = 0; v < map.height; ++v) {
+    for (int u = 0; u < map.width; ++u) {
+      const float x = 0.001f + 0.002f * u, y = 0.001f + 0.002f * v;
+      // z on the plane through (0.1, 0.1, 1.005) with this normal
+      const float z = 1.005f - (normal.x() * (x - 0.1f) + normal.y() * (y - 0.1f)) / normal.z();
+      map.points.emplace_back(x, y, z);
+      map.normals.push_back(normal);
+    }
+  }
+  return map;
+}
+
+TEST(LocalModel, SampleSurfacesCoversThePlanesEvenlyAndStaysOnThem) {
+  LocalModel model(0.02, 10);
+  model.Insert(PlanePatch(Eigen::Vector3f(0, 0, -1)), 0);
+  std::vector<Eigen::Vector3f> a, b, c;
+  model.SampleSurfaces(0, 0.002, 1, a);
+  model.SampleSurfaces(0, 0.002, 1, b);
+  model.SampleSurfaces(0, 0.002, 2, c);
+  // 0.04 m^2 at one point per (2 mm)^2.
+  EXPECT_NEAR(static_cast<double>(a.size()), 10000.0, 500.0);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  // Evenly: every 1 x 1 cm square of the patch gets its share (25).
+  std::vector<int> per_square(400, 0);
+  for (const auto& p : a) {
+    EXPECT_NEAR(p.z(), 1.005f, 1e-5f);
+    ASSERT_TRUE(p.x() >= 0 && p.x() <= 0.2f && p.y() >= 0 && p.y() <= 0.2f) << p.transpose();
+    ++per_square[std::min(19, static_cast<int>(p.y() / 0.01f)) * 20 + std::min(19, static_cast<int>(p.x() / 0.01f))];
+  }
+  EXPECT_GE(*std::min_element(per_square.begin(), per_square.end()), 12);
+  EXPECT_LE(*std::max_element(per_square.begin(), per_square.end()), 40);
+
+  // A slanted plane: the samples lie on it.
+  LocalModel slanted(0.02, 10);
+  const Eigen::Vector3f n = Eigen::Vector3f(0.0f, 0.5f, -1.0f).normalized();
+  slanted.Insert(PlanePatch(n), 0);
+  slanted.SampleSurfaces(0, 0.002, 1, a);
+  EXPECT_GT(a.size(), 5000u);
+  for (const auto& p : a) EXPECT_NEAR(n.dot(p - Eigen::Vector3f(0.1f, 0.1f, 1.005f)), 0.0f, 1e-5f);
+  // Voxels outside the window are not sampled.
+  model.SampleSurfaces(20, 0.002, 1, a);
+  EXPECT_TRUE(a.empty());
+}
+
 }  // namespace
 }  // namespace semap

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "semap/error.hpp"
 
@@ -19,6 +20,12 @@ uint64_t Pack(int64_t i, int64_t j, int64_t k) {
   return (static_cast<uint64_t>(i + kKeyOffset) & kKeyMask) |
          ((static_cast<uint64_t>(j + kKeyOffset) & kKeyMask) << kKeyBits) |
          ((static_cast<uint64_t>(k + kKeyOffset) & kKeyMask) << (2 * kKeyBits));
+}
+
+Eigen::Vector3i Unpack(uint64_t key) {
+  return {static_cast<int>(static_cast<int64_t>(key & kKeyMask) - kKeyOffset),
+          static_cast<int>(static_cast<int64_t>((key >> kKeyBits) & kKeyMask) - kKeyOffset),
+          static_cast<int>(static_cast<int64_t>((key >> (2 * kKeyBits)) & kKeyMask) - kKeyOffset)};
 }
 
 size_t Hash(uint64_t key) {
@@ -138,6 +145,41 @@ void LocalModel::Export(int frame, std::vector<Eigen::Vector3f>& points_W,
     if (!(norm > 0)) continue;
     points_W.push_back(sum_point_[i] / count_[i]);
     normals_W.push_back(sum_normal_[i] / norm);
+  }
+}
+
+void LocalModel::SampleSurfaces(int frame, double spacing_m, uint32_t seed,
+                                std::vector<Eigen::Vector3f>& points_W) const {
+  points_W.clear();
+  if (!(spacing_m > 0)) return;
+  // A plane through a cube lies within sqrt(3)/2 voxels of the cube's centre.
+  // That square on the plane is cut into g x g cells with one random point
+  // in each (stratified: less clumping than g^2 uniform points, which matters
+  // because every gap in the target pulls point-to-point ICP); points inside
+  // the cube are kept, so every voxel's piece of plane gets the same density.
+  const float voxel = static_cast<float>(voxel_m_);
+  const float half_square = 0.5f * std::sqrt(3.0f) * voxel;
+  const int g = std::max(1, static_cast<int>(std::lround(2 * half_square / spacing_m)));
+  const float cell = 2 * half_square / static_cast<float>(g);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  for (uint32_t i = 0; i < count_.size(); ++i) {
+    if (!Active(i, frame) || !Planar(i)) continue;
+    const float norm = sum_normal_[i].norm();
+    if (!(norm > 0)) continue;
+    const Eigen::Vector3f n = sum_normal_[i] / norm;
+    const Eigen::Vector3f mean = sum_point_[i] / count_[i];
+    const Eigen::Vector3f centre = (Unpack(key_[i]).cast<float>() + Eigen::Vector3f::Constant(0.5f)) * voxel;
+    const Eigen::Vector3f origin = centre - n * n.dot(centre - mean);  // centre projected onto the plane
+    const Eigen::Vector3f t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+    for (int a = 0; a < g; ++a) {
+      for (int b = 0; b < g; ++b) {
+        const float x = (static_cast<float>(a) + unit(rng)) * cell - half_square;
+        const float y = (static_cast<float>(b) + unit(rng)) * cell - half_square;
+        const Eigen::Vector3f p = origin + x * t1 + y * t2;
+        if (((p - centre).array().abs() <= 0.5f * voxel).all()) points_W.push_back(p);
+      }
+    }
   }
 }
 

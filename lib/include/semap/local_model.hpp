@@ -45,6 +45,12 @@ class LocalModel {
   void Export(int frame, std::vector<Eigen::Vector3f>& points_W,
               std::vector<Eigen::Vector3f>& normals_W) const;
 
+  /// The active planar voxels' surfaces sampled at random (seeded,
+  /// stratified): each voxel's plane (its mean point and normal) within the
+  /// voxel's cube, about one point per spacing_m^2 [m]. A dense sampling tied
+  /// neither to a camera's pixel grid nor to the voxel grid.
+  void SampleSurfaces(int frame, double spacing_m, uint32_t seed, std::vector<Eigen::Vector3f>& points_W) const;
+
  private:
   bool Active(uint32_t index, int frame) const { return last_seen_[index] >= frame - window_; }
   /// |mean of the voxel's unit normals| >= kMinNormalAgreement.
