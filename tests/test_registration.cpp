@@ -59,64 +59,67 @@ TEST(Registration, ValidateNamesTheFlag) {
 
 // Two noise-free frames of the furnished room 1.5 cm and 1.1 deg apart (a
 // fast hand-held motion at 30 Hz); the second frame starts from the first
-// frame's pose (no motion prior).
+// frame's pose (no motion prior). `offset` moves both cameras by the same
+// amount (metres in W, then yaw), so the same motion is seen from elsewhere.
 struct Pair {
+  explicit Pair(const Eigen::Vector3d& offset_m = Eigen::Vector3d::Zero(), double offset_yaw_rad = 0.0)
+      : T_W_A(CameraPose(Eigen::Vector3d(0.0, 0.0, -0.5) + offset_m, offset_yaw_rad)),
+        T_W_B(CameraPose(Eigen::Vector3d(0.01, -0.008, -0.49) + offset_m, 0.015 + offset_yaw_rad, 0.012)),
+        a(RenderDepth(FurnishedRoom(), k, T_W_A)),
+        b(RenderDepth(FurnishedRoom(), k, T_W_B)) {}
   Intrinsics k;
-  Eigen::Isometry3d T_W_A = CameraPose({0.0, 0.0, -0.5}, 0.0);
-  Eigen::Isometry3d T_W_B = CameraPose({0.01, -0.008, -0.49}, 0.015, 0.012);
-  cv::Mat a = RenderDepth(FurnishedRoom(), k, T_W_A);
-  cv::Mat b = RenderDepth(FurnishedRoom(), k, T_W_B);
+  Eigen::Isometry3d T_W_A, T_W_B;
+  cv::Mat a, b;
 };
 
-// Tolerances per method on the noise-free pair with the default settings
-// (2 cm voxels, 160x120 finest level): the 1 mm / 0.1 deg for all but
-// PCL point-to-point. Measured: projective 0.32 mm / 0.003 deg, PCL
-// point-to-plane (reciprocal pairs) 0.28 mm / 0.003 deg, GICP 0.25 mm / 0.004
-// deg, PCL point-to-point 41 mm / 0.71 deg. Point-to-point pairs voxel means
-// of two different samplings and stops in a biased minimum (the issue's own
-// measurement has it 3 cm off); denser clouds shrink the bias only slowly
-// (1.1 mm at the full 640x480 with 1 cm voxels, 10 m depth and reciprocal
-// pairs, in 62 s for this one pair). It is the paper's baseline, kept for
-// comparison with a tolerance that still catches a broken alignment.
-struct Tolerance {
-  double translation_m, rotation_deg;
-};
-
-Tolerance ToleranceOf(IcpMethod method) {
-  switch (method) {
-    case IcpMethod::kProjective:
-    case IcpMethod::kGicp:
-    case IcpMethod::kPointToPlane:
-      return {0.001, 0.1};
-    case IcpMethod::kPointToPoint:
-      return {0.06, 1.0};
-  }
-  return {0, 0};
-}
-
-class EveryMethod : public ::testing::TestWithParam<IcpMethod> {};
-
-TEST_P(EveryMethod, RecoversKnownMotionBetweenTwoSyntheticFrames) {
-  static const Pair pair;
+FrameRegistration RegisterSecondFrame(const Pair& pair, IcpMethod method) {
   RegistrationConfig config;
-  config.method = GetParam();
+  config.method = method;
   config.initial_T_W_C = pair.T_W_A;
   Tracker tracker(pair.k, config);
   const FrameRegistration first = tracker.Track(0.0, pair.a);
   EXPECT_TRUE(first.T_W_C.isApprox(pair.T_W_A));
   EXPECT_FALSE(first.fallback);
-  const FrameRegistration r = tracker.Track(1.0 / 30, pair.b);
-  const Tolerance tol = ToleranceOf(GetParam());
-  EXPECT_LT(TranslationError(r.T_W_C, pair.T_W_B), tol.translation_m) << ToString(GetParam());
-  EXPECT_LT(RotationErrorDeg(r.T_W_C, pair.T_W_B), tol.rotation_deg) << ToString(GetParam());
+  return tracker.Track(1.0 / 30, pair.b);
+}
+
+class EveryMethod : public ::testing::TestWithParam<IcpMethod> {};
+
+// The 1 mm / 0.1 deg for every method, with the defaults (2 cm
+// voxels, 160x120 finest level). Measured: projective 0.32 mm / 0.003 deg,
+// PCL point-to-plane 0.27 mm / 0.003 deg, GICP 0.25 mm / 0.004 deg, PCL
+// point-to-point 0.50 mm / 0.021 deg (41 mm with plain voxel clouds; see
+// AlignPcl).
+TEST_P(EveryMethod, RecoversKnownMotionBetweenTwoSyntheticFrames) {
+  static const Pair pair;
+  const FrameRegistration r = RegisterSecondFrame(pair, GetParam());
+  EXPECT_LT(TranslationError(r.T_W_C, pair.T_W_B), 0.001) << ToString(GetParam());
+  EXPECT_LT(RotationErrorDeg(r.T_W_C, pair.T_W_B), 0.1) << ToString(GetParam());
   EXPECT_GT(r.iterations, 0);
   EXPECT_GT(r.valid_depth_pixels, 0.8 * pair.k.width * pair.k.height);  // the rest is beyond 4 m
-  if (GetParam() != IcpMethod::kPointToPoint) {
-    EXPECT_FALSE(r.fallback) << r.failure;
-    EXPECT_EQ(r.failure, "");
-    EXPECT_GT(r.inlier_ratio, 0.5);
-    EXPECT_LT(r.rmse_m, 0.003);
-    EXPECT_GT(r.conditioning, 0.005);
+  EXPECT_FALSE(r.fallback) << r.failure;
+  EXPECT_EQ(r.failure, "");
+  EXPECT_GT(r.inlier_ratio, 0.5);
+  EXPECT_LT(r.rmse_m, 0.003);
+  EXPECT_GT(r.conditioning, 0.005);
+}
+
+// The same motion seen from four other places. Projective, point-to-plane
+// and GICP stay within 1 mm everywhere (measured at most 0.49 mm over seven
+// places). Point-to-point does not: 0.26-2.5 mm over the same seven places,
+// because its nearest-neighbour pairs stay biased by the sampling; it is held
+// to 3 mm here, a bound that still catches a broken alignment.
+TEST_P(EveryMethod, RecoversTheMotionFromOtherViewpoints) {
+  const double max_error_m = GetParam() == IcpMethod::kPointToPoint ? 0.003 : 0.001;
+  const std::pair<Eigen::Vector3d, double> offsets[] = {{{0.003, 0.007, 0.0}, 0.0},
+                                                        {{0.0, -0.005, -0.009}, 0.0},
+                                                        {{0.0, 0.0, 0.0}, 0.05},
+                                                        {{0.02, 0.0, 0.0}, -0.08}};
+  for (const auto& [offset_m, yaw_rad] : offsets) {
+    const Pair pair(offset_m, yaw_rad);
+    const FrameRegistration r = RegisterSecondFrame(pair, GetParam());
+    EXPECT_LT(TranslationError(r.T_W_C, pair.T_W_B), max_error_m) << offset_m.transpose() << " yaw " << yaw_rad;
+    EXPECT_LT(RotationErrorDeg(r.T_W_C, pair.T_W_B), 0.1) << offset_m.transpose() << " yaw " << yaw_rad;
   }
 }
 

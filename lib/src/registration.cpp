@@ -164,14 +164,52 @@ void RunPcl(Icp& icp, const Eigen::Isometry3d& init_T_W_C, const RegistrationCon
   out.T_W_C.linear() = Eigen::Quaterniond(out.T_W_C.rotation()).normalized().toRotationMatrix();
 }
 
+// Point-to-point ICP pairs each source point with its nearest target point,
+// so every gap in the target and every source point without a counterpart
+// pulls the result: 41 mm on the two-frame test with plain voxel clouds. Its
+// source is therefore the frame's interior only, its target a dense random
+// sampling of the model's surfaces, and its model is fed at twice the
+// resolution (see AlignPcl and Tracker::State::Integrate for the figures).
+constexpr int kInteriorBorderDivisor = 16;  // border margin: 1/16 of the image width and height
+constexpr int kInteriorRadiusPx = 2;        // neighbourhood that must be valid and smooth [px]
+constexpr float kInteriorMaxNormalDeg = 20;  // a larger normal change in it is a crease [deg]
+constexpr double kTargetSpacingPerVoxel = 6;  // target sampling spacing = voxel / 6
+
+// Pixel i lies away from the image border, from depth edges and holes, and
+// from creases: a neighbour of a point like it is likely seen in the model.
+bool Interior(const PointMap& map, int i, int border_u, int border_v, float min_normal_dot) {
+  const int w = map.width, h = map.height, u = i % w, v = i / w;
+  if (u < border_u || v < border_v || u >= w - border_u || v >= h - border_v) return false;
+  const Eigen::Vector3f& n = map.normals[i];
+  for (int dv = -kInteriorRadiusPx; dv <= kInteriorRadiusPx; ++dv) {
+    for (int du = -kInteriorRadiusPx; du <= kInteriorRadiusPx; ++du) {
+      const int uu = u + du, vv = v + dv;
+      if (uu < 0 || vv < 0 || uu >= w || vv >= h) return false;
+      if (!map.Valid(vv * w + uu) || map.normals[vv * w + uu].dot(n) < min_normal_dot) return false;
+    }
+  }
+  return true;
+}
+
 CloudAlignment AlignPcl(IcpMethod method, const PointMap& source_level_C, const LocalModel& model, int frame,
                         const Eigen::Isometry3d& init_T_W_C, const RegistrationConfig& config) {
   CloudAlignment out;
   out.T_W_C = init_T_W_C;
-  // Source: valid pixels, downsampled to the model voxel.
+  // Source: valid pixels (point-to-point: interior ones), downsampled to the
+  // model voxel. Two-frame test, point-to-point: 0.50 mm with the interior
+  // rule, 2.9 mm without, 2.0 mm without its border margin (the strip the
+  // model has not seen yet). Without its crease test princeton-box ATE goes
+  // from 0.86 to 1.36 cm.
+  const bool interior_only = method == IcpMethod::kPointToPoint;
+  const int border_u = source_level_C.width / kInteriorBorderDivisor;
+  const int border_v = source_level_C.height / kInteriorBorderDivisor;
+  const float min_normal_dot = std::cos(kInteriorMaxNormalDeg * static_cast<float>(M_PI) / 180.0f);
   auto raw = std::make_shared<pcl::PointCloud<pcl::PointNormal>>();
   for (size_t i = 0; i < source_level_C.points.size(); ++i) {
     if (!source_level_C.Valid(static_cast<int>(i))) continue;
+    if (interior_only && !Interior(source_level_C, static_cast<int>(i), border_u, border_v, min_normal_dot)) {
+      continue;
+    }
     pcl::PointNormal p;
     p.getVector3fMap() = source_level_C.points[i];
     p.getNormalVector3fMap() = source_level_C.normals[i];
@@ -216,7 +254,19 @@ CloudAlignment AlignPcl(IcpMethod method, const PointMap& source_level_C, const 
       icp.setInputTarget(target_xyz);
       RunPcl(icp, init_T_W_C, config, out);
     } else {
+      // Target: the model's surfaces sampled at random, much denser than the
+      // source. Against the voxel means (a 2 cm lattice) the pairs stay
+      // biased: 37 mm on the two-frame test and 1.65 cm princeton-box ATE
+      // (0.50 mm and 0.86 cm sampled).
+      std::vector<Eigen::Vector3f> dense_W;
+      model.SampleSurfaces(frame, config.voxel_m / kTargetSpacingPerVoxel, static_cast<uint32_t>(frame), dense_W);
+      target_xyz->clear();
+      target_xyz->reserve(dense_W.size());
+      for (const auto& p : dense_W) target_xyz->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
       WithIterations<pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>> icp;
+      // Reciprocal pairs, as for point-to-plane: princeton-box ATE 1.08 ->
+      // 0.86 cm, at 1.3x the time.
+      icp.setUseReciprocalCorrespondences(true);
       icp.setInputSource(source_xyz);
       icp.setInputTarget(target_xyz);
       RunPcl(icp, init_T_W_C, config, out);
@@ -264,6 +314,7 @@ std::string Describe(const char* what, double value, const char* op, double limi
 struct Tracker::State {
   Intrinsics intrinsics;
   Intrinsics finest;  // intrinsics of the finest pyramid level
+  Intrinsics dense;   // of the filtered image: halved once if the finest level is
   RegistrationConfig config;
   ProjectiveIcpConfig icp;
   LocalModel model;
@@ -273,13 +324,14 @@ struct Tracker::State {
   int halvings = 0;  // finest_halvings, resolved for the image size
 
   State(const Intrinsics& k, const RegistrationConfig& c)
-      : intrinsics(k), finest(k), config(c), model(c.voxel_m, c.model_window_frames) {
+      : intrinsics(k), finest(k), dense(k), config(c), model(c.voxel_m, c.model_window_frames) {
     halvings = c.finest_halvings;
     if (halvings < 0) {
       halvings = 0;
       while (halvings < 3 && (k.width >> (halvings + 1)) >= 160) ++halvings;
     }
     for (int i = 0; i < halvings; ++i) finest = HalvedIntrinsics(finest);
+    if (halvings > 0) dense = HalvedIntrinsics(k);
     icp.iterations = {c.max_iterations, std::max(1, (c.max_iterations + 1) / 2),
                       std::max(1, (c.max_iterations + 1) / 2 - 1)};
     icp.iterations.resize(static_cast<size_t>(c.pyramid_levels), icp.iterations.back());
@@ -293,7 +345,18 @@ struct Tracker::State {
     if (history.size() > 2) history.erase(history.begin());
   }
 
-  void Integrate(PointPyramid& source_C, const Eigen::Isometry3d& T_W_C) {
+  // dense_depth_m: the filtered depth at the resolution of `dense` (used by
+  // point-to-point only).
+  void Integrate(PointPyramid& source_C, const cv::Mat& dense_depth_m, const Eigen::Isometry3d& T_W_C) {
+    if (config.method == IcpMethod::kPointToPoint) {
+      // Point-to-point samples its target from the model's voxel planes, which
+      // needs voxels without gaps: at 160x120 a far ceiling is hit every 7 cm,
+      // at 320x240 every 2-4 cm (two-frame test: 2.3 mm -> 0.50 mm).
+      PointPyramid level = BuildPointPyramid(dense_depth_m, dense, 1);
+      TransformPyramid(T_W_C, level);
+      model.Insert(level[0], frame, 1);
+      return;
+    }
     PointPyramid level0(source_C.begin(), source_C.begin() + 1);
     TransformPyramid(T_W_C, level0);
     // About 2 points per voxel and pixel row at 1 m are enough for the mean.
@@ -346,8 +409,10 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   row.timestamp = timestamp;
   const bool first = s.history.empty();
 
-  // 1. Depth in metres, halved to the finest pyramid level, filtered.
+  // 1. Depth in metres, halved to the finest pyramid level, filtered (at
+  // half resolution or at full if there is no halving: `dense`).
   const cv::Mat depth_m = DepthToMetres(depth, s.intrinsics.depth_scale, c.min_depth_m, c.max_depth_m);
+  cv::Mat dense;
   row.valid_depth_pixels = CountValidDepth(depth_m);
   // The filter runs at half resolution (at most): on coarser images its
   // window spans so much of a slanted surface that the curvature of z(u, v)
@@ -356,8 +421,10 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   for (int i = 0; i < s.halvings; ++i) {
     half = HalveDepth(half, c.depth_filter.sigma_depth_m);
     if (i == 0 && c.filter_depth && !half.empty()) half = FilterDepth(half, c.depth_filter);
+    if (i == 0) dense = half;
   }
   if (s.halvings == 0 && c.filter_depth && !half.empty()) half = FilterDepth(half, c.depth_filter);
+  if (s.halvings == 0) dense = half;
 
   // 2. Motion prior.
   const Eigen::Isometry3d T_prior =
@@ -379,7 +446,7 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   if (seed && row.failure.empty()) {
     // 3a. The first frame defines the world frame and seeds the model. A
     // later seed (the model emptied while depth was missing) is a fallback.
-    s.Integrate(source_C, T_prior);
+    s.Integrate(source_C, dense, T_prior);
     row.converged = first;
     if (!first) row.failure = "no local model to register against: restarted it at the prior pose";
   } else if (row.failure.empty()) {
@@ -420,14 +487,14 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   // model from the current frame so tracking can resume.
   lap = ThreadCpuMs();
   if (row.failure.empty()) {
-    if (!seed) s.Integrate(source_C, row.T_W_C);
+    if (!seed) s.Integrate(source_C, dense, row.T_W_C);
     s.consecutive_failures = 0;
   } else {
     row.fallback = true;
     ++s.consecutive_failures;
     if (!source_C.empty() && s.consecutive_failures >= c.reseed_after_failures) {
       s.model = LocalModel(c.voxel_m, c.model_window_frames);
-      s.Integrate(source_C, row.T_W_C);
+      s.Integrate(source_C, dense, row.T_W_C);
       s.consecutive_failures = 0;
     }
   }
