@@ -88,8 +88,8 @@ class EveryMethod : public ::testing::TestWithParam<IcpMethod> {};
 // The 1 mm / 0.1 deg for every method, with the defaults (2 cm
 // voxels, 160x120 finest level). Measured: projective 0.32 mm / 0.003 deg,
 // PCL point-to-plane 0.27 mm / 0.003 deg, GICP 0.25 mm / 0.004 deg, PCL
-// point-to-point 0.50 mm / 0.021 deg (41 mm with plain voxel clouds; see
-// AlignPcl).
+// point-to-point 0.50 mm / 0.021 deg in its 30 iterations, 0.73 mm run to
+// convergence (41 mm with plain voxel clouds; see AlignPcl).
 TEST_P(EveryMethod, RecoversKnownMotionBetweenTwoSyntheticFrames) {
   static const Pair pair;
   const FrameRegistration r = RegisterSecondFrame(pair, GetParam());
@@ -106,9 +106,10 @@ TEST_P(EveryMethod, RecoversKnownMotionBetweenTwoSyntheticFrames) {
 
 // The same motion seen from four other places. Projective, point-to-plane
 // and GICP stay within 1 mm everywhere (measured at most 0.49 mm over seven
-// places). Point-to-point does not: 0.26-2.5 mm over the same seven places,
-// because its nearest-neighbour pairs stay biased by the sampling; it is held
-// to 3 mm here, a bound that still catches a broken alignment.
+// places). Point-to-point does not: 0.26-2.5 mm over the same seven places
+// in its 30 iterations (0.8-2.8 mm run to convergence), because its
+// nearest-neighbour pairs stay biased by the sampling; it is held to 3 mm
+// here, a bound that still catches a broken alignment.
 TEST_P(EveryMethod, RecoversTheMotionFromOtherViewpoints) {
   const double max_error_m = GetParam() == IcpMethod::kPointToPoint ? 0.003 : 0.001;
   const std::pair<Eigen::Vector3d, double> offsets[] = {{{0.003, 0.007, 0.0}, 0.0},
