@@ -49,7 +49,7 @@ struct ProjectiveIcpConfig {
   std::vector<int> iterations = {10, 5, 4};
   double max_correspondence_m = 0.1;    ///< maximum point distance of an association [m]
   double max_normal_angle_deg = 30.0;   ///< maximum angle between associated normals [deg]
-  double huber_m = 0.01;                ///< Huber threshold on the point-to-plane residual [m]
+  double huber_m = 0.003;               ///< Huber threshold on the point-to-plane residual [m]
   double min_update_m = 5e-5;           ///< a level stops when the update is below this... [m]
   double min_update_rad = 5e-5;         ///< ... and this [rad]
   double damping = 1e-6;                ///< Levenberg damping, relative to trace(J^T J)/6 [-]

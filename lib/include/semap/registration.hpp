@@ -38,7 +38,7 @@ struct RegistrationConfig {
   int pcl_max_iterations = 30;         ///< iterations of the PCL methods [-] (--pcl-iterations)
   double max_correspondence_m = 0.1;   ///< max distance of an associated pair [m] (--max-correspondence)
   double max_normal_angle_deg = 30.0;  ///< projective: max angle of associated normals [deg] (--max-normal-angle)
-  double huber_m = 0.01;               ///< projective: Huber threshold of the residual [m] (--huber)
+  double huber_m = 0.003;              ///< projective: Huber threshold of the residual [m] (--huber)
   /// The finest pyramid level has the depth resolution halved this many
   /// times (2: 160x120 of 640x480); the PCL methods take their cloud from
   /// that level too. -1: as often as the level stays at least 160 px wide
