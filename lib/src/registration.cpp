@@ -314,7 +314,7 @@ std::string Describe(const char* what, double value, const char* op, double limi
 struct Tracker::State {
   Intrinsics intrinsics;
   Intrinsics finest;  // intrinsics of the finest pyramid level
-  Intrinsics dense;   // of the filtered image: halved once if the finest level is
+  Intrinsics filtered_k;  // of the filtered depth: half resolution if the finest level is halved at all
   RegistrationConfig config;
   ProjectiveIcpConfig icp;
   LocalModel model;
@@ -324,14 +324,14 @@ struct Tracker::State {
   int halvings = 0;  // finest_halvings, resolved for the image size
 
   State(const Intrinsics& k, const RegistrationConfig& c)
-      : intrinsics(k), finest(k), dense(k), config(c), model(c.voxel_m, c.model_window_frames) {
+      : intrinsics(k), finest(k), filtered_k(k), config(c), model(c.voxel_m, c.model_window_frames) {
     halvings = c.finest_halvings;
     if (halvings < 0) {
       halvings = 0;
       while (halvings < 3 && (k.width >> (halvings + 1)) >= 160) ++halvings;
     }
     for (int i = 0; i < halvings; ++i) finest = HalvedIntrinsics(finest);
-    if (halvings > 0) dense = HalvedIntrinsics(k);
+    if (halvings > 0) filtered_k = HalvedIntrinsics(k);
     icp.iterations = {c.max_iterations, std::max(1, (c.max_iterations + 1) / 2),
                       std::max(1, (c.max_iterations + 1) / 2 - 1)};
     icp.iterations.resize(static_cast<size_t>(c.pyramid_levels), icp.iterations.back());
@@ -345,14 +345,13 @@ struct Tracker::State {
     if (history.size() > 2) history.erase(history.begin());
   }
 
-  // dense_depth_m: the filtered depth at the resolution of `dense` (used by
-  // point-to-point only).
-  void Integrate(PointPyramid& source_C, const cv::Mat& dense_depth_m, const Eigen::Isometry3d& T_W_C) {
+  // filtered_m: the filtered depth, of filtered_k (used by point-to-point only).
+  void Integrate(PointPyramid& source_C, const cv::Mat& filtered_m, const Eigen::Isometry3d& T_W_C) {
     if (config.method == IcpMethod::kPointToPoint) {
       // Point-to-point samples its target from the model's voxel planes, which
       // needs voxels without gaps: at 160x120 a far ceiling is hit every 7 cm,
       // at 320x240 every 2-4 cm (two-frame test: 2.3 mm -> 0.50 mm).
-      PointPyramid level = BuildPointPyramid(dense_depth_m, dense, 1);
+      PointPyramid level = BuildPointPyramid(filtered_m, filtered_k, 1);
       TransformPyramid(T_W_C, level);
       model.Insert(level[0], frame, 1);
       return;
@@ -410,9 +409,9 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   const bool first = s.history.empty();
 
   // 1. Depth in metres, halved to the finest pyramid level, filtered (at
-  // half resolution or at full if there is no halving: `dense`).
+  // half resolution, or at full if there is no halving: `filtered`).
   const cv::Mat depth_m = DepthToMetres(depth, s.intrinsics.depth_scale, c.min_depth_m, c.max_depth_m);
-  cv::Mat dense;
+  cv::Mat filtered;
   row.valid_depth_pixels = CountValidDepth(depth_m);
   // The filter runs at half resolution (at most): on coarser images its
   // window spans so much of a slanted surface that the curvature of z(u, v)
@@ -421,10 +420,10 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   for (int i = 0; i < s.halvings; ++i) {
     half = HalveDepth(half, c.depth_filter.sigma_depth_m);
     if (i == 0 && c.filter_depth && !half.empty()) half = FilterDepth(half, c.depth_filter);
-    if (i == 0) dense = half;
+    if (i == 0) filtered = half;
   }
   if (s.halvings == 0 && c.filter_depth && !half.empty()) half = FilterDepth(half, c.depth_filter);
-  if (s.halvings == 0) dense = half;
+  if (s.halvings == 0) filtered = half;
 
   // 2. Motion prior.
   const Eigen::Isometry3d T_prior =
@@ -446,7 +445,7 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   if (seed && row.failure.empty()) {
     // 3a. The first frame defines the world frame and seeds the model. A
     // later seed (the model emptied while depth was missing) is a fallback.
-    s.Integrate(source_C, dense, T_prior);
+    s.Integrate(source_C, filtered, T_prior);
     row.converged = first;
     if (!first) row.failure = "no local model to register against: restarted it at the prior pose";
   } else if (row.failure.empty()) {
@@ -487,14 +486,14 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   // model from the current frame so tracking can resume.
   lap = ThreadCpuMs();
   if (row.failure.empty()) {
-    if (!seed) s.Integrate(source_C, dense, row.T_W_C);
+    if (!seed) s.Integrate(source_C, filtered, row.T_W_C);
     s.consecutive_failures = 0;
   } else {
     row.fallback = true;
     ++s.consecutive_failures;
     if (!source_C.empty() && s.consecutive_failures >= c.reseed_after_failures) {
       s.model = LocalModel(c.voxel_m, c.model_window_frames);
-      s.Integrate(source_C, dense, row.T_W_C);
+      s.Integrate(source_C, filtered, row.T_W_C);
       s.consecutive_failures = 0;
     }
   }
