@@ -86,7 +86,7 @@ FrameRegistration RegisterSecondFrame(const Pair& pair, IcpMethod method) {
 class EveryMethod : public ::testing::TestWithParam<IcpMethod> {};
 
 // The 1 mm / 0.1 deg for every method, with the defaults (2 cm
-// voxels, 160x120 finest level). Measured: projective 0.32 mm / 0.003 deg,
+// voxels, 160x120 finest level). Measured: projective 0.25 mm / 0.004 deg,
 // PCL point-to-plane 0.27 mm / 0.003 deg, GICP 0.25 mm / 0.004 deg, PCL
 // point-to-point 0.50 mm / 0.021 deg in its 30 iterations, 0.73 mm run to
 // convergence (41 mm with plain voxel clouds; see AlignPcl).
@@ -105,7 +105,7 @@ TEST_P(EveryMethod, RecoversKnownMotionBetweenTwoSyntheticFrames) {
 }
 
 // The same motion seen from four other places. Projective, point-to-plane
-// and GICP stay within 1 mm everywhere (measured at most 0.49 mm over seven
+// and GICP stay within 1 mm everywhere (measured at most 0.45 mm over seven
 // places). Point-to-point does not: 0.26-2.5 mm over the same seven places
 // in its 30 iterations (0.8-2.8 mm run to convergence), because its
 // nearest-neighbour pairs stay biased by the sampling; it is held to 3 mm
