@@ -109,7 +109,23 @@ int RunMap(int argc, char** argv) {
       ("icp-max-depth", Bound(&reg.max_depth_m), "depth used for registration up to [m]")
       ("min-inlier-ratio", Bound(&reg.min_inlier_ratio), "registration fails below this inlier share")
       ("max-rmse", Bound(&reg.max_rmse_m), "registration fails above this RMSE [m]")
-      ("filter-depth", Bound(&reg.filter_depth), "edge-preserving depth filter before registration (true/false)");
+      ("filter-depth", Bound(&reg.filter_depth), "edge-preserving depth filter before registration (true/false)")
+      ("depth-filter-radius", Bound(&reg.depth_filter.radius_px), "its window half-size [px]")
+      ("depth-filter-sigma-space", Bound(&reg.depth_filter.sigma_space_px), "its spatial sigma [px]")
+      ("depth-filter-sigma-depth", Bound(&reg.depth_filter.sigma_depth_m), "its range sigma at 1 m, scaled by z^2 [m]")
+      ("icp-min-depth", Bound(&reg.min_depth_m), "depth used for registration from [m]")
+      ("pyramid-levels", Bound(&reg.pyramid_levels), "image pyramid levels (projective)")
+      ("huber", Bound(&reg.huber_m), "Huber threshold of the point-to-plane residual (projective) [m]")
+      ("max-normal-angle", Bound(&reg.max_normal_angle_deg), "max angle between associated normals (projective) [deg]")
+      ("pcl-iterations", Bound(&reg.pcl_max_iterations), "iterations of the PCL methods")
+      ("model-window", Bound(&reg.model_window_frames), "frames a local-model voxel survives unseen")
+      ("min-valid-pixels", Bound(&reg.min_valid_pixels), "registration fails with fewer valid depth pixels")
+      ("min-conditioning", Bound(&reg.min_conditioning),
+       "registration fails below this lambda_min/lambda_max of the normal equations (degenerate geometry)")
+      ("max-prior-deviation", Bound(&reg.max_prior_deviation_m), "registration fails if it moves farther from the prior [m]")
+      ("max-prior-deviation-deg", Bound(&reg.max_prior_deviation_deg), "... or turns farther from it [deg]")
+      ("reseed-after-failures", Bound(&reg.reseed_after_failures),
+       "restart the local model after this many failed frames in a row");
   po::options_description posts_options("Posts (--method posts)");
   PostsConfig& pc = config.posts;
   posts_options.add_options()
