@@ -247,8 +247,8 @@ CloudAlignment AlignPcl(IcpMethod method, const PointMap& source_level_C, const 
     auto source_xyz = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     auto target_xyz = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     pcl::copyPointCloud(*source, *source_xyz);
-    pcl::copyPointCloud(*target, *target_xyz);
     if (method == IcpMethod::kGicp) {
+      pcl::copyPointCloud(*target, *target_xyz);
       WithIterations<pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>> icp;
       icp.setInputSource(source_xyz);
       icp.setInputTarget(target_xyz);
@@ -260,7 +260,6 @@ CloudAlignment AlignPcl(IcpMethod method, const PointMap& source_level_C, const 
       // (0.50 mm and 0.86 cm sampled).
       std::vector<Eigen::Vector3f> dense_W;
       model.SampleSurfaces(frame, config.voxel_m / kTargetSpacingPerVoxel, static_cast<uint32_t>(frame), dense_W);
-      target_xyz->clear();
       target_xyz->reserve(dense_W.size());
       for (const auto& p : dense_W) target_xyz->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
       WithIterations<pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>> icp;
