@@ -115,7 +115,11 @@ int RunMap(int argc, char** argv) {
       ("depth-filter-sigma-depth", Bound(&reg.depth_filter.sigma_depth_m), "its range sigma at 1 m, scaled by z^2 [m]")
       ("icp-min-depth", Bound(&reg.min_depth_m), "depth used for registration from [m]")
       ("pyramid-levels", Bound(&reg.pyramid_levels), "image pyramid levels (projective)")
-      ("huber", Bound(&reg.huber_m), "Huber threshold of the point-to-plane residual (projective) [m]")
+      ("huber", Bound(&reg.huber_m), "Huber threshold of the point-to-plane residual at 1 m depth (projective) [m]")
+      ("noise-exponent", Bound(&reg.noise_exponent),
+       "projective: depth noise grows as z^this; residuals are weighted by its inverse square; 0 = unweighted")
+      ("photometric-scale", Bound(&reg.photometric_scale_m),
+       "projective: weight of the photometric term against the previous frame's image: an intensity step of 1 counts as this residual; 0 = depth only [m]")
       ("max-normal-angle", Bound(&reg.max_normal_angle_deg), "max angle between associated normals (projective) [deg]")
       ("pcl-iterations", Bound(&reg.pcl_max_iterations), "iterations of the PCL methods")
       ("model-window", Bound(&reg.model_window_frames), "frames a local-model voxel survives unseen")

@@ -205,7 +205,8 @@ TEST(CliMap, RegistrationErrorsNameFlagsThatExist) {
       {"--pcl-iterations", "0"},  {"--model-window", "0"},            {"--pyramid-levels", "0"},
       {"--min-valid-pixels", "-1"}, {"--min-conditioning", "1"},      {"--max-prior-deviation", "0"},
       {"--max-prior-deviation-deg", "0"}, {"--reseed-after-failures", "0"}, {"--depth-filter-radius", "11"},
-      {"--depth-filter-sigma-space", "0"}, {"--depth-filter-sigma-depth", "0"}};
+      {"--depth-filter-sigma-space", "0"}, {"--depth-filter-sigma-depth", "0"}, {"--noise-exponent", "-1"},
+      {"--photometric-scale", "-0.1"}};
   for (const auto& [flag, value] : bad) {
     std::string err;
     EXPECT_EQ(test::RunSemap("map " + seq + " --out " + (dir / "o") + " " + flag + " " + value, nullptr, &err), 2)

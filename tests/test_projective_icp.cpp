@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "semap/depth_filter.hpp"
 #include "semap/local_model.hpp"
 #include "semap/projective_icp.hpp"
@@ -96,6 +98,34 @@ TEST(ProjectiveIcp, PlaneIsDegenerateAndEmptyInputIsNotConverged) {
   const ProjectiveIcpResult none = AlignProjective(no_depth, target, T_W_A, T_W_A);
   EXPECT_FALSE(none.converged);
   EXPECT_TRUE(none.T_W_C.isApprox(T_W_A));
+}
+
+TEST(IntensityPyramid, HalvesByBlockMeansAndTakesCentralDifferences) {
+  // Grey 0, 51, 102, ... along u (a ramp), constant along v; 8x4 pixels.
+  cv::Mat grey(4, 8, CV_8UC1);
+  for (int v = 0; v < 4; ++v)
+    for (int u = 0; u < 8; ++u) grey.at<uint8_t>(v, u) = static_cast<uint8_t>(u * 51 % 256);
+  const IntensityPyramid full = BuildIntensityPyramid(grey, 0, 2);
+  ASSERT_EQ(full.size(), 2u);
+  EXPECT_EQ(full[0].width, 8);
+  EXPECT_EQ(full[0].height, 4);
+  EXPECT_FLOAT_EQ(full[0].intensity[1 * 8 + 2], 102 / 255.0f);
+  EXPECT_FLOAT_EQ(full[0].grad_u[1 * 8 + 2], 51 / 255.0f);  // (153 - 51) / 2
+  EXPECT_FLOAT_EQ(full[0].grad_v[1 * 8 + 2], 0.0f);
+  EXPECT_FLOAT_EQ(full[0].grad_u[0], 0.0f);  // border
+  // Level 1: 4x2, each pixel the mean of a 2x2 block: (0 + 51) / 2 = 25.5.
+  EXPECT_EQ(full[1].width, 4);
+  EXPECT_EQ(full[1].height, 2);
+  EXPECT_FLOAT_EQ(full[1].intensity[0], 25.5f / 255.0f);
+  EXPECT_FLOAT_EQ(full[1].intensity[1], 127.5f / 255.0f);
+  // One halving first: level 0 is the 4x2 image; colour goes through grey.
+  cv::Mat bgr;
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  const IntensityPyramid halved = BuildIntensityPyramid(bgr, 1, 1);
+  ASSERT_EQ(halved.size(), 1u);
+  EXPECT_EQ(halved[0].width, 4);
+  EXPECT_NEAR(halved[0].intensity[1], 127.5f / 255.0f, 1e-6);
+  EXPECT_TRUE(BuildIntensityPyramid(cv::Mat(), 0, 3).empty());
 }
 
 TEST(LocalModel, RenderReproducesTheInsertedView) {

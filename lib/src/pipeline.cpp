@@ -231,7 +231,7 @@ MapResult MapSequence(const Sequence& sequence, const MapInputs& inputs, const P
     std::optional<RgbdImage> frame = decode.Next();
     if (!frame) return std::nullopt;
     Localized out{std::move(*frame), std::nullopt};
-    if (tracker) out.registration = tracker->Track(out.frame.timestamp, out.frame.depth, frame_inputs[n].prior_T_W_C);
+    if (tracker) out.registration = tracker->Track(out.frame.timestamp, out.frame.depth, frame_inputs[n].prior_T_W_C, out.frame.color);
     ++n;
     return out;
   });

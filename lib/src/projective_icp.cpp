@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "semap/depth_filter.hpp"
 #include "semap/error.hpp"
@@ -71,19 +72,28 @@ PointMap MakeLevel(const cv::Mat& depth_m, const Intrinsics& k, double max_jump)
 }
 
 // The valid pixels of a source level, packed: the Gauss-Newton passes then
-// stream through contiguous memory.
+// stream through contiguous memory. inv_sigma: 1 / (z / 1 m)^noise_exponent,
+// the inverse of the pixel's relative depth noise. Intensities only with a
+// photometric term.
 struct PackedSource {
   std::vector<Eigen::Vector3f> points, normals;
+  std::vector<float> inv_sigma;
+  std::vector<float> intensity;
 };
 
-PackedSource Pack(const PointMap& src) {
+PackedSource Pack(const PointMap& src, double noise_exponent, const IntensityMap* intensity) {
   PackedSource packed;
   packed.points.reserve(src.points.size());
   packed.normals.reserve(src.points.size());
+  packed.inv_sigma.reserve(src.points.size());
+  const float exponent = static_cast<float>(noise_exponent);
   for (size_t i = 0; i < src.points.size(); ++i) {
     if (!src.Valid(static_cast<int>(i))) continue;
     packed.points.push_back(src.points[i]);
     packed.normals.push_back(src.normals[i]);
+    const float z = src.points[i].z();
+    packed.inv_sigma.push_back(exponent == 2.0f ? 1.0f / (z * z) : std::pow(z, -exponent));
+    if (intensity) packed.intensity.push_back(intensity->intensity[i]);
   }
   return packed;
 }
@@ -98,6 +108,49 @@ struct NormalEquations {
   double sum_range = 0;   // |p - camera centre| of the inliers
 };
 
+// Sums of w J [J^T r] (6 x 7, padded to 8 columns so each row is two 4-float
+// vectors), of r^2 and of the range: in float over chunks of 256 residuals,
+// added to double after each chunk (double sums were a third of the
+// registration time). Inline, so each clone of its caller vectorises it.
+class Accumulator {
+ public:
+  void Add(const float (&J)[8], float w, float r, float range) {
+    for (int row = 0; row < 6; ++row) {
+      const float wj = w * J[row];
+      for (int col = 0; col < 8; ++col) chunk_[row][col] += wj * J[col];
+    }
+    chunk_r2_ += r * r;
+    chunk_range_ += range;
+    ++count_;
+    if (++in_chunk_ == kChunk) Flush();
+  }
+  NormalEquations Finish() {
+    Flush();
+    NormalEquations eq;
+    for (int row = 0; row < 6; ++row) {
+      for (int col = 0; col < 6; ++col) eq.A(row, col) = sum_[std::min(row, col)][std::max(row, col)];
+      eq.b(row) = sum_[row][6];
+    }
+    eq.inliers = count_, eq.sum_r2 = sum_r2_, eq.sum_range = sum_range_;
+    return eq;
+  }
+
+ private:
+  void Flush() {
+    for (int row = 0; row < 6; ++row)
+      for (int col = 0; col < 8; ++col) sum_[row][col] += chunk_[row][col], chunk_[row][col] = 0.0f;
+    sum_r2_ += chunk_r2_, sum_range_ += chunk_range_;
+    chunk_r2_ = chunk_range_ = 0.0f;
+    in_chunk_ = 0;
+  }
+  static constexpr int kChunk = 256;
+  alignas(32) float chunk_[6][8] = {};
+  float chunk_r2_ = 0.0f, chunk_range_ = 0.0f;
+  double sum_[6][8] = {};
+  double sum_r2_ = 0, sum_range_ = 0;
+  int in_chunk_ = 0, count_ = 0;
+};
+
 // One pass of projective association + point-to-plane linearisation at the
 // pose T_W_C. The increment is parameterised about the camera centre c:
 // p' = c + (I + [w]x)(p - c) + t, so J = [ (p - c) x n, n ]. An AVX2 clone
@@ -106,7 +159,6 @@ struct NormalEquations {
 __attribute__((target_clones("avx2", "default")))
 NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const Eigen::Isometry3d& T_W_V,
                           const Eigen::Isometry3d& T_W_C, const ProjectiveIcpConfig& config) {
-  NormalEquations eq;
   const Eigen::Isometry3f T_WC = T_W_C.cast<float>();
   const Eigen::Isometry3f T_VC = (T_W_V.inverse() * T_W_C).cast<float>();
   const Eigen::Matrix3f R_WC = T_WC.linear(), R_VC = T_VC.linear();
@@ -115,24 +167,8 @@ NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const Ei
   const float min_cos = static_cast<float>(std::cos(config.max_normal_angle_deg * M_PI / 180.0));
   const float huber = static_cast<float>(config.huber_m);
   const float tw = static_cast<float>(tgt.width), th = static_cast<float>(tgt.height);
-  // Sums of w J [J^T r] (6 x 7, padded to 8 columns so each row is two
-  // 4-float vectors), of r^2 and of the range: in float over chunks of 256
-  // inliers, added to double after each chunk (double sums were a third of
-  // the registration time).
-  constexpr int kChunk = 256;
-  alignas(32) float chunk[6][8] = {};
-  float chunk_r2 = 0.0f, chunk_range = 0.0f;
-  double sum[6][8] = {};
-  int in_chunk = 0;
-  const auto flush = [&] {
-    for (int row = 0; row < 6; ++row)
-      for (int col = 0; col < 8; ++col) sum[row][col] += chunk[row][col], chunk[row][col] = 0.0f;
-    eq.sum_r2 += chunk_r2, eq.sum_range += chunk_range;
-    chunk_r2 = chunk_range = 0.0f;
-    in_chunk = 0;
-  };
+  Accumulator sums;
   const int n_src = static_cast<int>(src.points.size());
-  eq.valid = n_src;
   for (int i = 0; i < n_src; ++i) {
     const Eigen::Vector3f& p_C = src.points[i];
     const Eigen::Vector3f p_V = R_VC * p_C + t_VC;
@@ -151,23 +187,79 @@ NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const Ei
     const float r = n_W.dot(d);
     const Eigen::Vector3f pc = p_W - t_WC;
     const Eigen::Vector3f jr = pc.cross(n_W);
-    const float abs_r = std::abs(r);
-    const float w = abs_r <= huber ? 1.0f : huber / abs_r;
+    // Huber on the residual in units of the depth noise at 1 m, weighted by
+    // its inverse variance (noise_exponent 0: plain Huber).
+    const float inv_sigma = src.inv_sigma[i];
+    const float abs_r = std::abs(r) * inv_sigma;
+    const float w = (abs_r <= huber ? 1.0f : huber / abs_r) * inv_sigma * inv_sigma;
     const float J[8] = {jr.x(), jr.y(), jr.z(), n_W.x(), n_W.y(), n_W.z(), r, 0.0f};
-    for (int row = 0; row < 6; ++row) {
-      const float wj = w * J[row];
-      for (int col = 0; col < 8; ++col) chunk[row][col] += wj * J[col];
+    sums.Add(J, w, r, pc.norm());
+  }
+  NormalEquations eq = sums.Finish();
+  eq.valid = n_src;
+  return eq;
+}
+
+// Bilinear sample of a row-major float image at (u, v), 0 <= u < w - 1 and
+// 0 <= v < h - 1 (pixel centres at integers).
+inline float Bilinear(const std::vector<float>& image, int width, int u0, int v0, float au, float av) {
+  const float* r0 = image.data() + static_cast<size_t>(v0) * width + u0;
+  const float* r1 = r0 + width;
+  return (1 - av) * ((1 - au) * r0[0] + au * r0[1]) + av * ((1 - au) * r1[0] + au * r1[1]);
+}
+
+// A reference pixel sees another surface when its depth differs from the
+// point's by more than this fraction of the point's depth plus 2 cm.
+constexpr float kOcclusionDepthFraction = 0.04f;
+constexpr float kOcclusionDepthMargin = 0.02f;
+
+// One pass of the photometric term at the pose T_W_C: r = s (I_R(pi(p_R)) -
+// I_C) with s = photometric_scale_m, p_R the source point in the reference
+// camera. With g = dI_R/dp_R (image gradient times the projection's
+// Jacobian) and a = R_W_R g, the same increment as Linearize gives J = s [
+// (p - c) x a, a ] (Kerl et al. 2013, Sec. III; Steinbruecker et al. 2011).
+__attribute__((target_clones("avx2", "default")))
+NormalEquations LinearizePhotometric(const PackedSource& src, const IntensityMap& ref,
+                                     const PointMap& ref_points_R, const Eigen::Isometry3d& T_W_R,
+                                     const Eigen::Isometry3d& T_W_C, const ProjectiveIcpConfig& config) {
+  const Eigen::Isometry3f T_WC = T_W_C.cast<float>();
+  const Eigen::Isometry3f T_RC = (T_W_R.inverse() * T_W_C).cast<float>();
+  const Eigen::Matrix3f R_WR = T_W_R.linear().cast<float>();
+  const Eigen::Matrix3f R_WC = T_WC.linear(), R_RC = T_RC.linear();
+  const Eigen::Vector3f t_RC = T_RC.translation();
+  const float fx = ref_points_R.fx, fy = ref_points_R.fy, cx = ref_points_R.cx, cy = ref_points_R.cy;
+  const float scale = static_cast<float>(config.photometric_scale_m);
+  const float huber = static_cast<float>(config.huber_m);
+  const int w = ref.width, h = ref.height;
+  Accumulator sums;
+  const int n_src = static_cast<int>(src.points.size());
+  for (int i = 0; i < n_src; ++i) {
+    const Eigen::Vector3f& p_C = src.points[i];
+    const Eigen::Vector3f p_R = R_RC * p_C + t_RC;
+    if (p_R.z() <= 0) continue;
+    const float inv_z = 1.0f / p_R.z();
+    const float uf = fx * p_R.x() * inv_z + cx, vf = fy * p_R.y() * inv_z + cy;
+    if (!(uf >= 0 && vf >= 0 && uf < w - 1 && vf < h - 1)) continue;
+    const int u0 = static_cast<int>(uf), v0 = static_cast<int>(vf);
+    const float au = uf - u0, av = vf - v0;
+    const float z_ref = ref_points_R.points[(v0 + (av >= 0.5f)) * w + u0 + (au >= 0.5f)].z();
+    if (!(z_ref > 0) || std::abs(z_ref - p_R.z()) > kOcclusionDepthFraction * p_R.z() + kOcclusionDepthMargin) {
+      continue;
     }
-    chunk_r2 += r * r;
-    chunk_range += pc.norm();
-    ++eq.inliers;
-    if (++in_chunk == kChunk) flush();
+    const float gu = Bilinear(ref.grad_u, w, u0, v0, au, av) * fx * inv_z;
+    const float gv = Bilinear(ref.grad_v, w, u0, v0, au, av) * fy * inv_z;
+    const Eigen::Vector3f g_R(gu, gv, -(gu * p_R.x() + gv * p_R.y()) * inv_z);
+    const float r = scale * (Bilinear(ref.intensity, w, u0, v0, au, av) - src.intensity[i]);
+    const Eigen::Vector3f a = scale * (R_WR * g_R);
+    const Eigen::Vector3f pc = R_WC * p_C;  // p_W - c
+    const Eigen::Vector3f jr = pc.cross(a);
+    const float abs_r = std::abs(r);
+    const float weight = abs_r <= huber ? 1.0f : huber / abs_r;
+    const float J[8] = {jr.x(), jr.y(), jr.z(), a.x(), a.y(), a.z(), r, 0.0f};
+    sums.Add(J, weight, r, 0.0f);
   }
-  flush();
-  for (int row = 0; row < 6; ++row) {
-    for (int col = 0; col < 6; ++col) eq.A(row, col) = sum[std::min(row, col)][std::max(row, col)];
-    eq.b(row) = sum[row][6];
-  }
+  NormalEquations eq = sums.Finish();
+  eq.valid = n_src;
   return eq;
 }
 
@@ -229,6 +321,58 @@ void TransformPyramid(const Eigen::Isometry3d& T, PointPyramid& pyramid) {
   }
 }
 
+namespace {
+
+// Mean of each 2x2 block (odd last rows and columns are dropped, as in HalveDepth).
+cv::Mat HalveImage(const cv::Mat& image) {
+  cv::Mat out(image.rows / 2, image.cols / 2, CV_32FC1);
+  for (int v = 0; v < out.rows; ++v) {
+    const float* a = image.ptr<float>(2 * v);
+    const float* b = image.ptr<float>(2 * v + 1);
+    float* o = out.ptr<float>(v);
+    for (int u = 0; u < out.cols; ++u) o[u] = 0.25f * (a[2 * u] + a[2 * u + 1] + b[2 * u] + b[2 * u + 1]);
+  }
+  return out;
+}
+
+IntensityMap MakeIntensityLevel(const cv::Mat& grey) {
+  IntensityMap map;
+  map.width = grey.cols, map.height = grey.rows;
+  const int w = map.width, h = map.height;
+  map.intensity.assign(grey.begin<float>(), grey.end<float>());
+  map.grad_u.assign(map.intensity.size(), 0.0f);
+  map.grad_v.assign(map.intensity.size(), 0.0f);
+  for (int v = 1; v + 1 < h; ++v) {
+    for (int u = 1; u + 1 < w; ++u) {
+      const int i = v * w + u;
+      map.grad_u[i] = 0.5f * (map.intensity[i + 1] - map.intensity[i - 1]);
+      map.grad_v[i] = 0.5f * (map.intensity[i + w] - map.intensity[i - w]);
+    }
+  }
+  return map;
+}
+
+}  // namespace
+
+IntensityPyramid BuildIntensityPyramid(const cv::Mat& image, int halvings, int levels) {
+  IntensityPyramid pyramid;
+  if (image.empty() || levels < 1) return pyramid;
+  CV_Assert(image.type() == CV_8UC3 || image.type() == CV_8UC1);
+  cv::Mat grey8, grey;
+  if (image.type() == CV_8UC3) {
+    cv::cvtColor(image, grey8, cv::COLOR_BGR2GRAY);
+  } else {
+    grey8 = image;
+  }
+  grey8.convertTo(grey, CV_32FC1, 1.0 / 255);
+  for (int i = 0; i < halvings; ++i) grey = HalveImage(grey);
+  for (int l = 0; l < levels; ++l) {
+    if (l > 0) grey = HalveImage(grey);
+    pyramid.push_back(MakeIntensityLevel(grey));
+  }
+  return pyramid;
+}
+
 void Validate(const ProjectiveIcpConfig& c) {
   if (c.iterations.empty()) throw UsageError("--icp-iterations", "needs at least one level");
   for (int it : c.iterations) {
@@ -239,36 +383,71 @@ void Validate(const ProjectiveIcpConfig& c) {
     throw UsageError("--max-normal-angle", "must be in (0, 180] deg");
   }
   if (!(c.huber_m > 0)) throw UsageError("--huber", "must be > 0 m");
+  if (!(c.noise_exponent >= 0 && c.noise_exponent <= 4)) throw UsageError("--noise-exponent", "must be in [0, 4]");
   if (!(c.min_update_m >= 0) || !(c.min_update_rad >= 0)) throw UsageError("--min-update", "must be >= 0");
   if (!(c.damping >= 0)) throw UsageError("--damping", "must be >= 0");
+  if (!(c.photometric_scale_m >= 0) || !std::isfinite(c.photometric_scale_m)) {
+    throw UsageError("--photometric-scale", "must be >= 0 m");
+  }
 }
 
 ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyramid& target_W,
                                     const Eigen::Isometry3d& T_W_V, const Eigen::Isometry3d& init_T_W_C,
-                                    const ProjectiveIcpConfig& config) {
+                                    const ProjectiveIcpConfig& config, const IntensityPyramid* source_intensity,
+                                    const PhotometricReference* reference) {
   ProjectiveIcpResult result;
   result.T_W_C = init_T_W_C;
   const int levels = static_cast<int>(
       std::min({source_C.size(), target_W.size(), config.iterations.size()}));
   if (levels == 0) return result;
   constexpr int kMinInliers = 30;
+  // Levels with a photometric term: where the source image, the reference
+  // image and the reference points all match the source level's size.
+  std::vector<bool> photometric(levels, false);
+  for (int l = 0; l < levels && config.photometric_scale_m > 0 && source_intensity && reference; ++l) {
+    const auto same_size = [&](int w, int h) { return w == source_C[l].width && h == source_C[l].height; };
+    photometric[l] = l < static_cast<int>(source_intensity->size()) && l < static_cast<int>(reference->intensity.size()) &&
+                     l < static_cast<int>(reference->points_R.size()) &&
+                     same_size((*source_intensity)[l].width, (*source_intensity)[l].height) &&
+                     same_size(reference->intensity[l].width, reference->intensity[l].height) &&
+                     same_size(reference->points_R[l].width, reference->points_R[l].height);
+  }
+  std::vector<PackedSource> packed;
+  for (int level = 0; level < levels; ++level) {
+    packed.push_back(Pack(source_C[level], config.noise_exponent,
+                          photometric[level] ? &(*source_intensity)[level] : nullptr));
+  }
+  // Both terms at one pose: the geometric figures and the summed system.
+  struct Linearization {
+    NormalEquations geometric;
+    Eigen::Matrix<double, 6, 6> A;
+    Eigen::Matrix<double, 6, 1> b;
+  };
+  const auto linearize = [&](int level, const Eigen::Isometry3d& T) {
+    Linearization lin{Linearize(packed[level], target_W[level], T_W_V, T, config), {}, {}};
+    lin.A = lin.geometric.A, lin.b = lin.geometric.b;
+    if (photometric[level]) {
+      const NormalEquations p = LinearizePhotometric(packed[level], reference->intensity[level],
+                                                     reference->points_R[level], reference->T_W_R, T, config);
+      lin.A += p.A, lin.b += p.b;
+    }
+    return lin;
+  };
   Eigen::Isometry3d T = init_T_W_C;
   bool finest_converged = false;
-  std::vector<PackedSource> packed;
-  for (int level = 0; level < levels; ++level) packed.push_back(Pack(source_C[level]));
   // Coarse to fine (Newcombe et al. 2011, Sec. 3.5).
   // The figures come from the finest level's last linearisation (the pose
   // before its last, below-threshold update when converged).
-  NormalEquations finest;
+  Linearization finest;
   bool have_finest = false;
   for (int level = levels - 1; level >= 0; --level) {
     for (int it = 0; it < config.iterations[level]; ++it) {
-      const NormalEquations eq = Linearize(packed[level], target_W[level], T_W_V, T, config);
-      if (level == 0) finest = eq, have_finest = true;
-      if (eq.inliers < kMinInliers) break;
-      Eigen::Matrix<double, 6, 6> A = eq.A;
+      const Linearization lin = linearize(level, T);
+      if (level == 0) finest = lin, have_finest = true;
+      if (lin.geometric.inliers < kMinInliers) break;
+      Eigen::Matrix<double, 6, 6> A = lin.A;
       A.diagonal().array() += config.damping * A.trace() / 6.0;
-      const Eigen::Matrix<double, 6, 1> xi = A.ldlt().solve(-eq.b);
+      const Eigen::Matrix<double, 6, 1> xi = A.ldlt().solve(-lin.b);
       if (!xi.allFinite()) break;
       T = ApplyIncrement(xi, T);
       ++result.iterations;
@@ -279,14 +458,19 @@ ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyr
     }
   }
   // Not converged: evaluate the final pose.
-  if (!finest_converged || !have_finest) finest = Linearize(packed[0], target_W[0], T_W_V, T, config);
-  const NormalEquations& eq = finest;
+  if (!finest_converged || !have_finest) finest = linearize(0, T);
+  const NormalEquations& eq = finest.geometric;
+  NormalEquations both = eq;
+  both.A = finest.A;
   result.T_W_C = T;
   result.valid_source = eq.valid;
   result.inliers = eq.inliers;
   result.inlier_ratio = eq.valid > 0 ? static_cast<double>(eq.inliers) / eq.valid : 0.0;
   result.rmse_m = eq.inliers > 0 ? std::sqrt(eq.sum_r2 / eq.inliers) : 0.0;
-  result.conditioning = Conditioning(eq);
+  // Texture only adds information (lambda_min of the sum is at least the
+  // geometric one), but it can raise lambda_max more than lambda_min: the
+  // ratio of the sum alone would call a well-shaped room degenerate.
+  result.conditioning = std::max(Conditioning(eq), Conditioning(both));
   result.converged = finest_converged && eq.inliers >= kMinInliers;
   return result;
 }

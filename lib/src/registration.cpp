@@ -65,6 +65,10 @@ void Validate(const RegistrationConfig& c) {
     throw UsageError("--max-normal-angle", "must be in (0, 180] deg");
   }
   if (!positive(c.huber_m)) throw UsageError("--huber", "must be > 0 m");
+  if (!(c.noise_exponent >= 0 && c.noise_exponent <= 4)) throw UsageError("--noise-exponent", "must be in [0, 4]");
+  if (!(c.photometric_scale_m >= 0) || !std::isfinite(c.photometric_scale_m)) {
+    throw UsageError("--photometric-scale", "must be >= 0 m");
+  }
   if (c.finest_halvings < -1 || c.finest_halvings > 3) {
     throw UsageError("--icp-downsample", "must be in [0, 3], or -1 for automatic");
   }
@@ -318,6 +322,9 @@ struct Tracker::State {
   ProjectiveIcpConfig icp;
   LocalModel model;
   std::vector<StampedPose> history;  // last two poses (for the velocity)
+  // The photometric term's reference: the last frame integrated into the
+  // model, with its image (empty when frames have no colour).
+  PhotometricReference reference;
   int frame = 0;
   int consecutive_failures = 0;
   int halvings = 0;  // finest_halvings, resolved for the image size
@@ -337,6 +344,8 @@ struct Tracker::State {
     icp.max_correspondence_m = c.max_correspondence_m;
     icp.max_normal_angle_deg = c.max_normal_angle_deg;
     icp.huber_m = c.huber_m;
+    icp.noise_exponent = c.noise_exponent;
+    icp.photometric_scale_m = c.method == IcpMethod::kProjective ? c.photometric_scale_m : 0.0;
   }
 
   void Remember(double t, const Eigen::Isometry3d& T) {
@@ -344,8 +353,15 @@ struct Tracker::State {
     if (history.size() > 2) history.erase(history.begin());
   }
 
-  // filtered_m: the filtered depth, of filtered_k (used by point-to-point only).
-  void Integrate(PointPyramid& source_C, const cv::Mat& filtered_m, const Eigen::Isometry3d& T_W_C) {
+  // filtered_m: the filtered depth, of filtered_k (used by point-to-point
+  // only). The frame becomes the photometric reference when it has an image.
+  void Integrate(PointPyramid& source_C, const cv::Mat& filtered_m, const Eigen::Isometry3d& T_W_C,
+                 IntensityPyramid& intensity) {
+    if (!intensity.empty()) {
+      reference.intensity = std::move(intensity);
+      reference.points_R = source_C;
+      reference.T_W_R = T_W_C;
+    }
     if (config.method == IcpMethod::kPointToPoint) {
       // Point-to-point samples its target from the model's voxel planes, which
       // needs voxels without gaps: at 160x120 a far ceiling is hit every 7 cm,
@@ -392,7 +408,7 @@ double MsSince(double& since) {
 }  // namespace
 
 FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
-                                 const std::optional<Eigen::Isometry3d>& prior_T_W_C) {
+                                 const std::optional<Eigen::Isometry3d>& prior_T_W_C, const cv::Mat& color) {
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = ThreadCpuMs();
   double lap = cpu_start;
@@ -401,6 +417,11 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   if (!depth.empty() && (depth.type() != CV_16UC1 || depth.cols != s.intrinsics.width ||
                          depth.rows != s.intrinsics.height)) {
     throw Error("Tracker::Track: depth must be CV_16UC1 of " + std::to_string(s.intrinsics.width) + "x" +
+                std::to_string(s.intrinsics.height));
+  }
+  if (!color.empty() && ((color.type() != CV_8UC3 && color.type() != CV_8UC1) || color.cols != s.intrinsics.width ||
+                         color.rows != s.intrinsics.height)) {
+    throw Error("Tracker::Track: color must be CV_8UC3 or CV_8UC1 of " + std::to_string(s.intrinsics.width) + "x" +
                 std::to_string(s.intrinsics.height));
   }
   FrameRegistration row;
@@ -436,6 +457,10 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   } else {
     source_C = BuildPointPyramid(half, s.finest, c.pyramid_levels);
   }
+  IntensityPyramid intensity;
+  if (s.icp.photometric_scale_m > 0 && !source_C.empty()) {
+    intensity = BuildIntensityPyramid(color, s.halvings, c.pyramid_levels);
+  }
   row.preprocess_ms = MsSince(lap);
 
   // No model yet (first frame, or only frames without depth so far): this
@@ -444,7 +469,7 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   if (seed && row.failure.empty()) {
     // 3a. The first frame defines the world frame and seeds the model. A
     // later seed (the model emptied while depth was missing) is a fallback.
-    s.Integrate(source_C, filtered, T_prior);
+    s.Integrate(source_C, filtered, T_prior, intensity);
     row.converged = first;
     if (!first) row.failure = "no local model to register against: restarted it at the prior pose";
   } else if (row.failure.empty()) {
@@ -453,7 +478,8 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
     if (c.method == IcpMethod::kProjective) {
       const PointPyramid model_W = s.model.Render(T_prior, s.finest, c.pyramid_levels, s.frame);
       row.model_ms = MsSince(lap);
-      const ProjectiveIcpResult r = AlignProjective(source_C, model_W, T_prior, T_prior, s.icp);
+      const ProjectiveIcpResult r = AlignProjective(source_C, model_W, T_prior, T_prior, s.icp, &intensity,
+                                                    s.reference.intensity.empty() ? nullptr : &s.reference);
       T = r.T_W_C, row.converged = r.converged, row.iterations = r.iterations;
       row.inlier_ratio = r.inlier_ratio, row.rmse_m = r.rmse_m, row.conditioning = r.conditioning;
     } else {
@@ -485,14 +511,15 @@ FrameRegistration Tracker::Track(double timestamp, const cv::Mat& depth,
   // model from the current frame so tracking can resume.
   lap = ThreadCpuMs();
   if (row.failure.empty()) {
-    if (!seed) s.Integrate(source_C, filtered, row.T_W_C);
+    if (!seed) s.Integrate(source_C, filtered, row.T_W_C, intensity);
     s.consecutive_failures = 0;
   } else {
     row.fallback = true;
     ++s.consecutive_failures;
     if (!source_C.empty() && s.consecutive_failures >= c.reseed_after_failures) {
       s.model = LocalModel(c.voxel_m, c.model_window_frames);
-      s.Integrate(source_C, filtered, row.T_W_C);
+      s.reference = PhotometricReference();
+      s.Integrate(source_C, filtered, row.T_W_C, intensity);
       s.consecutive_failures = 0;
     }
   }

@@ -7,6 +7,7 @@
 //   bench_registration [--data DIR] [--pcl-frames N] [--methods a,b,...]
 //                      [--voxel M] [--synth-frames N] [--sequences a,b,...]
 //                      [--repeat N] [--pcl-repeat N]   (timing runs; per-frame median)
+//                      [--noise-exponent E] [--photometric-scale M]   (projective settings)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -32,6 +33,7 @@ struct Frames {
   semap::Intrinsics intrinsics;
   std::vector<double> timestamps;
   std::vector<cv::Mat> depth;
+  std::vector<cv::Mat> color;  // registered to depth; empty for the synthetic walk
   semap::Trajectory groundtruth;
   double decode_ms = 0;  // mean LoadRgbd time per frame (color + depth)
 };
@@ -56,6 +58,7 @@ Frames LoadSequence(const std::string& dir, const std::string& name) {
     const semap::RgbdImage image = semap::LoadRgbd(entry, seq.intrinsics);
     f.timestamps.push_back(entry.timestamp);
     f.depth.push_back(image.depth);
+    f.color.push_back(image.color);
   }
   f.decode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() /
                 std::max<size_t>(1, seq.frames.size());
@@ -104,7 +107,8 @@ Row Run(const Frames& f, IcpMethod method, int max_frames, int repeat, const sem
     est.clear();
     row.iterations = 0, row.failed = 0;
     for (int i = 0; i < n; ++i) {
-      const semap::FrameRegistration r = tracker.Track(f.timestamps[i], f.depth[i]);
+      const cv::Mat color = i < static_cast<int>(f.color.size()) ? f.color[i] : cv::Mat();
+      const semap::FrameRegistration r = tracker.Track(f.timestamps[i], f.depth[i], std::nullopt, color);
       wall_runs[i].push_back(r.elapsed_ms);
       cpu_runs[i].push_back(r.cpu_ms);
       row.iterations += r.iterations;
@@ -162,6 +166,8 @@ int main(int argc, char** argv) {
     else if (a == "--max-depth") config.max_depth_m = std::stod(next());
     else if (a == "--downsample") config.finest_halvings = std::stoi(next());
     else if (a == "--huber") config.huber_m = std::stod(next());
+    else if (a == "--noise-exponent") config.noise_exponent = std::stod(next());
+    else if (a == "--photometric-scale") config.photometric_scale_m = std::stod(next());
     else if (a == "--max-correspondence") config.max_correspondence_m = std::stod(next());
     else if (a == "--max-normal-angle") config.max_normal_angle_deg = std::stod(next());
     else {

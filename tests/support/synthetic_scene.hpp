@@ -5,6 +5,8 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <random>
@@ -114,6 +116,26 @@ inline cv::Mat RenderDepth(const SyntheticScene& scene, const Intrinsics& k, con
     }
   }
   return depth;
+}
+
+/// Grey image (CV_8UC1) of the planes-only wall painted with a smooth
+/// texture, a sum of sinusoids in the wall's x and y (periods 31-47 cm), seen
+/// from T_W_C; black where the ray misses the wall. Registered to RenderDepth
+/// of the same pose.
+inline cv::Mat RenderWallTexture(const SyntheticScene& scene, const Intrinsics& k, const Eigen::Isometry3d& T_W_C) {
+  cv::Mat grey(k.height, k.width, CV_8UC1, cv::Scalar(0));
+  const Eigen::Vector3d o_W = T_W_C.translation();
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const Eigen::Vector3d d_W = T_W_C.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+      if (d_W.z() <= 1e-9) continue;
+      const Eigen::Vector3d p = o_W + d_W * ((scene.room_max_m.z() - o_W.z()) / d_W.z());
+      const double i = 0.5 + 0.2 * std::sin(2 * M_PI * p.x() / 0.37) * std::cos(2 * M_PI * p.y() / 0.31) +
+                       0.15 * std::sin(2 * M_PI * (p.x() + 0.6 * p.y()) / 0.47);
+      grey.at<uint8_t>(v, u) = static_cast<uint8_t>(std::round(255 * std::clamp(i, 0.0, 1.0)));
+    }
+  }
+  return grey;
 }
 
 /// Camera pose looking along +z from `position`, turned by yaw (about y)

@@ -38,7 +38,15 @@ struct RegistrationConfig {
   int pcl_max_iterations = 30;         ///< iterations of the PCL methods [-] (--pcl-iterations)
   double max_correspondence_m = 0.1;   ///< max distance of an associated pair [m] (--max-correspondence)
   double max_normal_angle_deg = 30.0;  ///< projective: max angle of associated normals [deg] (--max-normal-angle)
-  double huber_m = 0.003;              ///< projective: Huber threshold of the residual [m] (--huber)
+  double huber_m = 0.003;              ///< projective: Huber threshold of the residual at 1 m [m] (--huber)
+  /// Projective: depth noise grows as (z / 1 m)^this; residuals are weighted
+  /// by its inverse square; 0 = unweighted [-] (--noise-exponent)
+  double noise_exponent = 2.0;
+  /// Projective: weight of the photometric term against the previous
+  /// registered frame's image, when frames have colour: an intensity
+  /// difference of 1 counts as a residual of this length; 0 = depth only
+  /// [m] (--photometric-scale)
+  double photometric_scale_m = 0.0;
   /// The finest pyramid level has the depth resolution halved this many
   /// times (2: 160x120 of 640x480); the PCL methods take their cloud from
   /// that level too. -1: as often as the level stays at least 160 px wide
@@ -97,11 +105,14 @@ class Tracker {
 
   /// depth: CV_16UC1 raw sensor units of the intrinsics' size (empty = no
   /// depth). prior_T_W_C: an external odometry guess in this tracker's world
-  /// frame; otherwise the constant-velocity prediction is used. The first
-  /// frame defines the world frame (initial_T_W_C, else the prior, else
-  /// identity). Throws Error on a depth image of the wrong type or size.
+  /// frame; otherwise the constant-velocity prediction is used. color:
+  /// CV_8UC3 BGR (or CV_8UC1 grey) registered to the depth image, for the
+  /// photometric term (empty = none). The first frame defines the world frame
+  /// (initial_T_W_C, else the prior, else identity). Throws Error on a depth
+  /// or colour image of the wrong type or size.
   FrameRegistration Track(double timestamp, const cv::Mat& depth,
-                          const std::optional<Eigen::Isometry3d>& prior_T_W_C = std::nullopt);
+                          const std::optional<Eigen::Isometry3d>& prior_T_W_C = std::nullopt,
+                          const cv::Mat& color = cv::Mat());
 
   const RegistrationConfig& config() const;
   /// Voxels of the local model currently active.
