@@ -92,7 +92,9 @@ PackedSource Pack(const PointMap& src, double noise_exponent, const IntensityMap
     packed.points.push_back(src.points[i]);
     packed.normals.push_back(src.normals[i]);
     const float z = src.points[i].z();
-    packed.inv_sigma.push_back(exponent == 2.0f ? 1.0f / (z * z) : std::pow(z, -exponent));
+    packed.inv_sigma.push_back(exponent == 0.0f   ? 1.0f
+                               : exponent == 2.0f ? 1.0f / (z * z)
+                                                  : std::pow(z, -exponent));
     if (intensity) packed.intensity.push_back(intensity->intensity[i]);
   }
   return packed;
@@ -289,6 +291,12 @@ double Conditioning(const NormalEquations& eq) {
   return ev(5) > 0 ? std::max(0.0, ev(0)) / ev(5) : 0.0;
 }
 
+// Level l exists in `levels` and has the size of `like`.
+template <class Levels>
+bool HasLevelLike(const Levels& levels, int l, const PointMap& like) {
+  return l < static_cast<int>(levels.size()) && levels[l].width == like.width && levels[l].height == like.height;
+}
+
 }  // namespace
 
 PointPyramid BuildPointPyramid(const cv::Mat& depth_m, const Intrinsics& intrinsics, int levels,
@@ -405,12 +413,9 @@ ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyr
   // image and the reference points all match the source level's size.
   std::vector<bool> photometric(levels, false);
   for (int l = 0; l < levels && config.photometric_scale_m > 0 && source_intensity && reference; ++l) {
-    const auto same_size = [&](int w, int h) { return w == source_C[l].width && h == source_C[l].height; };
-    photometric[l] = l < static_cast<int>(source_intensity->size()) && l < static_cast<int>(reference->intensity.size()) &&
-                     l < static_cast<int>(reference->points_R.size()) &&
-                     same_size((*source_intensity)[l].width, (*source_intensity)[l].height) &&
-                     same_size(reference->intensity[l].width, reference->intensity[l].height) &&
-                     same_size(reference->points_R[l].width, reference->points_R[l].height);
+    photometric[l] = HasLevelLike(*source_intensity, l, source_C[l]) &&
+                     HasLevelLike(reference->intensity, l, source_C[l]) &&
+                     HasLevelLike(reference->points_R, l, source_C[l]);
   }
   std::vector<PackedSource> packed;
   for (int level = 0; level < levels; ++level) {
