@@ -6,9 +6,11 @@ add_library(semap::core ALIAS semap_core)
 target_include_directories(semap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # -fno-trapping-math: semap never reads floating-point exception flags, and
 # without it GCC will not vectorise loops with float compares and selects
-# (depth conversion, halving: 10-25x slower). Results are unchanged: no
-# reassociation, no fast-math.
-target_compile_options(semap_core PRIVATE -Wall -Wextra -fno-trapping-math)
+# (depth conversion, halving: 10-25x slower). -fno-math-errno: semap never
+# reads errno after a maths function, and with it a sqrt keeps a loop scalar
+# (the projective linearisation). Results are unchanged: no reassociation, no
+# fast-math.
+target_compile_options(semap_core PRIVATE -Wall -Wextra -fno-trapping-math -fno-math-errno)
 target_compile_definitions(semap_core PUBLIC SEMAP_VERSION="${PROJECT_VERSION}")
 # Public headers need Eigen, OpenCV core and pcl/point_types.h only; the heavy
 # PCL components (io, registration, kdtree) are private to the sources.

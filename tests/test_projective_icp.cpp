@@ -132,9 +132,9 @@ TEST(LocalModel, RenderReproducesTheInsertedView) {
   const Intrinsics k;
   const Eigen::Isometry3d T_W_A = CameraPose({0.0, 0.0, -0.5}, 0.2);
   PointPyramid view = Pyramid(RenderDepth(FurnishedRoom(), k, T_W_A), k, false);
-  TransformPyramid(T_W_A, view);
   LocalModel model(0.01, 10);
-  model.Insert(view[0], 0);
+  model.Insert(view[0], T_W_A, 0);  // camera-frame points placed by the pose
+  TransformPyramid(T_W_A, view);     // compared in W below
   EXPECT_GT(model.size(), 5000u);
   const PointPyramid rendered = model.Render(T_W_A, HalvedIntrinsics(k), 3, 0);
   ASSERT_EQ(rendered.size(), 3u);
@@ -178,7 +178,7 @@ PointMap PlanePatch(const Eigen::Vector3f& normal) {
 
 TEST(LocalModel, SampleSurfacesCoversThePlanesEvenlyAndStaysOnThem) {
   LocalModel model(0.02, 10);
-  model.Insert(PlanePatch(Eigen::Vector3f(0, 0, -1)), 0);
+  model.Insert(PlanePatch(Eigen::Vector3f(0, 0, -1)), Eigen::Isometry3d::Identity(), 0);
   std::vector<Eigen::Vector3f> a, b, c;
   model.SampleSurfaces(0, 0.002, 1, a);
   model.SampleSurfaces(0, 0.002, 1, b);
@@ -200,7 +200,7 @@ TEST(LocalModel, SampleSurfacesCoversThePlanesEvenlyAndStaysOnThem) {
   // A slanted plane: the samples lie on it.
   LocalModel slanted(0.02, 10);
   const Eigen::Vector3f n = Eigen::Vector3f(0.0f, 0.5f, -1.0f).normalized();
-  slanted.Insert(PlanePatch(n), 0);
+  slanted.Insert(PlanePatch(n), Eigen::Isometry3d::Identity(), 0);
   slanted.SampleSurfaces(0, 0.002, 1, a);
   EXPECT_GT(a.size(), 5000u);
   for (const auto& p : a) EXPECT_NEAR(n.dot(p - Eigen::Vector3f(0.1f, 0.1f, 1.005f)), 0.0f, 1e-5f);

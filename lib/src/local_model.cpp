@@ -91,13 +91,15 @@ uint32_t LocalModel::FindOrAdd(uint64_t key) {
   return index;
 }
 
-void LocalModel::Insert(const PointMap& map_W, int frame, int stride) {
+void LocalModel::Insert(const PointMap& map_M, const Eigen::Isometry3d& T_W_M, int frame, int stride) {
   stride = std::max(1, stride);
-  for (int v = 0; v < map_W.height; v += stride) {
-    for (int u = 0; u < map_W.width; u += stride) {
-      const int i = v * map_W.width + u;
-      if (!map_W.Valid(i)) continue;
-      const Eigen::Vector3f& p = map_W.points[i];
+  const Eigen::Isometry3f T = T_W_M.cast<float>();
+  const Eigen::Matrix3f R = T.linear();
+  for (int v = 0; v < map_M.height; v += stride) {
+    for (int u = 0; u < map_M.width; u += stride) {
+      const int i = v * map_M.width + u;
+      if (!map_M.Valid(i)) continue;
+      const Eigen::Vector3f p = T * map_M.points[i];
       const uint64_t key = Pack(static_cast<int64_t>(std::floor(p.x() * inv_voxel_)),
                                 static_cast<int64_t>(std::floor(p.y() * inv_voxel_)),
                                 static_cast<int64_t>(std::floor(p.z() * inv_voxel_)));
@@ -110,7 +112,7 @@ void LocalModel::Insert(const PointMap& map_W, int frame, int stride) {
         count_[index] *= half;
       }
       sum_point_[index] += p;
-      sum_normal_[index] += map_W.normals[i];
+      sum_normal_[index] += R * map_M.normals[i];
       count_[index] += 1.0f;
       last_seen_[index] = frame;
     }

@@ -71,32 +71,61 @@ PointMap MakeLevel(const cv::Mat& depth_m, const Intrinsics& k, double max_jump)
   return map;
 }
 
+// Points and unit normals as six float arrays (x, y, z, nx, ny, nz): a loop
+// over them vectorises, and a pixel index gathers one float from each.
+struct PointColumns {
+  std::vector<float> px, py, pz, nx, ny, nz;
+  void Reserve(size_t n) {
+    for (auto* c : {&px, &py, &pz, &nx, &ny, &nz}) c->reserve(n);
+  }
+  void Push(const Eigen::Vector3f& p, const Eigen::Vector3f& n) {
+    px.push_back(p.x()), py.push_back(p.y()), pz.push_back(p.z());
+    nx.push_back(n.x()), ny.push_back(n.y()), nz.push_back(n.z());
+  }
+  void Resize(size_t n) {  // new entries are zero: invalid
+    for (auto* c : {&px, &py, &pz, &nx, &ny, &nz}) c->resize(n, 0.0f);
+  }
+};
+
+// Every pixel of a map (a zero normal still marks an invalid one).
+PointColumns Columns(const PointMap& map) {
+  PointColumns c;
+  c.Reserve(map.points.size());
+  for (size_t i = 0; i < map.points.size(); ++i) c.Push(map.points[i], map.normals[i]);
+  return c;
+}
+
 // The valid pixels of a source level, packed: the Gauss-Newton passes then
 // stream through contiguous memory. inv_sigma: 1 / (z / 1 m)^noise_exponent,
 // the inverse of the pixel's relative depth noise. Intensities only with a
-// photometric term.
+// photometric term. The geometric arrays are padded with zero points and
+// normals to a multiple of kChunk (Linearize takes that many at a time).
+constexpr int kChunk = 256;
 struct PackedSource {
-  std::vector<Eigen::Vector3f> points, normals;
+  int count = 0;  // valid pixels; the rest is padding
+  PointColumns points;
   std::vector<float> inv_sigma;
   std::vector<float> intensity;
 };
 
 PackedSource Pack(const PointMap& src, double noise_exponent, const IntensityMap* intensity) {
   PackedSource packed;
-  packed.points.reserve(src.points.size());
-  packed.normals.reserve(src.points.size());
+  packed.points.Reserve(src.points.size());
   packed.inv_sigma.reserve(src.points.size());
   const float exponent = static_cast<float>(noise_exponent);
   for (size_t i = 0; i < src.points.size(); ++i) {
     if (!src.Valid(static_cast<int>(i))) continue;
-    packed.points.push_back(src.points[i]);
-    packed.normals.push_back(src.normals[i]);
+    packed.points.Push(src.points[i], src.normals[i]);
     const float z = src.points[i].z();
     packed.inv_sigma.push_back(exponent == 0.0f   ? 1.0f
                                : exponent == 2.0f ? 1.0f / (z * z)
                                                   : std::pow(z, -exponent));
     if (intensity) packed.intensity.push_back(intensity->intensity[i]);
   }
+  packed.count = static_cast<int>(packed.inv_sigma.size());
+  const size_t padded = (packed.inv_sigma.size() + kChunk - 1) / kChunk * kChunk;
+  packed.points.Resize(padded);
+  packed.inv_sigma.resize(padded, 0.0f);
   return packed;
 }
 
@@ -155,50 +184,128 @@ class Accumulator {
 
 // One pass of projective association + point-to-plane linearisation at the
 // pose T_W_C. The increment is parameterised about the camera centre c:
-// p' = c + (I + [w]x)(p - c) + t, so J = [ (p - c) x n, n ]. An AVX2 clone
-// (picked at load time where the CPU has it) sums each 8-float row as one
-// vector; every sum is the same in both clones.
+// p' = c + (I + [w]x)(p - c) + t, so J = [ (p - c) x n, n ].
+//
+// Written for the vectoriser, in chunks of kChunk source points: one
+// branch-free loop computes each point's Jacobian row, residual and weight (a
+// rejected point gets weight 0), then 8 lanes of float sums (J^T W J upper
+// triangle, J^T W r, r^2, range, inliers) take the chunk 8 points at a time and
+// are added to double after it. The AVX2 clone (picked at load time where the
+// CPU has it) gathers 8 target pixels at once; both clones add in the same
+// order, so the sums are the same. The library is built with -fno-math-errno
+// and -fno-trapping-math (lib/CMakeLists.txt): without them sqrt and the
+// divisions keep the first loop scalar.
+constexpr int kTerms = 21 + 6 + 3;  // J^T W J (upper), J^T W r, r^2, range, inliers
+
 __attribute__((target_clones("avx2", "default")))
-NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const Eigen::Isometry3d& T_W_V,
-                          const Eigen::Isometry3d& T_W_C, const ProjectiveIcpConfig& config) {
+NormalEquations Linearize(const PackedSource& src, const PointMap& tgt, const PointColumns& tgt_columns,
+                          const Eigen::Isometry3d& T_W_V, const Eigen::Isometry3d& T_W_C,
+                          const ProjectiveIcpConfig& config) {
   const Eigen::Isometry3f T_WC = T_W_C.cast<float>();
   const Eigen::Isometry3f T_VC = (T_W_V.inverse() * T_W_C).cast<float>();
-  const Eigen::Matrix3f R_WC = T_WC.linear(), R_VC = T_VC.linear();
-  const Eigen::Vector3f t_WC = T_WC.translation(), t_VC = T_VC.translation();
+  const Eigen::Matrix3f R = T_WC.linear(), Rv = T_VC.linear();
+  const Eigen::Vector3f t = T_WC.translation(), tv = T_VC.translation();
   const float max_d2 = static_cast<float>(config.max_correspondence_m * config.max_correspondence_m);
   const float min_cos = static_cast<float>(std::cos(config.max_normal_angle_deg * M_PI / 180.0));
   const float huber = static_cast<float>(config.huber_m);
   const float tw = static_cast<float>(tgt.width), th = static_cast<float>(tgt.height);
-  Accumulator sums;
-  const int n_src = static_cast<int>(src.points.size());
-  for (int i = 0; i < n_src; ++i) {
-    const Eigen::Vector3f& p_C = src.points[i];
-    const Eigen::Vector3f p_V = R_VC * p_C + t_VC;
-    if (p_V.z() <= 0) continue;
-    const float uf = tgt.fx * p_V.x() / p_V.z() + tgt.cx + 0.5f;
-    const float vf = tgt.fy * p_V.y() / p_V.z() + tgt.cy + 0.5f;
-    if (!(uf >= 0 && vf >= 0 && uf < tw && vf < th)) continue;
-    const int j = static_cast<int>(vf) * tgt.width + static_cast<int>(uf);
-    if (!tgt.Valid(j)) continue;
-    const Eigen::Vector3f p_W = R_WC * p_C + t_WC;
-    const Eigen::Vector3f& q_W = tgt.points[j];
-    const Eigen::Vector3f& n_W = tgt.normals[j];
-    const Eigen::Vector3f d = p_W - q_W;
-    if (d.squaredNorm() > max_d2) continue;
-    if ((R_WC * src.normals[i]).dot(n_W) < min_cos) continue;
-    const float r = n_W.dot(d);
-    const Eigen::Vector3f pc = p_W - t_WC;
-    const Eigen::Vector3f jr = pc.cross(n_W);
-    // Huber on the residual in units of the depth noise at 1 m, weighted by
-    // its inverse variance (noise_exponent 0: plain Huber).
-    const float inv_sigma = src.inv_sigma[i];
-    const float abs_r = std::abs(r) * inv_sigma;
-    const float w = (abs_r <= huber ? 1.0f : huber / abs_r) * inv_sigma * inv_sigma;
-    const float J[8] = {jr.x(), jr.y(), jr.z(), n_W.x(), n_W.y(), n_W.z(), r, 0.0f};
-    sums.Add(J, w, r, pc.norm());
-  }
-  NormalEquations eq = sums.Finish();
+  const float fx = tgt.fx, fy = tgt.fy, cx = tgt.cx + 0.5f, cy = tgt.cy + 0.5f;
+  const int width = tgt.width;
+  const int n_src = src.count;
+  NormalEquations eq;
   eq.valid = n_src;
+  if (n_src == 0 || tgt.points.empty()) return eq;
+  const float* __restrict qpx = tgt_columns.px.data();
+  const float* __restrict qpy = tgt_columns.py.data();
+  const float* __restrict qpz = tgt_columns.pz.data();
+  const float* __restrict qnx = tgt_columns.nx.data();
+  const float* __restrict qny = tgt_columns.ny.data();
+  const float* __restrict qnz = tgt_columns.nz.data();
+  double sum[kTerms] = {};
+  alignas(32) float J[7][kChunk], w[kChunk], r2[kChunk], range[kChunk], inlier[kChunk];
+  for (int c0 = 0; c0 < n_src; c0 += kChunk) {
+    // Points past the end of the source are padding (Pack): masked out.
+    const int end = std::min(kChunk, n_src - c0);
+    const float* __restrict px = src.points.px.data() + c0;
+    const float* __restrict py = src.points.py.data() + c0;
+    const float* __restrict pz = src.points.pz.data() + c0;
+    const float* __restrict mx = src.points.nx.data() + c0;
+    const float* __restrict my = src.points.ny.data() + c0;
+    const float* __restrict mz = src.points.nz.data() + c0;
+    const float* __restrict inv_sigma = src.inv_sigma.data() + c0;
+    for (int k = 0; k < kChunk; ++k) {
+      const float x = px[k], y = py[k], z = pz[k];
+      // Project into the view the target was rendered from.
+      const float vx = Rv(0, 0) * x + Rv(0, 1) * y + Rv(0, 2) * z + tv.x();
+      const float vy = Rv(1, 0) * x + Rv(1, 1) * y + Rv(1, 2) * z + tv.y();
+      const float vz = Rv(2, 0) * x + Rv(2, 1) * y + Rv(2, 2) * z + tv.z();
+      // Divisions and conversions run for every lane (a conditional one
+      // could trap, which keeps the loop scalar); their operands are
+      // clamped or selected instead.
+      const float inv_z = 1.0f / std::max(vz, 1e-6f);
+      const float uf = fx * vx * inv_z + cx, vf = fy * vy * inv_z + cy;
+      bool ok = (k < end) & (vz > 0) & (uf >= 0) & (vf >= 0) & (uf < tw) & (vf < th);
+      // A rejected point reads a pixel inside the image (the clamp's argument
+      // order maps NaN to 0).
+      const int j = static_cast<int>(std::min(th - 1.0f, std::max(0.0f, vf))) * width +
+                    static_cast<int>(std::min(tw - 1.0f, std::max(0.0f, uf)));
+      const float qx = qpx[j], qy = qpy[j], qz = qpz[j];
+      const float nx = qnx[j], ny = qny[j], nz = qnz[j];
+      ok &= nx * nx + ny * ny + nz * nz > 0;  // a valid target pixel
+      // pc = p_W - c (c the camera centre), p_W = pc + t.
+      const float pcx = R(0, 0) * x + R(0, 1) * y + R(0, 2) * z;
+      const float pcy = R(1, 0) * x + R(1, 1) * y + R(1, 2) * z;
+      const float pcz = R(2, 0) * x + R(2, 1) * y + R(2, 2) * z;
+      const float dx = pcx + t.x() - qx, dy = pcy + t.y() - qy, dz = pcz + t.z() - qz;
+      ok &= dx * dx + dy * dy + dz * dz <= max_d2;
+      const float cos_angle = (R(0, 0) * mx[k] + R(0, 1) * my[k] + R(0, 2) * mz[k]) * nx +
+                              (R(1, 0) * mx[k] + R(1, 1) * my[k] + R(1, 2) * mz[k]) * ny +
+                              (R(2, 0) * mx[k] + R(2, 1) * my[k] + R(2, 2) * mz[k]) * nz;
+      ok &= cos_angle >= min_cos;
+      const float r = nx * dx + ny * dy + nz * dz;
+      // Huber on the residual in units of the depth noise at 1 m, weighted by
+      // its inverse variance (noise_exponent 0: plain Huber).
+      const float s = inv_sigma[k];
+      const float abs_r = std::abs(r) * s;
+      const float huber_w = huber / std::max(abs_r, huber);  // 1 inside the threshold
+      w[k] = ok ? huber_w * s * s : 0.0f;
+      J[0][k] = pcy * nz - pcz * ny;
+      J[1][k] = pcz * nx - pcx * nz;
+      J[2][k] = pcx * ny - pcy * nx;
+      J[3][k] = nx, J[4][k] = ny, J[5][k] = nz;
+      J[6][k] = r;
+      r2[k] = ok ? r * r : 0.0f;
+      range[k] = ok ? std::sqrt(pcx * pcx + pcy * pcy + pcz * pcz) : 0.0f;
+      inlier[k] = ok ? 1.0f : 0.0f;
+    }
+    alignas(32) float acc[kTerms][8] = {};
+    for (int k0 = 0; k0 < kChunk; k0 += 8) {
+      int term = 0;
+      for (int a = 0; a < 6; ++a) {
+        for (int b = a; b < 7; ++b, ++term) {
+          for (int l = 0; l < 8; ++l) acc[term][l] += w[k0 + l] * J[a][k0 + l] * J[b][k0 + l];
+        }
+      }
+      for (int l = 0; l < 8; ++l) {
+        acc[kTerms - 3][l] += r2[k0 + l], acc[kTerms - 2][l] += range[k0 + l], acc[kTerms - 1][l] += inlier[k0 + l];
+      }
+    }
+    for (int term = 0; term < kTerms; ++term) {
+      for (int l = 0; l < 8; ++l) sum[term] += acc[term][l];
+    }
+  }
+  int term = 0;
+  for (int a = 0; a < 6; ++a) {
+    for (int b = a; b < 7; ++b, ++term) {
+      if (b < 6) {
+        eq.A(a, b) = eq.A(b, a) = sum[term];
+      } else {
+        eq.b(a) = sum[term];
+      }
+    }
+  }
+  eq.sum_r2 = sum[kTerms - 3], eq.sum_range = sum[kTerms - 2];
+  eq.inliers = static_cast<int>(sum[kTerms - 1]);
   return eq;
 }
 
@@ -234,9 +341,9 @@ NormalEquations LinearizePhotometric(const PackedSource& src, const IntensityMap
   const float huber = static_cast<float>(config.huber_m);
   const int w = ref.width, h = ref.height;
   Accumulator sums;
-  const int n_src = static_cast<int>(src.points.size());
+  const int n_src = src.count;
   for (int i = 0; i < n_src; ++i) {
-    const Eigen::Vector3f& p_C = src.points[i];
+    const Eigen::Vector3f p_C(src.points.px[i], src.points.py[i], src.points.pz[i]);
     const Eigen::Vector3f p_R = R_RC * p_C + t_RC;
     if (p_R.z() <= 0) continue;
     const float inv_z = 1.0f / p_R.z();
@@ -418,9 +525,11 @@ ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyr
                      HasLevelLike(reference->points_R, l, source_C[l]);
   }
   std::vector<PackedSource> packed;
+  std::vector<PointColumns> target_columns;
   for (int level = 0; level < levels; ++level) {
     packed.push_back(Pack(source_C[level], config.noise_exponent,
                           photometric[level] ? &(*source_intensity)[level] : nullptr));
+    target_columns.push_back(Columns(target_W[level]));
   }
   // Both terms at one pose: the geometric figures and the summed system.
   struct Linearization {
@@ -429,7 +538,7 @@ ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyr
     Eigen::Matrix<double, 6, 1> b;
   };
   const auto linearize = [&](int level, const Eigen::Isometry3d& T) {
-    Linearization lin{Linearize(packed[level], target_W[level], T_W_V, T, config), {}, {}};
+    Linearization lin{Linearize(packed[level], target_W[level], target_columns[level], T_W_V, T, config), {}, {}};
     lin.A = lin.geometric.A, lin.b = lin.geometric.b;
     if (photometric[level]) {
       const NormalEquations p = LinearizePhotometric(packed[level], reference->intensity[level],
@@ -441,8 +550,10 @@ ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyr
   Eigen::Isometry3d T = init_T_W_C;
   bool finest_converged = false;
   // Coarse to fine (Newcombe et al. 2011, Sec. 3.5).
-  // The figures come from the finest level's last linearisation (the pose
-  // before its last, below-threshold update when converged).
+  // The figures come from the finest level's last linearisation: the pose
+  // before its last update, which is below min_update when converged and
+  // otherwise the last of a contracting series. Linearising the final pose
+  // again would cost a sixth of the registration.
   Linearization finest;
   bool have_finest = false;
   for (int level = levels - 1; level >= 0; --level) {
@@ -462,8 +573,8 @@ ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyr
       }
     }
   }
-  // Not converged: evaluate the final pose.
-  if (!finest_converged || !have_finest) finest = linearize(0, T);
+  // No iteration at the finest level (or it broke before solving): evaluate the final pose.
+  if (!have_finest) finest = linearize(0, T);
   const NormalEquations& eq = finest.geometric;
   NormalEquations both = eq;
   both.A = finest.A;

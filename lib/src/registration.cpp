@@ -366,16 +366,12 @@ struct Tracker::State {
       // Point-to-point samples its target from the model's voxel planes, which
       // needs voxels without gaps: at 160x120 a far ceiling is hit every 7 cm,
       // at 320x240 every 2-4 cm (two-frame test: 2.3 mm -> 0.50 mm).
-      PointPyramid level = BuildPointPyramid(filtered_m, filtered_k, 1);
-      TransformPyramid(T_W_C, level);
-      model.Insert(level[0], frame, 1);
+      model.Insert(BuildPointPyramid(filtered_m, filtered_k, 1)[0], T_W_C, frame, 1);
       return;
     }
-    PointPyramid level0(source_C.begin(), source_C.begin() + 1);
-    TransformPyramid(T_W_C, level0);
     // About 2 points per voxel and pixel row at 1 m are enough for the mean.
     const int stride = std::clamp(static_cast<int>(config.voxel_m * finest.fx / 2.5), 1, 4);
-    model.Insert(level0[0], frame, stride);
+    model.Insert(source_C[0], T_W_C, frame, stride);
   }
 };
 

@@ -28,9 +28,10 @@ class LocalModel {
   /// Voxels seen within the window before `frame`.
   size_t ActiveSize(int frame) const;
 
-  /// Adds the valid pixels of a point map (points and normals in W) seen at
-  /// `frame`; every `stride`-th pixel in u and v.
-  void Insert(const PointMap& map_W, int frame, int stride = 1);
+  /// Adds the valid pixels of a point map seen at `frame`, placed in W by
+  /// T_W_M (the map's frame M to W; identity when the map is in W); every
+  /// `stride`-th pixel in u and v.
+  void Insert(const PointMap& map_M, const Eigen::Isometry3d& T_W_M, int frame, int stride = 1);
 
   /// Forgets voxels last seen before frame - window_frames.
   void Prune(int frame);

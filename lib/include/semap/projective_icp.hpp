@@ -99,8 +99,8 @@ struct ProjectiveIcpResult {
   bool converged = false;    ///< the finest level's last update was below min_update
   int iterations = 0;        ///< Gauss-Newton steps over all levels
   int valid_source = 0;      ///< valid source pixels at level 0
-  // Figures of the final linearisation at level 0 (when converged, the pose
-  // before the last update, which was below min_update).
+  // Figures of the last linearisation at level 0: the pose before the last
+  // update (below min_update when converged).
   int inliers = 0;           ///< associated source pixels at level 0
   double inlier_ratio = 0;   ///< inliers / valid_source [-]
   double rmse_m = 0;         ///< point-to-plane RMSE of the inliers [m]
