@@ -109,8 +109,11 @@ TEST_P(EveryMethod, RecoversKnownMotionBetweenTwoSyntheticFrames) {
 // Noisy frames (1.5 mm at 1 m, growing as z^2; 2 % holes): weighting the
 // residuals by that noise model recovers the motion three times better than
 // treating every residual alike (measured 8.6 mm / 0.15 deg against 25.6 mm
-// / 0.44 deg: one noisy frame is a poor model; over a sequence the
-// synthetic walk reaches 1.9 mm ATE).
+// / 0.44 deg). Both errors come from the 4 m depth cut, not from the
+// one-frame model: the room's far walls cross 4 m, and a cut on noisy
+// readings keeps the ones that fell short, biased toward the camera. Frame
+// to frame the pair gives the same errors; with the cut at 8 m, 0.4 and
+// 0.25 mm; cutting after the depth filter instead, 0.3 and 1.4 mm.
 TEST(Tracker, NoiseWeightingRecoversTheMotionOfANoisyPairBetter) {
   Pair pair;
   pair.a = RenderDepth(FurnishedRoom(), pair.k, pair.T_W_A, 0.0015, 0.02, 7);
