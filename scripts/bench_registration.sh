@@ -17,6 +17,7 @@ mkdir -p "$work"
 seqs=()
 for s in redkitchen icl-livingroom princeton-box; do [ -d "$data/$s" ] && seqs+=("$data/$s"); done
 seqs+=("$work/synth-walk")
+with_gicp=()
 echo "| sequence | method | frames | ATE RMSE [cm] | RPE [cm/s] | RPE [deg/s] | registration [ms/frame] | whole run [frames/s] | failed |"
 echo "|---|---|---|---|---|---|---|---|---|"
 for seq in "${seqs[@]}"; do
@@ -24,6 +25,7 @@ for seq in "${seqs[@]}"; do
   for method in projective point-to-plane gicp point-to-point; do
     if [ "$method" != projective ] && [ $all = 0 ] && [ "$name" != princeton-box ]; then continue; fi
     out="$work/out-$name-$method"
+    [ "$method" = gicp ] && with_gicp+=("$name")
     echo "    semap map $seq --icp $method --out $out" >&2
     start=$(date +%s.%N)
     $semap map "$seq" --icp "$method" --out "$out" -q > /dev/null
@@ -41,4 +43,18 @@ print(f"| {name} | {method} | {f['associated']} | {100 * e['ate']['rmse_m']:.2f}
       f"{e['rpe']['rot_rmse_deg_per_s']:.2f} | {ms:.1f} | {f['associated'] / float(wall):.1f} | {f['failed_registration']} |")
 PY
   done
+done
+
+# The two estimates against each other (projective as --est, GICP as --gt):
+# when they agree more closely than either agrees with the reference, the
+# reference's own error is what separates their ATE.
+for name in "${with_gicp[@]}"; do
+  a="$work/out-$name-projective"; b="$work/out-$name-gicp"
+  $semap eval trajectory --est "$a/poses.txt" --gt "$b/poses.txt" --json "$work/$name-projective-vs-gicp.json" > /dev/null
+  python3 - "$name" "$work/$name-projective-vs-gicp.json" <<'PY'
+import json, sys
+e = json.load(open(sys.argv[2]))
+print(f"# {sys.argv[1]}: projective against GICP: ATE {100 * e['ate']['rmse_m']:.2f} cm, "
+      f"RPE {100 * e['rpe']['trans_rmse_m_per_s']:.2f} cm/s {e['rpe']['rot_rmse_deg_per_s']:.2f} deg/s")
+PY
 done
