@@ -69,6 +69,25 @@ TEST(ProjectiveIcp, RecoversKnownMotionBetweenTwoSyntheticFrames) {
   EXPECT_GT(r.conditioning, 0.01);
 }
 
+// A frame against itself at its own pose: every valid pixel associates with
+// itself (distance 0, the same normal), so the inliers are exactly the valid
+// pixels, none lost in the last, partial 256-point chunk and none added by
+// its padding; the RMSE is 0 and the pose stays.
+TEST(ProjectiveIcp, AFrameAgainstItselfAssociatesEveryValidPixel) {
+  const Intrinsics k;
+  const Eigen::Isometry3d T_W_A = CameraPose({0.0, 0.0, -0.5}, 0.2);
+  const PointPyramid source = Pyramid(RenderDepth(FurnishedRoom(), k, T_W_A, 0.0015, 0.02, 3), k, true);
+  PointPyramid target = source;
+  TransformPyramid(T_W_A, target);
+  const ProjectiveIcpResult r = AlignProjective(source, target, T_W_A, T_W_A);
+  EXPECT_EQ(r.valid_source, source[0].CountValid());
+  EXPECT_NE(r.valid_source % 256, 0);  // so the last chunk is padded
+  EXPECT_EQ(r.inliers, r.valid_source);
+  EXPECT_LT(r.rmse_m, 1e-6);
+  EXPECT_LT(TranslationError(r.T_W_C, T_W_A), 1e-6);
+  EXPECT_LT(RotationErrorDeg(r.T_W_C, T_W_A), 1e-4);
+}
+
 TEST(ProjectiveIcp, RecoversMotionOfNoisyPairWithTheFilter) {
   const Intrinsics k;
   const auto scene = FurnishedRoom();

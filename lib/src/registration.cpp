@@ -355,7 +355,7 @@ struct Tracker::State {
 
   // filtered_m: the filtered depth, of filtered_k (used by point-to-point
   // only). The frame becomes the photometric reference when it has an image.
-  void Integrate(PointPyramid& source_C, const cv::Mat& filtered_m, const Eigen::Isometry3d& T_W_C,
+  void Integrate(const PointPyramid& source_C, const cv::Mat& filtered_m, const Eigen::Isometry3d& T_W_C,
                  IntensityPyramid& intensity) {
     if (!intensity.empty()) {
       reference.intensity = std::move(intensity);
