@@ -137,16 +137,24 @@ void LocalModel::Prune(int frame) {
   Rehash(slots);
 }
 
+bool LocalModel::Surface(uint32_t i, int frame, Eigen::Vector3f& mean_W, Eigen::Vector3f& normal_W) const {
+  if (!Active(i, frame) || !Planar(i)) return false;
+  const float norm = sum_normal_[i].norm();
+  if (!(norm > 0)) return false;
+  mean_W = sum_point_[i] / count_[i];
+  normal_W = sum_normal_[i] / norm;
+  return true;
+}
+
 void LocalModel::Export(int frame, std::vector<Eigen::Vector3f>& points_W,
                         std::vector<Eigen::Vector3f>& normals_W) const {
   points_W.clear();
   normals_W.clear();
+  Eigen::Vector3f mean, n;
   for (uint32_t i = 0; i < count_.size(); ++i) {
-    if (!Active(i, frame) || !Planar(i)) continue;
-    const float norm = sum_normal_[i].norm();
-    if (!(norm > 0)) continue;
-    points_W.push_back(sum_point_[i] / count_[i]);
-    normals_W.push_back(sum_normal_[i] / norm);
+    if (!Surface(i, frame, mean, n)) continue;
+    points_W.push_back(mean);
+    normals_W.push_back(n);
   }
 }
 
@@ -165,12 +173,9 @@ void LocalModel::SampleSurfaces(int frame, double spacing_m, uint32_t seed,
   const float cell = 2 * half_square / static_cast<float>(g);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  Eigen::Vector3f mean, n;
   for (uint32_t i = 0; i < count_.size(); ++i) {
-    if (!Active(i, frame) || !Planar(i)) continue;
-    const float norm = sum_normal_[i].norm();
-    if (!(norm > 0)) continue;
-    const Eigen::Vector3f n = sum_normal_[i] / norm;
-    const Eigen::Vector3f mean = sum_point_[i] / count_[i];
+    if (!Surface(i, frame, mean, n)) continue;
     const Eigen::Vector3f centre = (Unpack(key_[i]).cast<float>() + Eigen::Vector3f::Constant(0.5f)) * voxel;
     const Eigen::Vector3f origin = centre - n * n.dot(centre - mean);  // centre projected onto the plane
     const Eigen::Vector3f t1 = n.unitOrthogonal(), t2 = n.cross(t1);

@@ -140,7 +140,7 @@ struct NormalEquations {
 };
 
 // Sums of w J [J^T r] (6 x 7, padded to 8 columns so each row is two 4-float
-// vectors), of r^2 and of the range: in float over chunks of 256 residuals,
+// vectors), of r^2 and of the range: in float over chunks of kChunk residuals,
 // added to double after each chunk (double sums were a third of the
 // registration time). Inline, so each clone of its caller vectorises it.
 class Accumulator {
@@ -174,7 +174,6 @@ class Accumulator {
     chunk_r2_ = chunk_range_ = 0.0f;
     in_chunk_ = 0;
   }
-  static constexpr int kChunk = 256;
   alignas(32) float chunk_[6][8] = {};
   float chunk_r2_ = 0.0f, chunk_range_ = 0.0f;
   double sum_[6][8] = {};

@@ -56,6 +56,8 @@ class LocalModel {
   bool Active(uint32_t index, int frame) const { return last_seen_[index] >= frame - window_; }
   /// |mean of the voxel's unit normals| >= kMinNormalAgreement.
   bool Planar(uint32_t index) const;
+  /// An active, planar voxel's mean point and unit normal; false for any other.
+  bool Surface(uint32_t index, int frame, Eigen::Vector3f& mean_W, Eigen::Vector3f& normal_W) const;
   static constexpr float kMinNormalAgreement = 0.9f;
   uint32_t FindOrAdd(uint64_t key);
   void Rehash(size_t slots);
