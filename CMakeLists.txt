@@ -25,10 +25,27 @@ find_package(Boost 1.70 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
+# libFuzzer targets (scripts/fuzz.sh): -DSEMAP_FUZZ=ON with clang instruments
+# the library and apps for coverage, ASan and UBSan (every finding fatal) and
+# builds one fuzzer per input parser in tests/fuzz/. OFF: no change.
+option(SEMAP_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(SEMAP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SEMAP_FUZZ needs clang: CC=clang CXX=clang++ cmake -DSEMAP_FUZZ=ON ...")
+  endif()
+  set(SEMAP_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=fuzzer-no-link ${SEMAP_FUZZ_SANITIZERS})
+  add_link_options(${SEMAP_FUZZ_SANITIZERS})
+endif()
+
 add_subdirectory(lib)
 add_subdirectory(apps)
 
 if(SEMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(SEMAP_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
