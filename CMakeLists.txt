@@ -24,6 +24,7 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search octree registr
 find_package(Boost 1.70 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
 
 # libFuzzer targets (scripts/fuzz.sh): -DSEMAP_FUZZ=ON with clang instruments
 # the library and apps for coverage, ASan and UBSan (every finding fatal) and

@@ -18,7 +18,7 @@ target_link_libraries(semap_core
   PUBLIC Eigen3::Eigen opencv_core pcl_common
   PRIVATE opencv_imgproc opencv_imgcodecs pcl_kdtree pcl_search pcl_octree
           pcl_registration pcl_features pcl_filters
-          nlohmann_json::nlohmann_json Threads::Threads)
+          nlohmann_json::nlohmann_json Threads::Threads ZLIB::ZLIB)
 # pcl_common's interface does not carry PCL's include dirs on Debian; add them
 # to the target (not globally).
 target_include_directories(semap_core SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})

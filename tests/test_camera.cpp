@@ -15,13 +15,28 @@ std::string WriteTemp(const std::string& name, const std::string& text) {
   return path.string();
 }
 
-TEST(Camera, LoadsYamlAndKeepsDefaults) {
-  const auto path = WriteTemp("camera.yaml", "# test\nfx: 600\nfy: 601.5\ncx: 320\ncy: 240\ndepth_scale: 1000\n");
-  const Intrinsics k = LoadIntrinsics(path);
+// Every key is given, or a preset named in the file fills the rest: a
+// missing key never silently takes a default.
+TEST(Camera, LoadsYamlAndNamesThePresetThatFillsMissingKeys) {
+  const std::string keys = "# test\nfx: 600\nfy: 601.5\ncx: 320\ncy: 240\ndepth_scale: 1000\n";
+  try {
+    LoadIntrinsics(WriteTemp("camera_partial.yaml", keys));
+    FAIL() << "a camera.yaml without width and height was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("gives no width, height"), std::string::npos) << e.what();
+  }
+  std::string filled;
+  const Intrinsics k = LoadIntrinsics(WriteTemp("camera.yaml", keys + "preset: fr1\n"), &filled);
   EXPECT_DOUBLE_EQ(k.fx, 600.0);
   EXPECT_DOUBLE_EQ(k.fy, 601.5);
   EXPECT_EQ(k.width, 640);
   EXPECT_DOUBLE_EQ(k.depth_scale, 1000.0);
+  EXPECT_EQ(filled, "width, height from preset fr1");
+  const Intrinsics all = LoadIntrinsics(WriteTemp("camera_all.yaml", "\xEF\xBB\xBF" + keys + "width: 640\nheight: 480\n"), &filled);
+  EXPECT_EQ(all.width, 640);
+  EXPECT_EQ(filled, "");
+  EXPECT_THROW(LoadIntrinsics(WriteTemp("camera_fx.yaml", "fx: 1e-300\nfy: 1\ncx: 1\ncy: 1\nwidth: 2\nheight: 2\ndepth_scale: 1\n")),
+               InputError);
 }
 
 TEST(Camera, RejectsUnknownKeyWithLine) {

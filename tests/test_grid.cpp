@@ -103,6 +103,31 @@ void Occupy(OccupancyGrid& grid, int x, int y) {
   grid.cells[static_cast<size_t>(y) * grid.width + x] = OccupancyGrid::kOccupied;
 }
 
+// The 2D walk is clipped to the grid: a start far away or a huge range costs
+// no more than the grid's size and finds what it found before.
+TEST(Grid, CastBeam2DIsBoundedByTheGrid) {
+  OccupancyGrid grid = EmptyGrid(10, 10);
+  Occupy(grid, 5, 2);
+  Cells visited;
+  const auto hit = CastBeam2D(grid, {-1e7, 0.25}, 0.0, 1e12, &visited);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_EQ(*hit, GridCell(5, 2));
+  EXPECT_EQ(visited, (Cells{{0, 2}, {1, 2}, {2, 2}, {3, 2}, {4, 2}, {5, 2}}));
+  EXPECT_FALSE(CastBeam2D(grid, {0.05, 1e7}, 0.0, 1e12).has_value());  // misses the grid
+}
+
+TEST(Grid, TooManyCellsIsAUsageErrorBeforeAllocating) {
+  GridConfig config;
+  config.resolution_m = 1e-6;
+  try {
+    BuildOccupancyGrid({{0, 0, 0.5f}, {3, 2, 0.5f}}, config);
+    FAIL() << "a 3e12-cell grid was accepted";
+  } catch (const UsageError& e) {
+    EXPECT_EQ(e.field(), "--resolution");
+    EXPECT_NE(std::string(e.what()).find("raise --resolution to at least"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Grid, CastBeam2DReturnsFirstOccupiedCell) {
   OccupancyGrid grid = EmptyGrid(10, 10);
   Occupy(grid, 5, 2);

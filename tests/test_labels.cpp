@@ -121,10 +121,23 @@ TEST(LabelsCsv, MatchToFrames) {
   }
 }
 
-TEST(FileNameOf, SafeNames) {
+TEST(FileNameOf, SafeReadableNames) {
   EXPECT_EQ(FileNameOf("file cabinet"), "file_cabinet");
   EXPECT_EQ(FileNameOf("a/b"), "a_b");
-  EXPECT_EQ(FileNameOf(".."), "_..");
+  EXPECT_EQ(FileNameOf(".."), "_.");
+  EXPECT_EQ(FileNameOf("../../evil"), "_._.._evil");
+  EXPECT_EQ(FileNameOf("\xD0\xBA\xD0\xBE\xD1\x82"), "\xD0\xBA\xD0\xBE\xD1\x82");  // "кот" stays readable
+  EXPECT_EQ(FileNameOf("bad\xFF\xD0"), "bad__");                                   // invalid UTF-8
+  EXPECT_EQ(FileNameOf(""), "label");
+  EXPECT_EQ(FileNameOf(std::string(300, 'x')).size(), 100u);
+}
+
+TEST(FileNameOf, DifferentLabelsGetDifferentFiles) {
+  const std::vector<std::string> names =
+      LabelFileNames({"a/b", "a b", "a_b-2", "Chair", "chair", "\xD0\xBA\xD0\xBE\xD1\x82", "\xD0\xBF\xD1\x91\xD1\x81", ".hidden"});
+  EXPECT_EQ(names, (std::vector<std::string>{"a_b", "a_b-2", "a_b-2-2", "Chair", "chair-2", "\xD0\xBA\xD0\xBE\xD1\x82",
+                                             "\xD0\xBF\xD1\x91\xD1\x81", "_hidden"}));
+  EXPECT_EQ(LabelFileNames({}).size(), 0u);
 }
 
 }  // namespace

@@ -81,7 +81,9 @@ PostsConfig OneBeam() {
 TEST(Posts, PostFitsIn32Bytes) { EXPECT_LE(sizeof(Post), 32u); }
 
 TEST(Posts, CastBeamVisitsEveryVoxelInOrder) {
-  const VoxelMap empty(0.1);
+  // Two voxels off the beam span the map's extent over the whole walk.
+  VoxelMap empty(0.1);
+  empty.Insert(Points({{-0.05f, -0.05f, 0.05f}, {0.45f, 0.35f, 0.05f}}));
   std::vector<VoxelKey> visited;
   // Direction (1, 0.5, 0): x boundaries at s = .05, .15, .25, .35, y at .1, .3
   // (s = parameter of the unnormalized direction); 0.34 m of ray is s = 0.304.
@@ -97,7 +99,7 @@ TEST(Posts, CastBeamVisitsEveryVoxelInOrder) {
 
 TEST(Posts, CastBeamStopsAtFirstOccupiedVoxel) {
   VoxelMap map(0.1);
-  map.Insert(Points({{0.05f, 0.05f, 1.05f}, {0.05f, 0.05f, 1.55f}}));
+  map.Insert(Points({{0.05f, 0.05f, 1.05f}, {0.05f, 0.05f, 1.55f}, {0.55f, 0.05f, 0.05f}}));
   std::vector<VoxelKey> visited;
   const int64_t hit = CastBeam(map, {0.05, 0.05, 0.0}, {0, 0, 2.0}, 8.0, &visited);
   ASSERT_GE(hit, 0);
@@ -105,6 +107,25 @@ TEST(Posts, CastBeamStopsAtFirstOccupiedVoxel) {
   EXPECT_EQ(visited.size(), 11u);  // voxels z = 0 .. 10
   EXPECT_EQ(CastBeam(map, {0.05, 0.05, 0.0}, {0, 0, 1}, 0.99, nullptr), -1);  // out of range
   EXPECT_EQ(CastBeam(map, {0.05, 0.05, 0.0}, {0, 0, 0}, 8.0, nullptr), -1);   // no direction
+}
+
+// The walk is clipped to the map's extent: a camera far away or a huge range
+// costs no more steps than the extent, and hits what it hit before.
+TEST(Posts, CastBeamIsBoundedByTheMapsExtent) {
+  VoxelMap map(0.01);
+  map.Insert(Points({{0.005f, 0.005f, 2.005f}, {1.0f, 1.0f, 1.0f}}));
+  std::vector<VoxelKey> visited;
+  const int64_t near = CastBeam(map, {0.005, 0.005, 0.0}, {0, 0, 1}, 8.0, &visited);
+  ASSERT_GE(near, 0);
+  EXPECT_EQ(map.Key(static_cast<uint32_t>(near)), VoxelKey(0, 0, 200));
+  EXPECT_EQ(visited.size(), 101u);  // z = 100 .. 200: the extent starts at z = 1 m
+  visited.clear();
+  EXPECT_EQ(CastBeam(map, {0.005, 0.005, -1e8}, {0, 0, 1}, 1e9, &visited), near);
+  EXPECT_LE(visited.size(), 300u);
+  visited.clear();
+  EXPECT_EQ(CastBeam(map, {1e8, 1e8, 1e8}, {1, 0, 0}, 1e5, &visited), -1);  // misses the extent
+  EXPECT_TRUE(visited.empty());
+  EXPECT_EQ(CastBeam(VoxelMap(0.01), {0, 0, 0}, {0, 0, 1}, 8.0, nullptr), -1);  // empty map
 }
 
 TEST(Posts, BeamPixelsCentreAndGrid) {

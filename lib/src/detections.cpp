@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "semap/error.hpp"
+#include "semap/text.hpp"
 
 namespace semap {
 namespace {
@@ -51,8 +52,7 @@ float ParseScore(const std::string& text, const std::string& what, const std::st
 }  // namespace
 
 std::vector<DetectionRow> ReadDetections(const std::string& path, const Intrinsics& intrinsics) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open detections file");
+  std::ifstream in = OpenText(path, "detections file");
   std::string text;
   int line_no = 0;
   bool header_seen = false;

@@ -8,6 +8,7 @@
 
 #include "semap/atomic_file.hpp"
 #include "semap/error.hpp"
+#include "semap/text.hpp"
 
 namespace semap {
 
@@ -254,6 +255,7 @@ void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
   cloud.clear();
   const bool ply = EndsWith(path, ".ply");
   if (!ply && !EndsWith(path, ".pcd")) throw InputError(path, "unknown point cloud format (expected .pcd or .ply)");
+  RequireRegularFile(path, "point cloud");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open point cloud");
   const CloudHeader h = ReadHeader(in, path, ply);

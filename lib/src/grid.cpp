@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -12,6 +13,7 @@
 
 #include "semap/atomic_file.hpp"
 #include "semap/error.hpp"
+#include "semap/text.hpp"
 #include "semap/map_output.hpp"
 
 namespace semap {
@@ -115,8 +117,18 @@ OccupancyGrid BuildOccupancyGrid(const std::vector<Eigen::Vector3f>& points_W, c
   const double r = config.resolution_m;
   const Eigen::Vector2d lo_cell = (lo / r).array().floor(), hi_cell = (hi / r).array().floor();
   grid.origin_m = (lo_cell - Eigen::Vector2d::Constant(config.padding_cells)) * r;
-  grid.width = static_cast<int>(hi_cell.x() - lo_cell.x()) + 1 + 2 * config.padding_cells;
-  grid.height = static_cast<int>(hi_cell.y() - lo_cell.y()) + 1 + 2 * config.padding_cells;
+  const Eigen::Vector2d cells = hi_cell - lo_cell + Eigen::Vector2d::Constant(1 + 2 * config.padding_cells);
+  if (!(cells.x() * cells.y() <= kMaxGridCells)) {
+    char text[240];
+    std::snprintf(text, sizeof text,
+                  "the map's %.1f x %.1f m extent at %g m per cell makes %.3g cells; at most %.0f M are allowed: "
+                  "raise --resolution to at least %.3g m",
+                  hi.x() - lo.x(), hi.y() - lo.y(), r, cells.x() * cells.y(), kMaxGridCells / 1e6,
+                  r * std::sqrt(cells.x() * cells.y() / kMaxGridCells) * 1.01);
+    throw UsageError("--resolution", text);
+  }
+  grid.width = static_cast<int>(cells.x());
+  grid.height = static_cast<int>(cells.y());
   grid.cells.assign(static_cast<size_t>(grid.width) * grid.height, OccupancyGrid::kUnknown);
   for (const auto& p : points_W) {
     if (!p.allFinite() || p.z() > config.z_max_m) continue;
@@ -151,8 +163,7 @@ void SaveMapServer(const std::string& pgm_path, const std::string& yaml_path, co
 }
 
 OccupancyGrid LoadMapServer(const std::string& yaml_path) {
-  std::ifstream in(yaml_path);
-  if (!in) throw InputError(yaml_path, "cannot open map yaml");
+  std::ifstream in = OpenText(yaml_path, "map yaml");
   std::string line, image_name;
   double resolution = 0, occupied_thresh = 0.65, free_thresh = 0.196;
   int negate = 0;
@@ -269,9 +280,25 @@ std::vector<GridCell> FixedStepCells(const Eigen::Vector2d& start, double headin
 
 std::optional<GridCell> CastBeam2D(const OccupancyGrid& grid, const Eigen::Vector2d& start_W, double heading_rad,
                                    double max_range_m, std::vector<GridCell>* visited) {
-  const Eigen::Vector2d start = grid.ToGrid(start_W);
-  const Eigen::Vector2d end =
+  Eigen::Vector2d start = grid.ToGrid(start_W);
+  Eigen::Vector2d end =
       start + (max_range_m / grid.resolution_m) * Eigen::Vector2d(std::cos(heading_rad), std::sin(heading_rad));
+  // Clipped to the grid (Liang-Barsky): no cell outside it is occupied, and
+  // the walk stays bounded by the grid's size whatever the range or start.
+  const Eigen::Vector2d d = end - start, size(grid.width, grid.height);
+  double t0 = 0.0, t1 = 1.0;
+  for (int a = 0; a < 2; ++a) {
+    if (d[a] == 0.0) {
+      if (!(start[a] >= 0.0 && start[a] < size[a])) return std::nullopt;
+      continue;
+    }
+    const double ta = -start[a] / d[a], tb = (size[a] - start[a]) / d[a];
+    t0 = std::max(t0, std::min(ta, tb));
+    t1 = std::min(t1, std::max(ta, tb));
+  }
+  if (!(t0 <= t1)) return std::nullopt;
+  end = start + t1 * d;
+  start = start + t0 * d;
   for (const GridCell& c : BeamCells(start, end)) {
     if (visited) visited->push_back(c);
     if (grid.Occupied(c)) return c;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <unordered_map>
 
 #include "semap/error.hpp"
+#include "semap/text.hpp"
 
 namespace semap {
 
@@ -62,8 +64,7 @@ bool ParseDouble(const std::string& text, double& value) {
 }  // namespace
 
 LabelTable ReadLabelsCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open labels file");
+  std::ifstream in = OpenText(path, "labels file");
   LabelTable table;
   std::string line;
   int line_no = 0;
@@ -221,14 +222,48 @@ Preselection Preselect(const LabelTable& table, const PreselectConfig& config) {
   return result;
 }
 
+namespace {
+
+std::string AsciiLower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+constexpr size_t kMaxFileNameBytes = 100;
+
+}  // namespace
+
 std::string FileNameOf(const std::string& label) {
   std::string out;
-  for (char c : label) {
-    const bool safe = std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' || c == '_';
-    out += safe ? c : '_';
+  for (size_t i = 0; i < label.size() && out.size() < kMaxFileNameBytes;) {
+    const char c = label[i];
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' || c == '_') {
+      out += c;
+      ++i;
+    } else if (const size_t n = Utf8CharLength(label, i); n > 0) {
+      if (out.size() + n > kMaxFileNameBytes) break;
+      out += label.substr(i, n);
+      i += n;
+    } else {
+      out += '_';
+      ++i;
+    }
   }
-  if (out.empty() || out == "." || out == "..") out = "_" + out;
+  if (out.empty()) out = "label";
+  if (out[0] == '.') out[0] = '_';
   return out;
+}
+
+std::vector<std::string> LabelFileNames(const std::vector<std::string>& labels) {
+  std::vector<std::string> names;
+  std::set<std::string> used;  // lower case: case-insensitive file systems
+  for (const std::string& label : labels) {
+    const std::string base = FileNameOf(label);
+    std::string name = base;
+    for (int k = 2; !used.insert(AsciiLower(name)).second; ++k) name = base + "-" + std::to_string(k);
+    names.push_back(name);
+  }
+  return names;
 }
 
 }  // namespace semap

@@ -25,7 +25,7 @@ namespace {
 nlohmann::json Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
 
 std::string Csv(const std::string& field) {
-  if (field.find_first_of(",\"") == std::string::npos) return field;
+  if (field.find_first_of(",\"\r") == std::string::npos) return field;
   std::string quoted = "\"";
   for (char c : field) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
   return quoted + "\"";
@@ -43,13 +43,17 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
   std::string classes;
 
   const std::vector<std::string>& names = mapper.label_names();
+  const std::vector<std::string> files = LabelFileNames(names);
+  std::string index = "index,label,file,points\n";
   const bool hysteresis = config.method == MapMethod::kHysteresis;
   for (int l = 0; l < static_cast<int>(names.size()); ++l) {
     const std::string& name = names[l];
+    const std::string file = "labels/" + files[l] + ".pcd";
     const ColorCloud cloud = clouds.Extract(l, map);
-    SavePcd(out.Path("labels/" + FileNameOf(name) + ".pcd"), cloud);
-    SavePly(out.Path("labels/" + FileNameOf(name) + ".ply"), cloud);
+    SavePcd(out.Path(file), cloud);
+    SavePly(out.Path("labels/" + files[l] + ".ply"), cloud);
     classes += name + "\n";
+    index += std::to_string(l) + "," + Csv(name) + "," + Csv(file) + "," + std::to_string(cloud.size()) + "\n";
 
     const auto color = PaletteColor(l);
     Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
@@ -63,7 +67,7 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
       q.label = static_cast<uint32_t>(l);
       merged.push_back(q);
     }
-    nlohmann::json entry = {{"label", name}, {"file", "labels/" + FileNameOf(name) + ".pcd"}, {"points", cloud.size()}};
+    nlohmann::json entry = {{"label", name}, {"file", file}, {"points", cloud.size()}};
     if (hysteresis) {
       const LabelStats& stats = mapper.label_stats()[l];
       entry["frames_added"] = stats.frames_added;
@@ -79,6 +83,7 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
   SavePcd(out.Path("map.pcd"), merged);
   SavePly(out.Path("map.ply"), merged);
   WriteTextAtomic(out.Path("classes.txt"), classes);
+  WriteTextAtomic(out.Path("labels/index.csv"), index);
   WriteTumTrajectory(out.Path("poses.txt"), result.poses);
 
   if (hysteresis) {
@@ -126,6 +131,9 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
                        {"failed_registration", result.frames_failed_registration},
                        {"skipped_failed_registration", result.frames_skipped_failed},
                        {"color_without_depth", result.unmatched_color}};
+  const Intrinsics& k = result.intrinsics;
+  summary["camera"] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width},
+                       {"height", k.height}, {"depth_scale", k.depth_scale}, {"source", result.intrinsics_source}};
   summary["poses"] = {{"source", poses.source}, {"init_poses", poses.init_poses},
                       {"on_icp_failure", poses.integrate_failed ? "integrate" : "skip"}};
   if (poses.source == "icp") summary["poses"]["icp"] = ToString(poses.registration.method);

@@ -6,6 +6,7 @@
 #include <unordered_set>
 
 #include "semap/error.hpp"
+#include "semap/text.hpp"
 
 namespace semap {
 
@@ -128,8 +129,7 @@ SemanticScores EvaluateSemantic(const pcl::PointCloud<pcl::PointXYZL>& pred,
 }
 
 std::vector<std::string> ReadClassList(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open class list");
+  std::ifstream in = OpenText(path, "class list");
   std::vector<std::string> names;
   std::string line;
   while (std::getline(in, line)) {

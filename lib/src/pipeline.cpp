@@ -1,6 +1,8 @@
 #include "semap/pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 
 #include "semap/error.hpp"
 #include "semap/async_stage.hpp"
@@ -153,11 +155,38 @@ Trajectory GivenTrajectory(const Sequence& sequence, const PoseConfig& poses) {
     if (!sequence.groundtruth) {
       throw InputError(sequence.dir + "/groundtruth.txt", "missing (needed by --poses groundtruth)");
     }
+    if (sequence.groundtruth->empty()) {
+      throw InputError(sequence.dir + "/groundtruth.txt", "has no poses (needed by --poses groundtruth)");
+    }
     return *sequence.groundtruth;
   }
   Trajectory trajectory = ReadTumTrajectory(poses.source);
   if (trajectory.empty()) throw InputError(poses.source, "trajectory has no poses");
   return trajectory;
+}
+
+/// An empty result is not a success: throws InputError with the reason when
+/// no frame was integrated or the map holds no voxel.
+void CheckSomethingWasMapped(const Sequence& sequence, const MapConfig& config, const MapResult& result,
+                             const VoxelMap& map) {
+  if (result.frames_integrated == 0) {
+    std::string reason = "no frame was integrated";
+    if (result.frames_skipped_failed > 0) {
+      const auto failed = std::find_if(result.registration.begin(), result.registration.end(),
+                                       [](const FrameRegistration& r) { return !r.failure.empty(); });
+      reason += ": registration failed on all " + std::to_string(result.frames_skipped_failed) + " frames" +
+                (failed != result.registration.end() ? " (first: " + failed->failure + ")" : "") +
+                "; try --poses groundtruth or a TUM file, or --on-icp-failure integrate";
+    }
+    throw InputError(sequence.dir, reason);
+  }
+  if (map.empty()) {
+    char range[96];
+    std::snprintf(range, sizeof range, "%g to %g m", config.cloud.min_depth_m, config.cloud.max_depth_m);
+    throw InputError(sequence.dir, "the map is empty: none of the " + std::to_string(result.frames_integrated) +
+                                       " integrated frames has a depth reading from " + range +
+                                       " (all-zero depth, or a wrong depth_scale?)");
+  }
 }
 
 }  // namespace
@@ -169,6 +198,8 @@ MapResult MapSequence(const Sequence& sequence, const MapInputs& inputs, const P
   if (poses.source == "icp") Validate(poses.registration);
   const auto run_start = Clock::now();
   MapResult result;
+  result.intrinsics = sequence.intrinsics;
+  result.intrinsics_source = sequence.intrinsics_source;
   result.frames_total = static_cast<int>(sequence.frames.size());
   result.unmatched_color = sequence.unmatched_color;
   std::vector<double> frame_times;
@@ -273,6 +304,7 @@ MapResult MapSequence(const Sequence& sequence, const MapInputs& inputs, const P
     }
     if (progress) progress(n + 1, total);
   }
+  CheckSomethingWasMapped(sequence, config, result, mapper->map());
   const auto finish_start = Clock::now();
   mapper->Finish();
   result.finish_ms = MsSince(finish_start);

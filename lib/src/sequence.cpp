@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "semap/error.hpp"
+#include "semap/text.hpp"
 
 namespace semap {
 
@@ -24,15 +25,27 @@ std::string Join(const std::string& dir, const std::string& path) {
   return fs::path(path).is_absolute() ? path : (fs::path(dir) / path).string();
 }
 
-Intrinsics ResolveIntrinsics(const std::string& dir, const SequenceOptions& options,
-                             const Intrinsics& layout_default) {
+/// The intrinsics of a sequence and where they come from: the caller's,
+/// camera.yaml, or the layout's default when there is no camera.yaml.
+void ResolveIntrinsics(const std::string& dir, const SequenceOptions& options, const Intrinsics& layout_default,
+                       const std::string& layout_name, Sequence& seq) {
   if (options.intrinsics) {
     Validate(*options.intrinsics);
-    return *options.intrinsics;
+    seq.intrinsics = *options.intrinsics;
+    seq.intrinsics_source = options.intrinsics_source;
+    return;
   }
   const std::string yaml = (fs::path(dir) / "camera.yaml").string();
-  if (fs::exists(yaml)) return LoadIntrinsics(yaml, layout_default);
-  return layout_default;
+  if (fs::exists(yaml)) {
+    std::string filled;
+    seq.intrinsics = LoadIntrinsics(yaml, &filled);
+    seq.intrinsics_source = filled.empty() ? "camera.yaml" : "camera.yaml (" + filled + ")";
+    seq.intrinsics_defaulted = !filled.empty();
+    return;
+  }
+  seq.intrinsics = layout_default;
+  seq.intrinsics_source = "the " + layout_name + " default (no camera.yaml)";
+  seq.intrinsics_defaulted = true;
 }
 
 /// Reads a 4x4 camera-to-world matrix (7-Scenes .pose.txt, 4 lines of 4).
@@ -58,6 +71,8 @@ Eigen::Isometry3d ReadMatrix(std::istream& in, const std::string& path, int& lin
   if (R.determinant() < 0) throw InputError(path, line_no, "pose matrix is not a rotation");
   T.linear() = R;
   T.translation() = m.block<3, 1>(0, 3);
+  const std::string implausible = ImplausiblePosition(T.translation());
+  if (!implausible.empty()) throw InputError(path, line_no, implausible);
   return T;
 }
 
@@ -79,7 +94,7 @@ Sequence OpenSevenScenes(const std::string& dir, const SequenceOptions& options)
   seq.dir = dir;
   seq.layout = SequenceLayout::kSevenScenes;
   // 7-Scenes: Kinect v1 depth camera, depth in mm (65535 = no reading).
-  seq.intrinsics = ResolveIntrinsics(dir, options, Intrinsics{585, 585, 320, 240, 640, 480, 1000});
+  ResolveIntrinsics(dir, options, Intrinsics{585, 585, 320, 240, 640, 480, 1000}, "7-Scenes layout", seq);
   const auto colors = SortedFiles(dir, std::regex(R"(frame-\d+\.color\.(png|jpg))"));
   Trajectory gt;
   for (const auto& color : colors) {
@@ -96,7 +111,7 @@ Sequence OpenSevenScenes(const std::string& dir, const SequenceOptions& options)
     }
     const std::string pose_path = (fs::path(dir) / (stem + ".pose.txt")).string();
     if (fs::exists(pose_path)) {
-      std::ifstream in(pose_path);
+      std::ifstream in = OpenText(pose_path, "pose file");
       int line_no = 0;
       gt.push_back({f.timestamp, ReadMatrix(in, pose_path, line_no)});
     }
@@ -113,7 +128,7 @@ Sequence OpenRedwood(const std::string& dir, const SequenceOptions& options) {
   seq.dir = dir;
   seq.layout = SequenceLayout::kRedwood;
   // Redwood / Open3D: PrimeSense defaults, depth in mm.
-  seq.intrinsics = ResolveIntrinsics(dir, options, Intrinsics{525, 525, 319.5, 239.5, 640, 480, 1000});
+  ResolveIntrinsics(dir, options, Intrinsics{525, 525, 319.5, 239.5, 640, 480, 1000}, "Redwood layout", seq);
   const auto colors = SortedFiles(fs::path(dir) / "color", std::regex(R"(.*\.(png|jpg|jpeg))"));
   const auto depths = SortedFiles(fs::path(dir) / "depth", std::regex(R"(.*\.png)"));
   if (colors.size() != depths.size()) {
@@ -129,7 +144,7 @@ Sequence OpenRedwood(const std::string& dir, const SequenceOptions& options) {
   }
   const std::string log = (fs::path(dir) / "trajectory.log").string();
   if (fs::exists(log)) {
-    std::ifstream in(log);
+    std::ifstream in = OpenText(log, "trajectory log");
     Trajectory gt;
     std::string line;
     int line_no = 0;
@@ -155,7 +170,7 @@ Sequence OpenTum(const std::string& dir, const SequenceOptions& options) {
   Sequence seq;
   seq.dir = dir;
   seq.layout = SequenceLayout::kTum;
-  seq.intrinsics = ResolveIntrinsics(dir, options, Intrinsics{});
+  ResolveIntrinsics(dir, options, Intrinsics{}, "'default' preset", seq);
   const std::string rgb_list = (fs::path(dir) / "rgb.txt").string();
   const std::string depth_list = (fs::path(dir) / "depth.txt").string();
   if (!fs::exists(depth_list)) throw InputError(depth_list, "missing (TUM layout needs rgb.txt and depth.txt)");
@@ -164,12 +179,22 @@ Sequence OpenTum(const std::string& dir, const SequenceOptions& options) {
   const auto pairs = AssociateByTime(color, depth, options.max_dt_s);
   seq.unmatched_color = static_cast<int>(color.size() - pairs.size());
   for (const auto& c : color) seq.color_timestamps.push_back(c.timestamp);
+  // Every listed image is checked now, so that a missing file, a link loop
+  // or a FIFO is one message naming the list's line, before any work.
+  auto checked = [](const std::string& list, const TimedPath& entry, const std::string& path, const char* what) {
+    try {
+      RequireRegularFile(path, what);
+    } catch (const InputError& e) {
+      throw InputError(list, entry.line, e.what());
+    }
+    return path;
+  };
   for (const auto& [ci, di] : pairs) {
     FrameEntry f;
     f.timestamp = color[ci].timestamp;
     f.depth_timestamp = depth[di].timestamp;
-    f.color_path = Join(dir, color[ci].path);
-    f.depth_path = Join(dir, depth[di].path);
+    f.color_path = checked(rgb_list, color[ci], Join(dir, color[ci].path), "color image");
+    f.depth_path = checked(depth_list, depth[di], Join(dir, depth[di].path), "depth image");
     seq.frames.push_back(f);
   }
   const std::string gt = (fs::path(dir) / "groundtruth.txt").string();
@@ -180,8 +205,7 @@ Sequence OpenTum(const std::string& dir, const SequenceOptions& options) {
 }  // namespace
 
 std::vector<TimedPath> ReadTimedPathList(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open list file");
+  std::ifstream in = OpenText(path, "list file");
   std::vector<TimedPath> entries;
   std::string line;
   int line_no = 0;

@@ -8,12 +8,23 @@
 
 #include "semap/atomic_file.hpp"
 #include "semap/error.hpp"
+#include "semap/text.hpp"
 
 namespace semap {
 
+std::string ImplausiblePosition(const Eigen::Vector3d& t_W_C) {
+  const double distance_m = t_W_C.norm();
+  if (!(distance_m <= kMaxPoseDistanceM)) {
+    char text[160];
+    std::snprintf(text, sizeof text, "camera position is %.3g m from the origin; semap accepts at most %.0f m",
+                  distance_m, kMaxPoseDistanceM);
+    return text;
+  }
+  return "";
+}
+
 Trajectory ReadTumTrajectory(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open trajectory");
+  std::ifstream in = OpenText(path, "trajectory");
   Trajectory trajectory;
   std::string line;
   int line_no = 0;
@@ -42,6 +53,8 @@ Trajectory ReadTumTrajectory(const std::string& path) {
       throw InputError(path, line_no, "quaternion is not unit length (norm " + std::to_string(norm) + ")");
     }
     q.normalize();
+    const std::string implausible = ImplausiblePosition(Eigen::Vector3d(v[1], v[2], v[3]));
+    if (!implausible.empty()) throw InputError(path, line_no, implausible);
     StampedPose pose;
     pose.timestamp = v[0];
     pose.T_W_C.linear() = q.toRotationMatrix();

@@ -143,6 +143,8 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
     if (slot < 0) {
       Voxel fresh;
       fresh.key = KeyOf(p.getVector3fMap());
+      min_key_ = min_key_.cwiseMin(fresh.key);
+      max_key_ = max_key_.cwiseMax(fresh.key);
       slot = static_cast<int32_t>(voxels_.Append(1, fresh));
     }
     Voxel& voxel = voxels_[static_cast<size_t>(slot)];

@@ -25,14 +25,20 @@ std::vector<std::string> IntrinsicsPresetNames();
 /// Throws UsageError("--camera", ...) for an unknown name.
 Intrinsics IntrinsicsPreset(const std::string& name);
 
-/// Throws UsageError naming the field when a value is not finite/positive or
-/// the principal point lies outside the image.
+/// Throws UsageError naming the field when a value is outside its plausible
+/// range (focal lengths 1..1e6 px, sizes 1..100000 px, depth_scale 1..1e6
+/// units per metre) or the principal point lies outside the image.
 void Validate(const Intrinsics& intrinsics);
 
 /// Reads "key: value" lines (fx fy cx cy width height depth_scale; '#'
-/// comments). Missing keys keep the defaults of `base`. Throws InputError with
-/// file and line on an unknown key or a malformed value, and on invalid values.
-Intrinsics LoadIntrinsics(const std::string& path, const Intrinsics& base = {});
+/// comments). Every key must be given, unless a line "preset: NAME" names the
+/// preset that fills the missing ones; `filled` (optional) then receives e.g.
+/// "width, height from preset fr1". Throws InputError with file and line on
+/// an unknown key or a malformed value, and on missing or invalid values.
+Intrinsics LoadIntrinsics(const std::string& path, std::string* filled = nullptr);
+
+/// "fx 525 fy 525 cx 319.5 cy 239.5 640x480 depth_scale 5000", for messages.
+std::string Describe(const Intrinsics& intrinsics);
 
 /// Writes the camera.yaml format read by LoadIntrinsics (atomically).
 void SaveIntrinsics(const std::string& path, const Intrinsics& intrinsics);

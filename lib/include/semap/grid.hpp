@@ -50,6 +50,10 @@ struct GridConfig {
 /// Throws UsageError naming --resolution, --z-min or --z-max.
 void Validate(const GridConfig& config);
 
+/// The most cells a grid may have (100 M: 100 MB of cells, about 1 GB with
+/// the labeling); a finer grid is a UsageError naming --resolution.
+inline constexpr double kMaxGridCells = 1e8;
+
 /// Projects map points: a cell is occupied when a point with z in
 /// [z_min, z_max] falls in it, free when only points below z_min (the floor)
 /// do, unknown otherwise. The grid spans the points' x-y extent plus padding.

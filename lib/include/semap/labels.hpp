@@ -55,8 +55,16 @@ struct Preselection {
 /// Throws UsageError("--keep"/"--drop") for a name that is not a label.
 Preselection Preselect(const LabelTable& table, const PreselectConfig& config);
 
-/// "monitor" -> "monitor", "file cabinet" -> "file_cabinet"; '/' and other
-/// characters unsafe in file names become '_'.
+/// A safe, readable file name (without extension) for a label: ASCII
+/// letters, digits, '-', '_', '.' and non-ASCII UTF-8 characters are kept,
+/// every other byte becomes '_' ("file cabinet" -> "file_cabinet", "a/b" ->
+/// "a_b", "кот" -> "кот"); a leading '.' becomes '_'; "" -> "label"; at most
+/// 100 bytes. Different labels can give the same name: see LabelFileNames.
 std::string FileNameOf(const std::string& label);
+
+/// One file name per label, all different (compared case-insensitively):
+/// the first label to claim FileNameOf(label) keeps it, later ones get "-2",
+/// "-3", ... ("a/b", "a b" -> "a_b", "a_b-2"). Stable for a given label order.
+std::vector<std::string> LabelFileNames(const std::vector<std::string>& labels);
 
 }  // namespace semap

@@ -147,6 +147,8 @@ struct ProfileRow {
 };
 
 struct MapResult {
+  Intrinsics intrinsics;                   ///< the camera used
+  std::string intrinsics_source;           ///< where it came from (camera.yaml, a preset, flags)
   std::vector<LabelSummary> ranking;       ///< hysteresis: labels_selected.csv (Table I)
   std::vector<ProfileRow> profile;         ///< hysteresis: profile.csv
   std::vector<FrameRegistration> registration;  ///< icp: registration.csv

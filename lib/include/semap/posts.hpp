@@ -88,8 +88,10 @@ struct PostsReport {
 
 /// Amanatides-Woo voxel traversal from `origin_W` along `direction_W` (any
 /// length > 0): visits every voxel the ray passes through, in order, starting
-/// with the origin's voxel, up to ray length max_range_m. Returns the index of
-/// the first occupied voxel or -1. `visited` (optional) receives the keys.
+/// with the origin's voxel, up to ray length max_range_m, clipped to the map's
+/// extent (no voxel lies outside it; a ray from outside starts where it enters
+/// it), so the steps are bounded by the extent. Returns the index of the first
+/// occupied voxel or -1. `visited` (optional) receives the keys.
 int64_t CastBeam(const VoxelMap& map_W, const Eigen::Vector3d& origin_W, const Eigen::Vector3d& direction_W,
                  double max_range_m, std::vector<VoxelKey>* visited = nullptr);
 

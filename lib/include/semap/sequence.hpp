@@ -35,6 +35,8 @@ struct Sequence {
   std::string dir;
   SequenceLayout layout = SequenceLayout::kTum;
   Intrinsics intrinsics;
+  std::string intrinsics_source;          ///< "camera.yaml", "given", "the ... default (no camera.yaml)", ...
+  bool intrinsics_defaulted = false;      ///< a preset or the layout's default filled some of them
   std::vector<FrameEntry> frames;         ///< in time order
   std::optional<Trajectory> groundtruth;  ///< camera-to-world, if the layout has one
   int unmatched_color = 0;                ///< color images with no depth within max_dt
@@ -44,6 +46,7 @@ struct Sequence {
 struct SequenceOptions {
   double max_dt_s = 0.02;                 ///< color/depth association window [s]
   std::optional<Intrinsics> intrinsics;   ///< overrides camera.yaml when set
+  std::string intrinsics_source = "given";  ///< what `intrinsics` came from, for the summary
 };
 
 /// Reads a "timestamp path" list (TUM rgb.txt/depth.txt). Throws InputError

@@ -17,8 +17,17 @@ struct StampedPose {
 /// Poses in increasing timestamp order.
 using Trajectory = std::vector<StampedPose>;
 
+/// Camera positions farther than this from the world origin are rejected
+/// where they are read: semap maps rooms and buildings, and its voxel and
+/// post coordinates are bounded [m].
+inline constexpr double kMaxPoseDistanceM = 10000.0;
+
+/// "" when `t_W_C` is a plausible camera position, else the reason.
+std::string ImplausiblePosition(const Eigen::Vector3d& t_W_C);
+
 /// Reads a TUM trajectory; sorts by time. Throws InputError (file:line) on a
-/// malformed line, a non-finite value, a zero quaternion or a repeated time.
+/// malformed line, a non-finite value, a position beyond kMaxPoseDistanceM, a
+/// zero quaternion or a repeated time.
 Trajectory ReadTumTrajectory(const std::string& path);
 
 /// Writes a TUM trajectory atomically (9 significant digits).

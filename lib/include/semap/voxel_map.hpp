@@ -46,6 +46,10 @@ class VoxelMap {
   pcl::PointXYZRGB Point(uint32_t index) const;
   uint32_t Count(uint32_t index) const { return voxels_[index].count; }
   const VoxelKey& Key(uint32_t index) const { return voxels_[index].key; }
+  /// The smallest and largest key on each axis over all voxels (the map's
+  /// extent); undefined while the map is empty.
+  const VoxelKey& min_key() const { return min_key_; }
+  const VoxelKey& max_key() const { return max_key_; }
 
   /// All voxels as points (mean position and color).
   ColorCloud ToCloud() const;
@@ -75,6 +79,7 @@ class VoxelMap {
   Chunked<int32_t, 20, true> block_voxels_;  ///< block * 512 + local -> voxel or -1
   Chunked<Voxel, 17, true> voxels_;  // 2^17 x 44 B = 5.8 MB: 4 % lost to 2 MB pages
   uint32_t insert_stamp_ = 0;
+  VoxelKey min_key_ = VoxelKey::Constant(INT32_MAX), max_key_ = VoxelKey::Constant(INT32_MIN);
   std::vector<int32_t*> slot_of_point_;  ///< Insert() scratch
 };
 
