@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <algorithm>
 #include <fstream>
@@ -9,8 +10,60 @@
 #include <iostream>
 
 #include "semap/error.hpp"
+#include "semap/text.hpp"
 
 namespace semap::cli {
+
+namespace {
+
+/// Reads a --config file into `vm`. Unknown keys are an error (a typo must
+/// not be ignored); every error names the file and line.
+void StoreConfigFile(const std::string& path, const po::options_description& options, po::variables_map& vm) {
+  std::ifstream in;
+  try {
+    in = OpenText(path, "configuration file");
+  } catch (const InputError& e) {
+    throw UsageError("--config", e.what());
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  // Line numbers first: Boost names the key, not the line.
+  std::istringstream lines(text.str());
+  std::string line;
+  std::vector<std::string> keys;
+  for (int line_no = 1; std::getline(lines, line); ++line_no) {
+    const auto first = line.find_first_not_of(" \t\r");
+    std::string key;
+    if (first != std::string::npos && line[first] != '#') {
+      const auto eq = line.find('=');
+      if (eq == std::string::npos || line[first] == '[') {
+        throw UsageError("--config", path + ":" + std::to_string(line_no) + ": expected 'key = value', got '" +
+                                         Excerpt(line.substr(first), 60) + "'");
+      }
+      key = line.substr(first, eq - first);
+      key.erase(key.find_last_not_of(" \t") + 1);
+      if (!options.find_nothrow(key, false)) {
+        throw UsageError("--config", path + ":" + std::to_string(line_no) + ": unknown option '" +
+                                         Excerpt(key, 60) + "'");
+      }
+    }
+    keys.push_back(key);
+  }
+  std::istringstream parse(text.str());
+  try {
+    po::store(po::parse_config_file(parse, options, false), vm);
+  } catch (const po::error_with_option_name& e) {
+    const auto it = std::find(keys.begin(), keys.end(), e.get_option_name().substr(0, 2) == "--"
+                                                            ? e.get_option_name().substr(2)
+                                                            : e.get_option_name());
+    const std::string where = it == keys.end() ? path : path + ":" + std::to_string(it - keys.begin() + 1);
+    throw UsageError("--config", where + ": " + Excerpt(e.what(), 200));
+  } catch (const po::error& e) {
+    throw UsageError("--config", path + ": " + Excerpt(e.what(), 200));
+  }
+}
+
+}  // namespace
 
 bool Parse(const Command& command, po::options_description& options,
            const po::positional_options_description& positional, int argc, char** argv,
@@ -32,22 +85,35 @@ bool Parse(const Command& command, po::options_description& options,
       if (!command.examples.empty()) std::cout << "Examples:\n" << command.examples << "\n";
       return false;
     }
-    if (vm.count("config")) {
-      const std::string path = vm["config"].as<std::string>();
-      std::ifstream in(path);
-      if (!in) throw UsageError("--config", "cannot open " + path);
-      // Unknown keys in the file are an error: a typo must not be ignored.
-      po::store(po::parse_config_file(in, options, false), vm);
-    }
+    if (vm.count("config")) StoreConfigFile(vm["config"].as<std::string>(), options, vm);
     po::notify(vm);
   } catch (const po::error& e) {
-    throw UsageError(command.name, std::string(e.what()) + " (see semap " + command.name +
-                                       " --help)");
+    throw UsageError(command.name, Excerpt(e.what(), 200) + " (see semap " + command.name + " --help)");
   }
   return true;
 }
 
+namespace {
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void OnSignal(int signal) {
+  g_signal = signal;
+  std::signal(signal, SIG_DFL);  // a second one ends the process at once
+}
+}  // namespace
+
+void InstallInterruptHandlers() {
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+}
+
+void ThrowIfInterrupted() {
+  if (g_signal != 0) throw Interrupted{static_cast<int>(g_signal)};
+}
+
 void PrintError(const std::string& message) { std::cerr << "semap: " << message << std::endl; }
+
+void PrintNote(const std::string& message) { std::cerr << "semap: note: " << message << std::endl; }
 
 Progress::Progress(std::string what, int total, bool quiet)
     : what_(std::move(what)),
@@ -73,6 +139,7 @@ std::string Line(const std::string& what, int done, int total, double elapsed_s)
 }  // namespace
 
 void Progress::Update(int done) {
+  ThrowIfInterrupted();
   done_ = done;
   if (quiet_) return;
   const auto now = std::chrono::steady_clock::now();

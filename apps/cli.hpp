@@ -38,12 +38,28 @@ po::typed_value<T>* Bound(T* field) {
   return po::value(field)->default_value(*field, text.str());
 }
 
+/// SIGINT or SIGTERM received: the run stops at the next frame boundary.
+struct Interrupted {
+  int signal;
+};
+
+/// Installs the SIGINT/SIGTERM handlers (a second signal ends the process at
+/// once, as without them).
+void InstallInterruptHandlers();
+
+/// Throws Interrupted once a signal has arrived.
+void ThrowIfInterrupted();
+
 /// Prints "semap: <message>" to stderr.
 void PrintError(const std::string& message);
 
+/// Prints "semap: note: <message>" to stderr.
+void PrintNote(const std::string& message);
+
 /// A progress line on stderr ("frames 120/630  48.1 frames/s  ETA 10 s"),
 /// redrawn at most every 0.2 s; silent when quiet or when stderr is not a
-/// terminal, except for the final line.
+/// terminal, except for the final line. Update() is a frame boundary: it
+/// throws Interrupted after SIGINT/SIGTERM.
 class Progress {
  public:
   Progress(std::string what, int total, bool quiet);

@@ -146,7 +146,7 @@ int RunGrid(int argc, char** argv) {
   const GridLabeling labeling = LabelGrid(grid, placed.posts, influence_config);
 
   // 3. Outputs, assembled in a staging directory.
-  OutputDir out(out_dir);
+  OutputDir out(out_dir, {"grid", "--out", {}, {map_dir}});
   SaveMapServer(out.Path("grid.pgm"), out.Path("grid.yaml"), grid);
   SaveLabelPng(out.Path("labels.png"), grid, labeling, classes);
   SaveLabelPgm(out.Path("labels.pgm"), grid, labeling, classes.size());
@@ -171,6 +171,7 @@ int RunGrid(int argc, char** argv) {
                        {"influence", ToString(influence_config.kind)}, {"epsilon_per_m2", influence_config.epsilon_per_m2},
                        {"score_weight", influence_config.score_weight}, {"min_influence", influence_config.min_influence}};
   WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
+  ThrowIfInterrupted();
   out.Commit();
   std::printf("grid %d x %d cells at %.3f m: %zu occupied, %zu free; %zu posts (%d by 2D beam, %d projected); "
               "%zu cells labeled\n",

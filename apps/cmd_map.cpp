@@ -24,16 +24,26 @@ constexpr const char* kExamples =
     "  semap map seq --out out/seq2 --config out/seq/config.ini --crop-when always\n";
 
 /// Camera: --camera preset, else camera.yaml; single flags override fields.
-std::optional<Intrinsics> CameraFromFlags(const po::variables_map& vm, const std::string& sequence_dir) {
+/// Sets the options' intrinsics and their source when any flag is given.
+void CameraFromFlags(const po::variables_map& vm, const std::string& sequence_dir, SequenceOptions& options) {
   const char* fields[] = {"fx", "fy", "cx", "cy", "width", "height", "depth-scale"};
-  bool any = vm.count("camera") > 0;
-  for (const char* f : fields) any |= vm.count(f) > 0;
-  if (!any) return std::nullopt;
+  std::string given;
+  for (const char* f : fields) {
+    if (vm.count(f)) given += std::string(given.empty() ? "" : ", ") + "--" + f;
+  }
+  if (!vm.count("camera") && given.empty()) return;
   Intrinsics k;
+  std::string source;
+  const std::string yaml = (fs::path(sequence_dir) / "camera.yaml").string();
   if (vm.count("camera")) {
     k = IntrinsicsPreset(vm["camera"].as<std::string>());
-  } else if (fs::exists(fs::path(sequence_dir) / "camera.yaml")) {
-    k = LoadIntrinsics((fs::path(sequence_dir) / "camera.yaml").string());
+    source = "preset " + vm["camera"].as<std::string>();
+  } else if (fs::exists(yaml)) {
+    std::string filled;
+    k = LoadIntrinsics(yaml, &filled);
+    source = filled.empty() ? "camera.yaml" : "camera.yaml (" + filled + ")";
+  } else {
+    source = "the 'default' preset (no camera.yaml)";
   }
   if (vm.count("fx")) k.fx = vm["fx"].as<double>();
   if (vm.count("fy")) k.fy = vm["fy"].as<double>();
@@ -42,8 +52,14 @@ std::optional<Intrinsics> CameraFromFlags(const po::variables_map& vm, const std
   if (vm.count("width")) k.width = vm["width"].as<int>();
   if (vm.count("height")) k.height = vm["height"].as<int>();
   if (vm.count("depth-scale")) k.depth_scale = vm["depth-scale"].as<double>();
-  Validate(k);
-  return k;
+  try {
+    Validate(k);
+  } catch (const UsageError& e) {
+    const std::string flag = e.field() == "depth_scale" ? "--depth-scale" : "--" + e.field();
+    throw UsageError(flag, std::string(e.what()).substr(e.field().size() + 2) + " (intrinsics from " + source + ")");
+  }
+  options.intrinsics = k;
+  options.intrinsics_source = given.empty() ? source : source + " with " + given;
 }
 
 }  // namespace
@@ -169,8 +185,11 @@ int RunMap(int argc, char** argv) {
 
   SequenceOptions sequence_options;
   sequence_options.max_dt_s = config.max_dt_s;
-  sequence_options.intrinsics = CameraFromFlags(vm, sequence_dir);
+  CameraFromFlags(vm, sequence_dir, sequence_options);
   const Sequence sequence = OpenSequence(sequence_dir, sequence_options);
+  if (sequence.intrinsics_defaulted && !vm["quiet"].as<bool>()) {
+    PrintNote("intrinsics from " + sequence.intrinsics_source + ": " + Describe(sequence.intrinsics));
+  }
   if (config.method == MapMethod::kHysteresis && !fs::exists(inputs.labels_path)) {
     throw InputError(inputs.labels_path, "missing (labels.csv, or give --labels FILE)");
   }
@@ -178,7 +197,12 @@ int RunMap(int argc, char** argv) {
     throw InputError(inputs.detections_path, "missing (detections.csv, or give --detections FILE)");
   }
 
-  OutputDir out(out_dir);
+  OutputRules rules{"map", "--out", {sequence_dir}, {inputs.labels_path, inputs.detections_path}};
+  for (const std::string& file : {poses.source, poses.init_poses}) {
+    if (fs::exists(file)) rules.read.push_back(file);
+  }
+  if (vm.count("config")) rules.read.push_back(vm["config"].as<std::string>());
+  OutputDir out(out_dir, rules);
   const bool quiet = vm["quiet"].as<bool>();
   Progress progress("frames", static_cast<int>(sequence.frames.size()), quiet);
   std::unique_ptr<Mapper> mapper;
@@ -189,6 +213,7 @@ int RunMap(int argc, char** argv) {
   const std::string config_text = ConfigText(vm, {"config", "help", "quiet"});
   WriteMapOutputs(out, result, *mapper, config, poses, config_text);
   WriteTextAtomic(out.Path("config.ini"), config_text);
+  ThrowIfInterrupted();
   out.Commit();
 
   const auto& names = mapper->label_names();

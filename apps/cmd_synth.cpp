@@ -58,7 +58,7 @@ int RunSynth(int argc, char** argv) {
   }
   Validate(config);
 
-  OutputDir out(out_dir);
+  OutputDir out(out_dir, {"synth", "OUT_DIR", {}, {}});
   const int frames = config.frames > 0 ? config.frames : DefaultFrames(config.trajectory);
   Progress progress("frames", frames, vm["quiet"].as<bool>());
   const SynthReport report =
@@ -82,6 +82,7 @@ int RunSynth(int argc, char** argv) {
                         {"write_per_frame", report.write_ms / report.frames},
                         {"total", report.total_ms}};
   WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
+  ThrowIfInterrupted();
   out.Commit();
   std::printf("synthetic sequence: %s (%d frames %dx%d, %zu ground-truth points, render %.1f ms/frame)\n",
               out.final_dir().c_str(), report.frames, report.width, report.height, report.gt_points,

@@ -1,5 +1,6 @@
 // semap: semantic 3D maps from RGB-D sequences and neural-network labels.
 // This file only dispatches subcommands and maps errors to exit codes.
+#include <csignal>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
     std::cout << "semap " << SEMAP_VERSION << "\n";
     return kOk;
   }
+  InstallInterruptHandlers();
   try {
     if (command == "map") return RunMap(argc - 1, argv + 1);
     if (command == "synth") return RunSynth(argc - 1, argv + 1);
@@ -46,6 +48,10 @@ int main(int argc, char** argv) {
     PrintError("unknown command '" + command + "'");
     std::cerr << kUsage;
     return kUsageError;
+  } catch (const Interrupted& e) {
+    PrintError(std::string("interrupted by ") + (e.signal == SIGINT ? "SIGINT" : "SIGTERM") +
+               "; nothing was written");
+    return 128 + e.signal;
   } catch (const semap::UsageError& e) {
     PrintError(e.what());
     return kUsageError;

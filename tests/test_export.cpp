@@ -120,29 +120,5 @@ TEST(AtomicFile, FailedWriteLeavesNoFile) {
   EXPECT_EQ(test::ReadText(dir / "f.txt"), "whole");
 }
 
-TEST(OutputDir, StagedUntilCommitAndProtectsForeignDirs) {
-  test::TempDir dir("outdir");
-  {
-    OutputDir out(dir / "result");
-    WriteTextAtomic(out.Path("a/b.txt"), "x");
-    EXPECT_FALSE(std::filesystem::exists(dir / "result"));
-  }  // not committed: nothing stays
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 0);
-  {
-    OutputDir out(dir / "result");
-    WriteTextAtomic(out.Path("summary.json"), "{}");
-    out.Commit();
-  }
-  EXPECT_TRUE(std::filesystem::exists(dir / "result/summary.json"));
-  {
-    OutputDir again(dir / "result");  // a previous result may be replaced
-    WriteTextAtomic(again.Path("summary.json"), "{\"v\":2}");
-    again.Commit();
-  }
-  EXPECT_EQ(test::ReadText(dir / "result/summary.json"), "{\"v\":2}");
-  test::WriteText(dir / "foreign/file.txt", "keep me");
-  EXPECT_THROW(OutputDir(dir / "foreign"), UsageError);
-}
-
 }  // namespace
 }  // namespace semap

@@ -1,12 +1,15 @@
 // Atomic outputs: every file is written to a temporary name in the same
 // directory and renamed into place, so an interrupted run never leaves a
 // truncated file; an output directory is assembled in a staging directory and
-// moved into place only when complete.
+// swapped into place only when complete. semap replaces only a directory it
+// can prove it wrote: one whose marker file (.semap-output, written last)
+// names the same command and lists every file the directory holds.
 #pragma once
 
 #include <functional>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 namespace semap {
 
@@ -21,25 +24,49 @@ void WriteTextAtomic(const std::string& path, const std::string& text);
 /// `write(tmp_path)` must create the file; it is then renamed to `path`.
 void WriteViaTempFile(const std::string& path, const std::function<void(const std::string&)>& write);
 
-/// An output directory built in "<final>.partial-<pid>" and moved to `final`
-/// by Commit(). An existing `final` is replaced only if it is empty or holds a
-/// previous semap result (a summary.json); otherwise the constructor throws
-/// UsageError. Without Commit() the staging directory is removed.
+/// The marker file of a semap output directory and its format version.
+inline constexpr const char* kOutputMarker = ".semap-output";
+inline constexpr int kOutputMarkerVersion = 1;
+
+/// What an output directory must keep clear of.
+struct OutputRules {
+  std::string command;  ///< "map", "grid", "synth": only a result of the same command is replaced
+  std::string flag = "--out";       ///< the flag that names the directory, for messages
+  std::vector<std::string> sealed;  ///< may not be the output, contain it or lie inside it (the sequence)
+  std::vector<std::string> read;    ///< may not be the output or lie inside it (files and folders read)
+};
+
+/// Why `dir` may not be replaced by a result of `command` ("" = it may: it is
+/// empty, or every entry is listed by its marker or is itself a semap output).
+std::string WhyNotReplaceable(const std::string& dir, const std::string& command);
+
+/// An output directory built in "<final>.partial-<pid>" beside `final` and
+/// swapped into place by Commit(). The constructor checks the rules (throws
+/// UsageError naming the flag), fails fast with Error when another run is
+/// writing the same directory, and removes stale staging directories of runs
+/// that died. Without Commit() the staging directory is removed.
+/// When `final` is a symbolic link, its target is replaced and the link kept.
 class OutputDir {
  public:
-  explicit OutputDir(const std::string& final_dir);
+  OutputDir(const std::string& final_dir, const OutputRules& rules);
   ~OutputDir();
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;
 
   /// Path of `relative` inside the staging directory; creates parent folders.
   std::string Path(const std::string& relative) const;
-  const std::string& final_dir() const { return final_; }
+  /// The directory as the user named it.
+  const std::string& final_dir() const { return given_; }
+  /// Writes the marker (listing every file written), then swaps the staging
+  /// directory into place and removes the previous result.
   void Commit();
 
  private:
-  std::string final_;
+  std::string given_;    // as named by the user
+  std::string final_;    // absolute, with a symbolic link at the end resolved
   std::string staging_;
+  OutputRules rules_;
+  int staging_fd_ = -1;  // holds the flock that marks the run as alive
   bool committed_ = false;
 };
 
