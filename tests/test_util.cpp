@@ -79,7 +79,9 @@ int RunSemap(const std::string& args, std::string* out, std::string* err) {
   const std::string base = (fs::temp_directory_path() / ("semap_run_" + std::to_string(::getpid()) + "_" +
                                                          std::to_string(counter++)))
                                .string();
-  const std::string cmd = std::string(SEMAP_BINARY) + " " + args + " > " + base + ".out 2> " + base + ".err";
+  // Killed after 5 minutes: a hang fails the test instead of the suite.
+  const std::string cmd =
+      "timeout -s KILL 300 " + std::string(SEMAP_BINARY) + " " + args + " > " + base + ".out 2> " + base + ".err";
   const int status = std::system(cmd.c_str());
   if (out) *out = ReadText(base + ".out");
   if (err) *err = ReadText(base + ".err");
