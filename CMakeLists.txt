@@ -17,6 +17,15 @@ endif()
 
 option(SEMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SEMAP_BUILD_BENCH "Build the benchmark programs" ON)
+# Sanitizer build (scripts/test-sanitize.sh): -DSEMAP_SANITIZE=address,undefined
+# instruments every target (library, apps, tests, benches) and makes every
+# finding fatal, UBSan's included. Empty (the default): no change to the build.
+set(SEMAP_SANITIZE "" CACHE STRING "-fsanitize= list for every target, e.g. address,undefined (empty: none)")
+if(SEMAP_SANITIZE)
+  set(SEMAP_SANITIZE_FLAGS -fsanitize=${SEMAP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_compile_options(${SEMAP_SANITIZE_FLAGS})
+  add_link_options(${SEMAP_SANITIZE_FLAGS})
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
