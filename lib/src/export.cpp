@@ -248,6 +248,24 @@ double Decode(const char* p, const Field& f) {
   return 0;
 }
 
+/// The byte count of a file's data after its header at `data`; `in` is left there.
+size_t DataBytes(std::istream& in, std::streamoff data) {
+  in.seekg(0, std::ios::end);
+  const std::streamoff end = in.tellg();
+  in.seekg(data);
+  return end > data ? static_cast<size_t>(end - data) : 0;
+}
+
+/// `v` as an unsigned integer field value in [0, max]; else InputError naming the point.
+uint32_t ToUnsigned(double v, double max, const char* what, const std::string& path, size_t point) {
+  if (!(v >= 0 && v <= max)) {
+    std::ostringstream text;
+    text << "point " << point << ": " << what << " " << v << " is outside [0, " << max << "]";
+    throw InputError(path, text.str());
+  }
+  return static_cast<uint32_t>(v);
+}
+
 }  // namespace
 
 template <typename PointT>
@@ -269,8 +287,20 @@ void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
   const int irgb = index({"rgb", "rgba"}), ired = index({"red", "r"}), igreen = index({"green", "g"}),
             iblue = index({"blue", "b"}), ilabel = index({"label"});
   if (ix < 0 || iy < 0 || iz < 0) throw InputError(path, "point cloud has no x y z fields");
+  if (irgb >= 0 && h.fields[irgb].size != 4) throw InputError(path, "field 'rgb' must have 4 bytes (packed colour)");
+  // The counts of the header must fit the file before anything is allocated:
+  // a binary point takes `record` bytes, an ascii value at least 2 ("0 ").
+  const size_t data_bytes = DataBytes(in, h.data);
+  size_t values_per_point = 0;
+  for (const Field& f : h.fields) values_per_point += static_cast<size_t>(f.count);
+  const size_t point_bytes = h.binary ? h.record : 2 * values_per_point;
+  if (h.points > 0 && (point_bytes > data_bytes + 1 || h.points > (data_bytes + 1) / point_bytes)) {
+    throw InputError(path, "header gives " + std::to_string(h.points) + " points of at least " +
+                               std::to_string(point_bytes) + " bytes, but the file has " +
+                               std::to_string(data_bytes) + " bytes of data");
+  }
   std::vector<double> values(h.fields.size());
-  std::string record(h.record, '\0');
+  std::string record(h.binary ? h.record : 0, '\0');
   cloud.reserve(h.points);
   for (size_t n = 0; n < h.points; ++n) {
     if (h.binary) {
@@ -295,14 +325,18 @@ void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
         uint32_t packed = 0;
         if (h.binary) std::memcpy(&packed, record.data() + f.offset, 4);
         else if (f.type == 'F') { const float v = static_cast<float>(values[irgb]); std::memcpy(&packed, &v, 4); }
-        else packed = static_cast<uint32_t>(values[irgb]);
+        else packed = ToUnsigned(values[irgb], 4294967295.0, "rgb", path, n);
         p.rgba = packed | 0xff000000u;
       } else if (ired >= 0 && igreen >= 0 && iblue >= 0) {
-        p.r = static_cast<uint8_t>(values[ired]), p.g = static_cast<uint8_t>(values[igreen]), p.b = static_cast<uint8_t>(values[iblue]);
+        p.r = static_cast<uint8_t>(ToUnsigned(values[ired], 255, "red", path, n));
+        p.g = static_cast<uint8_t>(ToUnsigned(values[igreen], 255, "green", path, n));
+        p.b = static_cast<uint8_t>(ToUnsigned(values[iblue], 255, "blue", path, n));
         p.a = 255;
       }
     }
-    if constexpr (kHasLabel<PointT>) p.label = ilabel >= 0 ? static_cast<uint32_t>(values[ilabel]) : 0u;
+    if constexpr (kHasLabel<PointT>) {
+      p.label = ilabel >= 0 ? ToUnsigned(values[ilabel], 4294967295.0, "label", path, n) : 0u;
+    }
     cloud.push_back(p);
   }
 }
