@@ -9,6 +9,7 @@
 
 #include "semap/error.hpp"
 #include "semap/export.hpp"
+#include "semap/sequence.hpp"
 #include "test_util.hpp"
 
 namespace semap {
@@ -86,6 +87,21 @@ TEST(FuzzRegressions, CloudCountsThatFitStillLoad) {
   LoadCloud(dir / "b.pcd", cloud);
   ASSERT_EQ(cloud.size(), 1u);
   EXPECT_FLOAT_EQ(cloud[0].x, 0.0f);
+}
+
+// std::out_of_range ("semap: stoi") escaped for a 7-Scenes frame number
+// beyond int; found reviewing the 7-Scenes layout the fuzz_seven_scenes
+// target opens.
+TEST(FuzzRegressions, SevenScenesFrameNumberBeyondInt) {
+  test::TempDir dir("fuzz_7scenes_index");
+  test::WriteText(dir / "frame-99999999999.color.png", "");
+  test::WriteText(dir / "frame-99999999999.depth.png", "");
+  try {
+    OpenSequence(dir.path().string());
+    ADD_FAILURE() << "opened";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), dir / "frame-99999999999.color.png") << e.what();
+  }
 }
 
 }  // namespace

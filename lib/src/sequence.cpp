@@ -1,6 +1,7 @@
 #include "semap/sequence.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -100,7 +101,11 @@ Sequence OpenSevenScenes(const std::string& dir, const SequenceOptions& options)
   for (const auto& color : colors) {
     const std::string name = color.filename().string();
     const std::string stem = name.substr(0, name.find(".color"));
-    const int index = std::stoi(stem.substr(6));
+    int index = 0;
+    const std::string digits = stem.substr(6);
+    if (std::from_chars(digits.data(), digits.data() + digits.size(), index).ec != std::errc()) {
+      throw InputError(color.string(), "frame number " + Excerpt(digits) + " is out of range");
+    }
     FrameEntry f;
     f.timestamp = f.depth_timestamp = index / kSevenScenesRate;
     f.color_path = color.string();
