@@ -9,6 +9,7 @@
 
 #include "semap/error.hpp"
 #include "semap/export.hpp"
+#include "semap/posts.hpp"
 #include "semap/sequence.hpp"
 #include "test_util.hpp"
 
@@ -101,6 +102,22 @@ TEST(FuzzRegressions, SevenScenesFrameNumberBeyondInt) {
     ADD_FAILURE() << "opened";
   } catch (const InputError& e) {
     EXPECT_EQ(e.path(), dir / "frame-99999999999.color.png") << e.what();
+  }
+}
+
+// UBSan: 5.32974e+09 is outside the range of int (posts.cpp, the count
+// cast); fuzz_posts_csv, minimised.
+TEST(FuzzRegressions, PostsCsvCountBeyondInt) {
+  test::TempDir dir("fuzz_posts_count");
+  const std::string path = dir / "posts.csv";
+  test::WriteText(path, "x,y,z,label,score_max,score_mean,count,strength,timestamp\n"
+                        "0.28,3.6,0.71,sofa,1,0.84,5329740000,1,1001.6\n");
+  try {
+    ReadPostsCsv(path);
+    ADD_FAILURE() << "read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), path) << e.what();
+    EXPECT_EQ(e.line(), 2) << e.what();
   }
 }
 

@@ -588,7 +588,11 @@ std::vector<PostRecord> ReadPostsCsv(const std::string& path) {
     if (r.label.empty()) throw InputError(path, line_no, "label is empty");
     r.score_max = static_cast<float>(ParseDouble(f[4], path, line_no, "score_max"));
     r.score_mean = static_cast<float>(ParseDouble(f[5], path, line_no, "score_mean"));
-    r.count = static_cast<int>(ParseDouble(f[6], path, line_no, "count"));
+    const double count = ParseDouble(f[6], path, line_no, "count");
+    if (!(count >= 0 && count <= std::numeric_limits<int>::max()) || count != std::floor(count)) {
+      throw InputError(path, line_no, "count must be a whole number in [0, 2^31)");
+    }
+    r.count = static_cast<int>(count);
     r.strength = static_cast<float>(ParseDouble(f[7], path, line_no, "strength"));
     r.timestamp = ParseDouble(f[8], path, line_no, "timestamp");
     records.push_back(r);
