@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <iostream>
+#include <map>
 
 #include "semap/error.hpp"
 #include "semap/text.hpp"
@@ -15,6 +16,24 @@
 namespace semap::cli {
 
 namespace {
+
+/// what() of a Boost.ProgramOptions error. Boost substitutes placeholders
+/// ("%value%") until none is left, so a value that holds one loops for ever
+/// (found by fuzz_config); '%' in the substituted text becomes '?' first.
+std::string MessageOf(const po::error& e) {
+  struct Access : po::error_with_option_name {
+    static std::map<std::string, std::string>& Substitutions(po::error_with_option_name& error) {
+      return error.*(&Access::m_substitutions);
+    }
+  };
+  const auto* named = dynamic_cast<const po::error_with_option_name*>(&e);
+  if (!named) return e.what();
+  po::error_with_option_name copy = *named;
+  for (auto& substitution : Access::Substitutions(copy)) {
+    std::replace(substitution.second.begin(), substitution.second.end(), '%', '?');
+  }
+  return copy.what();
+}
 
 /// Reads a --config file into `vm`. Unknown keys are an error (a typo must
 /// not be ignored); every error names the file and line.
@@ -57,9 +76,9 @@ void StoreConfigFile(const std::string& path, const po::options_description& opt
                                                             ? e.get_option_name().substr(2)
                                                             : e.get_option_name());
     const std::string where = it == keys.end() ? path : path + ":" + std::to_string(it - keys.begin() + 1);
-    throw UsageError("--config", where + ": " + Excerpt(e.what(), 200));
+    throw UsageError("--config", where + ": " + Excerpt(MessageOf(e), 200));
   } catch (const po::error& e) {
-    throw UsageError("--config", path + ": " + Excerpt(e.what(), 200));
+    throw UsageError("--config", path + ": " + Excerpt(MessageOf(e), 200));
   }
 }
 
@@ -88,7 +107,7 @@ bool Parse(const Command& command, po::options_description& options,
     if (vm.count("config")) StoreConfigFile(vm["config"].as<std::string>(), options, vm);
     po::notify(vm);
   } catch (const po::error& e) {
-    throw UsageError(command.name, Excerpt(e.what(), 200) + " (see semap " + command.name + " --help)");
+    throw UsageError(command.name, Excerpt(MessageOf(e), 200) + " (see semap " + command.name + " --help)");
   }
   return true;
 }

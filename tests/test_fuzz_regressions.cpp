@@ -121,5 +121,19 @@ TEST(FuzzRegressions, PostsCsvCountBeyondInt) {
   }
 }
 
+// Hang: Boost.ProgramOptions substitutes "%value%" in its message with the
+// value, which held "%value%" again, for ever (fuzz_config, a 10 s timeout).
+// The error must come back at once as a usage error naming the file.
+TEST(FuzzRegressions, ConfigValueWithPlaceholderIsAUsageError) {
+  test::TempDir dir("fuzz_config_placeholder");
+  const std::string config = dir / "config.ini";
+  test::WriteText(config, "stride = 0\npyramid-levels = %value%') for optie\n");
+  std::string err;
+  EXPECT_EQ(test::RunSemap("map " + (dir / "none") + " --out " + (dir / "out") + " --config " + config + " -q",
+                           nullptr, &err),
+            2);
+  EXPECT_NE(err.find("config.ini:2"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace semap
