@@ -47,6 +47,7 @@ for s in "${sequences[@]}"; do
   seed camera "$s/camera.yaml"
   seed labels "$s/labels.csv"
   seed detections "$s/detections.csv"
+  seed classes "$s/gt_classes.txt"
   # 7-Scenes pose files and a Redwood trajectory.log (two frames) from the
   # first poses of the ground truth, as 4x4 camera-to-world matrices.
   if [ -f "$s/groundtruth.txt" ]; then
@@ -82,6 +83,8 @@ if [ -x "$semap" ]; then
   for run in h p; do
     seed config "$out/$run/config.ini" "$run.config.ini"
     seed trajectory "$out/$run/poses.txt" "$run.poses.txt"
+    seed posts_csv "$out/$run/posts.csv" "$run.posts.csv"
+    seed classes "$out/$run/classes.txt" "$run.classes.txt"
     for f in "$out/$run"/*.pcd "$out/$run"/labels/*.pcd; do seed pcd "$f" "$run.$(basename "$f")"; done
     for f in "$out/$run"/*.ply "$out/$run"/labels/*.ply; do seed ply "$f" "$run.$(basename "$f")"; done
   done

@@ -17,7 +17,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
-all=(list_file trajectory camera labels detections seven_scenes redwood config pcd ply)
+all=(list_file trajectory camera labels detections seven_scenes redwood config pcd ply posts_csv classes)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 jobs=${FUZZ_JOBS:-2}
@@ -33,9 +33,10 @@ if ! command -v clang++ > /dev/null || ! dpkg-query -W -f='${Status}' libclang-r
 fi
 
 start=$(date +%s)
+mkdir -p $build
 CC=clang CXX=clang++ cmake -S . -B $build -DSEMAP_FUZZ=ON -DSEMAP_BUILD_TESTS=OFF -DSEMAP_BUILD_BENCH=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo > $build.log 2>&1 || { cat $build.log; exit 1; }
-cmake --build $build -j"$(nproc)" >> $build.log 2>&1 || { tail -50 $build.log; exit 1; }
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo > $build/build.log 2>&1 || { cat $build/build.log; exit 1; }
+cmake --build $build -j"$(nproc)" >> $build/build.log 2>&1 || { tail -50 $build/build.log; exit 1; }
 scripts/fuzz-corpus.sh $build/corpus $build/apps/semap
 echo "fuzz: built in $(( $(date +%s) - start )) s; ${#targets[@]} targets x ${seconds} s, $jobs at a time"
 
