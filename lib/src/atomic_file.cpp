@@ -294,13 +294,14 @@ OutputDir::OutputDir(const std::string& final_dir, const OutputRules& rules) : g
     throw Error("cannot lock " + staging_ + ": " + ErrnoReason());
   }
   staging_fd_ = staging_lock.Release();
-  try {
-    WriteTextAtomic((fs::path(staging_) / kPartialMarker).string(),
-                    "semap-partial 1\npid " + std::to_string(::getpid()) + "\n");
-  } catch (...) {
+  // Written in place, not through a temporary name: the directory must be
+  // recognisable as semap's from the moment it holds anything.
+  std::ofstream marker((fs::path(staging_) / kPartialMarker).string());
+  marker << "semap-partial 1\npid " << ::getpid() << "\n";
+  if (!marker.flush()) {
     RemoveOwned(staging_);
     ::close(staging_fd_);
-    throw;
+    throw Error("cannot write " + staging_ + ": " + ErrnoReason());
   }
 }
 
