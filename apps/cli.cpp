@@ -10,8 +10,8 @@
 #include <iostream>
 #include <map>
 
-#include "semap/error.hpp"
-#include "semap/text.hpp"
+#include "semap/base/error.hpp"
+#include "semap/base/text.hpp"
 
 namespace semap::cli {
 

@@ -7,10 +7,10 @@
 #include <string>
 
 #include "cli.hpp"
-#include "semap/atomic_file.hpp"
-#include "semap/error.hpp"
-#include "semap/export.hpp"
-#include "semap/metrics.hpp"
+#include "semap/io/atomic_file.hpp"
+#include "semap/base/error.hpp"
+#include "semap/io/cloud_file.hpp"
+#include "semap/eval/semantic_eval.hpp"
 
 namespace semap::cli {
 

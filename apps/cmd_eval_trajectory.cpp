@@ -7,9 +7,9 @@
 #include <string>
 
 #include "cli.hpp"
-#include "semap/atomic_file.hpp"
-#include "semap/trajectory.hpp"
-#include "semap/trajectory_eval.hpp"
+#include "semap/io/atomic_file.hpp"
+#include "semap/io/trajectory.hpp"
+#include "semap/eval/trajectory_eval.hpp"
 
 namespace semap::cli {
 

@@ -10,13 +10,13 @@
 #include <sstream>
 
 #include "cli.hpp"
-#include "semap/atomic_file.hpp"
-#include "semap/error.hpp"
-#include "semap/export.hpp"
-#include "semap/grid.hpp"
-#include "semap/metrics.hpp"
-#include "semap/posts.hpp"
-#include "semap/trajectory.hpp"
+#include "semap/io/atomic_file.hpp"
+#include "semap/base/error.hpp"
+#include "semap/io/cloud_file.hpp"
+#include "semap/grid/grid.hpp"
+#include "semap/eval/semantic_eval.hpp"
+#include "semap/mapping/posts.hpp"
+#include "semap/io/trajectory.hpp"
 
 namespace semap::cli {
 

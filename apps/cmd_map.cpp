@@ -5,9 +5,9 @@
 #include <optional>
 
 #include "cli.hpp"
-#include "semap/error.hpp"
-#include "semap/map_output.hpp"
-#include "semap/pipeline.hpp"
+#include "semap/base/error.hpp"
+#include "semap/mapping/map_output.hpp"
+#include "semap/mapping/pipeline.hpp"
 
 namespace semap::cli {
 

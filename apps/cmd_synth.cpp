@@ -6,9 +6,9 @@
 #include <string>
 
 #include "cli.hpp"
-#include "semap/atomic_file.hpp"
-#include "semap/error.hpp"
-#include "semap/synth.hpp"
+#include "semap/io/atomic_file.hpp"
+#include "semap/base/error.hpp"
+#include "semap/synth/synth.hpp"
 
 namespace semap::cli {
 

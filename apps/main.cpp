@@ -6,7 +6,7 @@
 #include <string>
 
 #include "cli.hpp"
-#include "semap/error.hpp"
+#include "semap/base/error.hpp"
 
 namespace {
 

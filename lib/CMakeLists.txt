@@ -1,25 +1,61 @@
-# The semap core library. Sources are globbed so that each concept is one
-# header/source pair: lib/include/semap/<concept>.hpp + lib/src/<concept>.cpp.
-file(GLOB SEMAP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(semap_core STATIC ${SEMAP_SOURCES})
-add_library(semap::core ALIAS semap_core)
-target_include_directories(semap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# semap's library: one folder and one static library per subsystem, each a set
+# of header/source pairs (lib/semap/<subsystem>/<concept>.hpp + .cpp, included
+# as "semap/<subsystem>/<concept>.hpp"). Targets link in one direction only:
+#
+#   base          errors, text and file checks, chunked arrays, async stages
+#   io            camera, sequences, trajectories, labels, detections, PCD/PLY, atomic outputs
+#   registration  depth filtering, projective ICP, local model, the frame tracker
+#   mapping       voxel map, labeling methods (hysteresis, posts), the pipeline, result files
+#   grid          the 2D occupancy-grid variant of posts
+#   eval          semantic and trajectory evaluation
+#   synth         synthetic scenes, rendering and recordings (tests and benchmarks)
+#
+#   base <- io <- registration <- mapping <- grid;  io <- eval;  io <- synth
+
 # -fno-trapping-math: semap never reads floating-point exception flags, and
 # without it GCC will not vectorise loops with float compares and selects
 # (depth conversion, halving: 10-25x slower). -fno-math-errno: semap never
 # reads errno after a maths function, and with it a sqrt keeps a loop scalar
 # (the projective linearisation). Results are unchanged: no reassociation, no
 # fast-math.
-target_compile_options(semap_core PRIVATE -Wall -Wextra -fno-trapping-math -fno-math-errno)
-target_compile_definitions(semap_core PUBLIC SEMAP_VERSION="${PROJECT_VERSION}")
-# Public headers need Eigen, OpenCV core and pcl/point_types.h only; the heavy
-# PCL components (io, registration, kdtree) are private to the sources.
-target_link_libraries(semap_core
-  PUBLIC Eigen3::Eigen opencv_core pcl_common
-  PRIVATE opencv_imgproc opencv_imgcodecs pcl_kdtree pcl_search pcl_octree
-          pcl_registration pcl_features pcl_filters
-          nlohmann_json::nlohmann_json Threads::Threads ZLIB::ZLIB)
+set(SEMAP_LIB_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+
+# semap_subsystem(NAME PUBLIC deps... PRIVATE deps...): the library semap_NAME
+# (alias semap::NAME) from the .cpp files of lib/semap/NAME.
+function(semap_subsystem name)
+  cmake_parse_arguments(ARG "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${SEMAP_LIB_ROOT}/semap/${name}/*.cpp)
+  add_library(semap_${name} STATIC ${sources})
+  add_library(semap::${name} ALIAS semap_${name})
+  target_include_directories(semap_${name} PUBLIC ${SEMAP_LIB_ROOT})
+  target_compile_options(semap_${name} PRIVATE -Wall -Wextra -fno-trapping-math -fno-math-errno)
+  target_link_libraries(semap_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+endfunction()
+
+semap_subsystem(base PUBLIC Threads::Threads)
+target_compile_definitions(semap_base PUBLIC SEMAP_VERSION="${PROJECT_VERSION}")
+semap_subsystem(io
+  PUBLIC semap::base Eigen3::Eigen opencv_core pcl_common
+  PRIVATE opencv_imgcodecs ZLIB::ZLIB)
 # pcl_common's interface does not carry PCL's include dirs on Debian; add them
 # to the target (not globally).
-target_include_directories(semap_core SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
-target_compile_definitions(semap_core PUBLIC ${PCL_DEFINITIONS})
+target_include_directories(semap_io SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_compile_definitions(semap_io PUBLIC ${PCL_DEFINITIONS})
+semap_subsystem(registration
+  PUBLIC semap::io
+  PRIVATE opencv_imgproc pcl_kdtree pcl_search pcl_registration pcl_features pcl_filters)
+semap_subsystem(mapping
+  PUBLIC semap::registration
+  PRIVATE nlohmann_json::nlohmann_json)
+semap_subsystem(grid
+  PUBLIC semap::mapping
+  PRIVATE opencv_imgcodecs opencv_imgproc)
+semap_subsystem(eval PUBLIC semap::io)
+semap_subsystem(synth
+  PUBLIC semap::io
+  PRIVATE opencv_imgcodecs)
+
+# Everything an application links: every subsystem.
+add_library(semap_all INTERFACE)
+add_library(semap::all ALIAS semap_all)
+target_link_libraries(semap_all INTERFACE semap::grid semap::eval semap::synth)

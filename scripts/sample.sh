@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
-scripts/build.sh
+scripts/build.sh semap   # the tool only; scripts/test.sh builds the rest
 semap=build/apps/semap
 $semap map data/sample --poses groundtruth --out out/sample
 $semap eval semantic --pred out/sample --gt data/sample --json out/sample-eval.json

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "semap/async_stage.hpp"
+#include "semap/base/async_stage.hpp"
 
 namespace semap {
 namespace {

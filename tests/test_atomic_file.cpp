@@ -9,8 +9,8 @@
 
 #include <filesystem>
 
-#include "semap/atomic_file.hpp"
-#include "semap/error.hpp"
+#include "semap/io/atomic_file.hpp"
+#include "semap/base/error.hpp"
 #include "test_util.hpp"
 
 namespace semap {

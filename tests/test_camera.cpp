@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "semap/camera.hpp"
-#include "semap/error.hpp"
+#include "semap/io/camera.hpp"
+#include "semap/base/error.hpp"
 
 namespace semap {
 namespace {

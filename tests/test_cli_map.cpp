@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "semap/export.hpp"
+#include "semap/io/cloud_file.hpp"
 #include "test_util.hpp"
 
 namespace semap {

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "semap/detections.hpp"
-#include "semap/error.hpp"
+#include "semap/io/detections.hpp"
+#include "semap/base/error.hpp"
 
 namespace semap {
 namespace {

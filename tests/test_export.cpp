@@ -5,9 +5,9 @@
 
 #include <filesystem>
 
-#include "semap/atomic_file.hpp"
-#include "semap/error.hpp"
-#include "semap/export.hpp"
+#include "semap/io/atomic_file.hpp"
+#include "semap/base/error.hpp"
+#include "semap/io/cloud_file.hpp"
 #include "test_util.hpp"
 
 namespace semap {

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <string>
 
-#include "semap/error.hpp"
-#include "semap/export.hpp"
-#include "semap/posts.hpp"
-#include "semap/sequence.hpp"
+#include "semap/base/error.hpp"
+#include "semap/io/cloud_file.hpp"
+#include "semap/mapping/posts.hpp"
+#include "semap/io/sequence.hpp"
 #include "test_util.hpp"
 
 namespace semap {

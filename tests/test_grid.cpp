@@ -6,8 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
-#include "semap/error.hpp"
-#include "semap/grid.hpp"
+#include "semap/base/error.hpp"
+#include "semap/grid/grid.hpp"
 
 namespace semap {
 namespace {

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "semap/error.hpp"
-#include "semap/hysteresis.hpp"
+#include "semap/base/error.hpp"
+#include "semap/mapping/hysteresis.hpp"
 
 namespace semap {
 namespace {

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <random>
 
-#include "semap/error.hpp"
-#include "semap/influence.hpp"
+#include "semap/base/error.hpp"
+#include "semap/mapping/influence.hpp"
 
 namespace semap {
 namespace {

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
-#include "semap/error.hpp"
-#include "semap/label_clouds.hpp"
-#include "semap/voxel_map.hpp"
+#include "semap/base/error.hpp"
+#include "semap/mapping/label_clouds.hpp"
+#include "semap/mapping/voxel_map.hpp"
 
 namespace semap {
 namespace {

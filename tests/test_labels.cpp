@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "semap/error.hpp"
-#include "semap/labels.hpp"
+#include "semap/base/error.hpp"
+#include "semap/io/labels.hpp"
 #include "test_util.hpp"
 
 namespace semap {

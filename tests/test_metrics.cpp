@@ -4,8 +4,8 @@
 #include <fstream>
 #include <limits>
 
-#include "semap/error.hpp"
-#include "semap/metrics.hpp"
+#include "semap/base/error.hpp"
+#include "semap/eval/semantic_eval.hpp"
 
 namespace semap {
 namespace {

@@ -8,9 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "semap/error.hpp"
-#include "semap/grid.hpp"
-#include "semap/posts.hpp"
+#include "semap/base/error.hpp"
+#include "semap/grid/grid.hpp"
+#include "semap/mapping/posts.hpp"
 #include "test_util.hpp"
 
 namespace semap {

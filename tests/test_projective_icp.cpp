@@ -2,9 +2,9 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "semap/depth_filter.hpp"
-#include "semap/local_model.hpp"
-#include "semap/projective_icp.hpp"
+#include "semap/registration/depth_filter.hpp"
+#include "semap/registration/local_model.hpp"
+#include "semap/registration/projective_icp.hpp"
 #include "support/synthetic_scene.hpp"
 
 namespace semap {

@@ -3,11 +3,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "semap/error.hpp"
-#include "semap/registration.hpp"
-#include "semap/rgbd.hpp"
-#include "semap/sequence.hpp"
-#include "semap/trajectory_eval.hpp"
+#include "semap/base/error.hpp"
+#include "semap/registration/tracker.hpp"
+#include "semap/io/rgbd.hpp"
+#include "semap/io/sequence.hpp"
+#include "semap/eval/trajectory_eval.hpp"
 #include "support/synthetic_scene.hpp"
 
 namespace semap {

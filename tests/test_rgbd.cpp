@@ -2,8 +2,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "semap/error.hpp"
-#include "semap/rgbd.hpp"
+#include "semap/base/error.hpp"
+#include "semap/io/rgbd.hpp"
 #include "test_util.hpp"
 
 namespace semap {

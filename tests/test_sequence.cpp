@@ -2,8 +2,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "semap/error.hpp"
-#include "semap/sequence.hpp"
+#include "semap/base/error.hpp"
+#include "semap/io/sequence.hpp"
 #include "test_util.hpp"
 
 namespace semap {

@@ -12,12 +12,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "semap/detections.hpp"
-#include "semap/error.hpp"
-#include "semap/export.hpp"
-#include "semap/sequence.hpp"
-#include "semap/synth.hpp"
-#include "semap/trajectory.hpp"
+#include "semap/io/detections.hpp"
+#include "semap/base/error.hpp"
+#include "semap/io/cloud_file.hpp"
+#include "semap/io/sequence.hpp"
+#include "semap/synth/synth.hpp"
+#include "semap/io/trajectory.hpp"
 
 namespace semap {
 namespace {

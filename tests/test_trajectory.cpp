@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "semap/error.hpp"
-#include "semap/trajectory.hpp"
+#include "semap/base/error.hpp"
+#include "semap/io/trajectory.hpp"
 #include "test_util.hpp"
 
 namespace semap {

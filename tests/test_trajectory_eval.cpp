@@ -6,8 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "semap/error.hpp"
-#include "semap/trajectory_eval.hpp"
+#include "semap/base/error.hpp"
+#include "semap/eval/trajectory_eval.hpp"
 
 namespace semap {
 namespace {

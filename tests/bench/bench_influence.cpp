@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "semap/influence.hpp"
-#include "semap/posts.hpp"
+#include "semap/mapping/influence.hpp"
+#include "semap/mapping/posts.hpp"
 
 namespace {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "semap/pipeline.hpp"
-#include "semap/rgbd.hpp"
+#include "semap/mapping/pipeline.hpp"
+#include "semap/io/rgbd.hpp"
 
 namespace {
 

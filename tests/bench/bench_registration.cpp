@@ -19,10 +19,10 @@
 #include <vector>
 
 #include "../support/synthetic_scene.hpp"
-#include "semap/registration.hpp"
-#include "semap/rgbd.hpp"
-#include "semap/sequence.hpp"
-#include "semap/trajectory_eval.hpp"
+#include "semap/registration/tracker.hpp"
+#include "semap/io/rgbd.hpp"
+#include "semap/io/sequence.hpp"
+#include "semap/eval/trajectory_eval.hpp"
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "semap/synth.hpp"
+#include "semap/synth/synth.hpp"
 
 int main(int argc, char** argv) {
   using namespace semap;

@@ -1,7 +1,7 @@
 // Fuzzes the Redwood / Open3D layout: the input is trajectory.log of a
 // two-frame sequence (color/, depth/) opened with OpenSequence.
 #include "fuzz_support.hpp"
-#include "semap/sequence.hpp"
+#include "semap/io/sequence.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string dir = [] {

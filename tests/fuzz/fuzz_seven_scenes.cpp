@@ -1,7 +1,7 @@
 // Fuzzes the 7-Scenes layout: the input is frame-000000.pose.txt (a 4x4
 // camera-to-world matrix) of a one-frame sequence opened with OpenSequence.
 #include "fuzz_support.hpp"
-#include "semap/sequence.hpp"
+#include "semap/io/sequence.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string dir = [] {

@@ -35,7 +35,7 @@ void ExpectSemapErrorsOnly(Parse&& parse);
 #include <exception>
 #include <typeinfo>
 
-#include "semap/error.hpp"
+#include "semap/base/error.hpp"
 
 template <typename Parse>
 void semap::fuzz::ExpectSemapErrorsOnly(Parse&& parse) {

@@ -12,7 +12,7 @@
 #include <random>
 #include <vector>
 
-#include "semap/camera.hpp"
+#include "semap/io/camera.hpp"
 
 namespace semap::testing {
 

@@ -1,0 +1,354 @@
+#include "semap/io/cloud_file.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+#include <type_traits>
+
+#include "semap/io/atomic_file.hpp"
+#include "semap/base/error.hpp"
+#include "semap/base/text.hpp"
+
+namespace semap {
+
+// PCL's writers refuse empty clouds (semap writes empty label clouds on
+// purpose) and its readers crash on some malformed headers, so the simple
+// binary/ascii PCD and PLY codecs are our own; tests check them against PCL.
+namespace {
+
+template <typename PointT>
+constexpr bool kHasRgb = std::is_same_v<PointT, pcl::PointXYZRGB> ||
+                         std::is_same_v<PointT, pcl::PointXYZRGBL>;
+template <typename PointT>
+constexpr bool kHasLabel = std::is_same_v<PointT, pcl::PointXYZL> ||
+                           std::is_same_v<PointT, pcl::PointXYZRGBL>;
+
+template <typename T>
+void Put(std::string& buf, T value) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  buf.append(bytes, sizeof(T));
+}
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+template <typename PointT>
+void SavePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
+  std::string fields = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
+  if constexpr (kHasRgb<PointT>) fields += " rgb", sizes += " 4", types += " F", counts += " 1";
+  if constexpr (kHasLabel<PointT>) fields += " label", sizes += " 4", types += " U", counts += " 1";
+  const size_t n = cloud.size();
+  std::ostringstream header;
+  header << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " << fields
+         << "\nSIZE " << sizes << "\nTYPE " << types << "\nCOUNT " << counts << "\nWIDTH " << n
+         << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA binary\n";
+  std::string body;
+  body.reserve(n * 20);
+  for (const auto& p : cloud.points) {
+    Put(body, p.x), Put(body, p.y), Put(body, p.z);
+    if constexpr (kHasRgb<PointT>) Put(body, p.rgba);
+    if constexpr (kHasLabel<PointT>) Put(body, p.label);
+  }
+  WriteFileAtomic(path, [&](std::ostream& out) {
+    out << header.str();
+    out.write(body.data(), static_cast<std::streamsize>(body.size()));
+  });
+}
+
+template <typename PointT>
+void SavePly(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
+  const size_t n = cloud.size();
+  std::ostringstream header;
+  header << "ply\nformat binary_little_endian 1.0\ncomment written by semap\nelement vertex " << n
+         << "\nproperty float x\nproperty float y\nproperty float z\n";
+  if constexpr (kHasRgb<PointT>) {
+    header << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  }
+  if constexpr (kHasLabel<PointT>) header << "property uint label\n";
+  header << "end_header\n";
+  std::string body;
+  body.reserve(n * 19);
+  for (const auto& p : cloud.points) {
+    Put(body, p.x), Put(body, p.y), Put(body, p.z);
+    if constexpr (kHasRgb<PointT>) Put(body, p.r), Put(body, p.g), Put(body, p.b);
+    if constexpr (kHasLabel<PointT>) Put(body, static_cast<uint32_t>(p.label));
+  }
+  WriteFileAtomic(path, [&](std::ostream& out) {
+    out << header.str();
+    out.write(body.data(), static_cast<std::streamsize>(body.size()));
+  });
+}
+
+namespace {
+
+/// One scalar property of a PCD/PLY record.
+struct Field {
+  std::string name;
+  char type = 'F';  ///< F float, U unsigned, I signed
+  int size = 4;     ///< bytes
+  int count = 1;
+  size_t offset = 0;  ///< within a binary record
+};
+
+struct CloudHeader {
+  std::vector<Field> fields;
+  size_t points = 0;
+  bool binary = true;
+  size_t record = 0;       ///< bytes per point (binary)
+  std::streamoff data = 0; ///< offset of the data
+};
+
+int PlySize(const std::string& type, char& kind) {
+  if (type == "float" || type == "float32") return kind = 'F', 4;
+  if (type == "double" || type == "float64") return kind = 'F', 8;
+  if (type == "uchar" || type == "uint8") return kind = 'U', 1;
+  if (type == "char" || type == "int8") return kind = 'I', 1;
+  if (type == "ushort" || type == "uint16") return kind = 'U', 2;
+  if (type == "short" || type == "int16") return kind = 'I', 2;
+  if (type == "uint" || type == "uint32") return kind = 'U', 4;
+  if (type == "int" || type == "int32") return kind = 'I', 4;
+  return 0;
+}
+
+/// Parses and checks a PCD or PLY header; PCL's readers crash on some
+/// malformed files, so nothing reaches them unchecked.
+CloudHeader ReadHeader(std::istream& in, const std::string& path, bool ply) {
+  CloudHeader h;
+  std::string line;
+  int line_no = 0;
+  auto fail = [&](const std::string& why) -> InputError { return InputError(path, line_no, why); };
+  if (ply) {
+    if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw InputError(path, 1, "not a PLY file");
+    ++line_no;
+    bool in_vertex = false, format = false;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      std::istringstream w(line);
+      std::string key;
+      w >> key;
+      if (key == "format") {
+        std::string f;
+        w >> f;
+        if (f == "ascii") h.binary = false;
+        else if (f != "binary_little_endian") throw fail("unsupported PLY format '" + f + "'");
+        format = true;
+      } else if (key == "element") {
+        std::string name;
+        long n = -1;
+        w >> name >> n;
+        if (in_vertex || (!h.fields.empty())) {
+          if (name != "vertex") break;  // later elements (faces) are ignored
+        }
+        in_vertex = name == "vertex";
+        if (in_vertex) {
+          if (n < 0) throw fail("bad vertex count");
+          h.points = static_cast<size_t>(n);
+        } else if (!h.fields.empty()) {
+          throw fail("elements after vertex are not supported");
+        } else if (n != 0) {
+          throw fail("the first element must be 'vertex'");
+        }
+      } else if (key == "property" && in_vertex) {
+        std::string type, name;
+        w >> type;
+        if (type == "list") throw fail("list properties on vertices are not supported");
+        w >> name;
+        Field f;
+        f.name = name;
+        f.size = PlySize(type, f.type);
+        if (f.size == 0) throw fail("unknown PLY type '" + type + "'");
+        f.offset = h.record;
+        h.record += static_cast<size_t>(f.size);
+        h.fields.push_back(f);
+      } else if (key == "end_header") {
+        if (!format) throw fail("PLY header has no format line");
+        h.data = in.tellg();
+        return h;
+      }
+    }
+    throw fail("PLY header has no end_header");
+  }
+  std::vector<std::string> names, sizes, types, counts;
+  auto words = [](std::istringstream& w) {
+    std::vector<std::string> v;
+    std::string x;
+    while (w >> x) v.push_back(x);
+    return v;
+  };
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream w(line);
+    std::string key;
+    w >> key;
+    if (key == "FIELDS") names = words(w);
+    else if (key == "SIZE") sizes = words(w);
+    else if (key == "TYPE") types = words(w);
+    else if (key == "COUNT") counts = words(w);
+    else if (key == "POINTS") {
+      long n = -1;
+      if (!(w >> n) || n < 0) throw fail("bad POINTS");
+      h.points = static_cast<size_t>(n);
+    } else if (key == "DATA") {
+      std::string kind;
+      w >> kind;
+      if (kind == "ascii") h.binary = false;
+      else if (kind != "binary") throw fail("unsupported PCD DATA '" + kind + "' (ascii or binary)");
+      if (names.empty() || names.size() != sizes.size() || names.size() != types.size()) {
+        throw fail("FIELDS, SIZE and TYPE do not match");
+      }
+      if (counts.empty()) counts.assign(names.size(), "1");
+      if (counts.size() != names.size()) throw fail("COUNT does not match FIELDS");
+      for (size_t i = 0; i < names.size(); ++i) {
+        Field f;
+        f.name = names[i];
+        f.type = types[i].empty() ? '?' : types[i][0];
+        f.size = std::atoi(sizes[i].c_str());
+        f.count = std::atoi(counts[i].c_str());
+        if ((f.type != 'F' && f.type != 'U' && f.type != 'I') || (f.size != 1 && f.size != 2 && f.size != 4 && f.size != 8) ||
+            f.count < 1) {
+          throw fail("bad field '" + f.name + "'");
+        }
+        f.offset = h.record;
+        h.record += static_cast<size_t>(f.size) * f.count;
+        h.fields.push_back(f);
+      }
+      h.data = in.tellg();
+      return h;
+    } else if (key != "VERSION" && key != "WIDTH" && key != "HEIGHT" && key != "VIEWPOINT") {
+      throw fail("not a PCD header line: '" + key + "'");
+    }
+  }
+  throw InputError(path, "not a PCD file (no DATA line)");
+}
+
+double Decode(const char* p, const Field& f) {
+  switch (f.type) {
+    case 'F':
+      if (f.size == 4) { float v; std::memcpy(&v, p, 4); return v; }
+      if (f.size == 8) { double v; std::memcpy(&v, p, 8); return v; }
+      break;
+    case 'U':
+      if (f.size == 1) return static_cast<uint8_t>(*p);
+      if (f.size == 2) { uint16_t v; std::memcpy(&v, p, 2); return v; }
+      if (f.size == 4) { uint32_t v; std::memcpy(&v, p, 4); return v; }
+      break;
+    case 'I':
+      if (f.size == 1) return static_cast<int8_t>(*p);
+      if (f.size == 2) { int16_t v; std::memcpy(&v, p, 2); return v; }
+      if (f.size == 4) { int32_t v; std::memcpy(&v, p, 4); return v; }
+      break;
+  }
+  return 0;
+}
+
+/// The byte count of a file's data after its header at `data`; `in` is left there.
+size_t DataBytes(std::istream& in, std::streamoff data) {
+  in.seekg(0, std::ios::end);
+  const std::streamoff end = in.tellg();
+  in.seekg(data);
+  return end > data ? static_cast<size_t>(end - data) : 0;
+}
+
+/// `v` as an unsigned integer field value in [0, max]; else InputError naming the point.
+uint32_t ToUnsigned(double v, double max, const char* what, const std::string& path, size_t point) {
+  if (!(v >= 0 && v <= max)) {
+    std::ostringstream text;
+    text << "point " << point << ": " << what << " " << v << " is outside [0, " << max << "]";
+    throw InputError(path, text.str());
+  }
+  return static_cast<uint32_t>(v);
+}
+
+}  // namespace
+
+template <typename PointT>
+void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
+  cloud.clear();
+  const bool ply = EndsWith(path, ".ply");
+  if (!ply && !EndsWith(path, ".pcd")) throw InputError(path, "unknown point cloud format (expected .pcd or .ply)");
+  RequireRegularFile(path, "point cloud");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open point cloud");
+  const CloudHeader h = ReadHeader(in, path, ply);
+  auto index = [&](std::initializer_list<const char*> names) {
+    for (size_t i = 0; i < h.fields.size(); ++i) {
+      for (const char* n : names) if (h.fields[i].name == n) return static_cast<int>(i);
+    }
+    return -1;
+  };
+  const int ix = index({"x"}), iy = index({"y"}), iz = index({"z"});
+  const int irgb = index({"rgb", "rgba"}), ired = index({"red", "r"}), igreen = index({"green", "g"}),
+            iblue = index({"blue", "b"}), ilabel = index({"label"});
+  if (ix < 0 || iy < 0 || iz < 0) throw InputError(path, "point cloud has no x y z fields");
+  if (irgb >= 0 && h.fields[irgb].size != 4) throw InputError(path, "field 'rgb' must have 4 bytes (packed colour)");
+  // The counts of the header must fit the file before anything is allocated:
+  // a binary point takes `record` bytes, an ascii value at least 2 ("0 ").
+  const size_t data_bytes = DataBytes(in, h.data);
+  size_t values_per_point = 0;
+  for (const Field& f : h.fields) values_per_point += static_cast<size_t>(f.count);
+  const size_t point_bytes = h.binary ? h.record : 2 * values_per_point;
+  if (h.points > 0 && (point_bytes > data_bytes + 1 || h.points > (data_bytes + 1) / point_bytes)) {
+    throw InputError(path, "header gives " + std::to_string(h.points) + " points of at least " +
+                               std::to_string(point_bytes) + " bytes, but the file has " +
+                               std::to_string(data_bytes) + " bytes of data");
+  }
+  std::vector<double> values(h.fields.size());
+  std::string record(h.binary ? h.record : 0, '\0');
+  cloud.reserve(h.points);
+  for (size_t n = 0; n < h.points; ++n) {
+    if (h.binary) {
+      if (!in.read(&record[0], static_cast<std::streamsize>(h.record))) {
+        throw InputError(path, "file ends after " + std::to_string(n) + " of " + std::to_string(h.points) + " points");
+      }
+      for (size_t i = 0; i < h.fields.size(); ++i) values[i] = Decode(record.data() + h.fields[i].offset, h.fields[i]);
+    } else {
+      for (size_t i = 0; i < h.fields.size(); ++i) {
+        for (int c = 0; c < h.fields[i].count; ++c) {
+          double v = 0;
+          if (!(in >> v)) throw InputError(path, "ascii data ends or is not a number at point " + std::to_string(n));
+          if (c == 0) values[i] = v;
+        }
+      }
+    }
+    PointT p;
+    p.x = static_cast<float>(values[ix]), p.y = static_cast<float>(values[iy]), p.z = static_cast<float>(values[iz]);
+    if constexpr (kHasRgb<PointT>) {
+      if (irgb >= 0) {
+        const Field& f = h.fields[irgb];
+        uint32_t packed = 0;
+        if (h.binary) std::memcpy(&packed, record.data() + f.offset, 4);
+        else if (f.type == 'F') { const float v = static_cast<float>(values[irgb]); std::memcpy(&packed, &v, 4); }
+        else packed = ToUnsigned(values[irgb], 4294967295.0, "rgb", path, n);
+        p.rgba = packed | 0xff000000u;
+      } else if (ired >= 0 && igreen >= 0 && iblue >= 0) {
+        p.r = static_cast<uint8_t>(ToUnsigned(values[ired], 255, "red", path, n));
+        p.g = static_cast<uint8_t>(ToUnsigned(values[igreen], 255, "green", path, n));
+        p.b = static_cast<uint8_t>(ToUnsigned(values[iblue], 255, "blue", path, n));
+        p.a = 255;
+      }
+    }
+    if constexpr (kHasLabel<PointT>) {
+      p.label = ilabel >= 0 ? ToUnsigned(values[ilabel], 4294967295.0, "label", path, n) : 0u;
+    }
+    cloud.push_back(p);
+  }
+}
+
+#define SEMAP_INSTANTIATE(T)                                                 \
+  template void SavePcd<T>(const std::string&, const pcl::PointCloud<T>&); \
+  template void SavePly<T>(const std::string&, const pcl::PointCloud<T>&); \
+  template void LoadCloud<T>(const std::string&, pcl::PointCloud<T>&);
+SEMAP_INSTANTIATE(pcl::PointXYZ)
+SEMAP_INSTANTIATE(pcl::PointXYZRGB)
+SEMAP_INSTANTIATE(pcl::PointXYZL)
+SEMAP_INSTANTIATE(pcl::PointXYZRGBL)
+#undef SEMAP_INSTANTIATE
+
+}  // namespace semap

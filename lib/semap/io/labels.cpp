@@ -1,0 +1,269 @@
+#include "semap/io/labels.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <numeric>
+#include <set>
+#include <unordered_map>
+
+#include "semap/base/error.hpp"
+#include "semap/base/text.hpp"
+
+namespace semap {
+
+namespace {
+
+/// Splits one CSV line (RFC 4180 quotes allowed, no embedded newlines).
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        field += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      fields.push_back(field);
+      field.clear();
+    } else if (c != '\r') {
+      field += c;
+    }
+  }
+  fields.push_back(field);
+  return fields;
+}
+
+std::string Trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t");
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(" \t") - a + 1);
+}
+
+bool ParseDouble(const std::string& text, double& value) {
+  const std::string t = Trim(text);
+  if (t.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  value = std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size() && errno != ERANGE;
+}
+
+}  // namespace
+
+LabelTable ReadLabelsCsv(const std::string& path) {
+  std::ifstream in = OpenText(path, "labels file");
+  LabelTable table;
+  std::string line;
+  int line_no = 0;
+  bool header = false;
+  std::vector<std::vector<float>> rows;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (Trim(line).empty() || Trim(line)[0] == '#') continue;
+    const auto fields = SplitCsv(line);
+    if (!header) {
+      if (Trim(fields[0]) != "timestamp") {
+        throw InputError(path, line_no, "header must start with 'timestamp' (timestamp,<label 1>,...)");
+      }
+      if (fields.size() < 2) throw InputError(path, line_no, "header names no label");
+      std::set<std::string> seen;
+      for (size_t i = 1; i < fields.size(); ++i) {
+        const std::string name = Trim(fields[i]);
+        if (name.empty()) throw InputError(path, line_no, "label " + std::to_string(i) + " has an empty name");
+        if (!seen.insert(name).second) throw InputError(path, line_no, "label '" + name + "' appears twice");
+        table.names.push_back(name);
+      }
+      header = true;
+      continue;
+    }
+    if (fields.size() != table.names.size() + 1) {
+      throw InputError(path, line_no, "expected " + std::to_string(table.names.size() + 1) +
+                                          " fields (timestamp and one per label), found " +
+                                          std::to_string(fields.size()));
+    }
+    double t = 0;
+    if (!ParseDouble(fields[0], t) || !std::isfinite(t)) {
+      throw InputError(path, line_no, "timestamp '" + Trim(fields[0]) + "' is not a number");
+    }
+    std::vector<float> row(table.names.size());
+    for (size_t i = 1; i < fields.size(); ++i) {
+      double p = 0;
+      const std::string& name = table.names[i - 1];
+      if (!ParseDouble(fields[i], p)) {
+        throw InputError(path, line_no, "probability of '" + name + "' is not a number: '" + Trim(fields[i]) + "'");
+      }
+      if (std::isnan(p)) throw InputError(path, line_no, "probability of '" + name + "' is NaN");
+      if (p < 0) throw InputError(path, line_no, "probability of '" + name + "' is negative");
+      if (p > 1.0 + 1e-4 || !std::isfinite(p)) {
+        throw InputError(path, line_no, "probability of '" + name + "' is above 1");
+      }
+      row[i - 1] = static_cast<float>(std::min(p, 1.0));
+    }
+    if (!table.timestamps.empty() && t <= table.timestamps.back()) {
+      throw InputError(path, line_no, "timestamps must increase");
+    }
+    table.timestamps.push_back(t);
+    table.lines.push_back(line_no);
+    rows.push_back(std::move(row));
+  }
+  if (!header) throw InputError(path, "file is empty (no header)");
+  if (rows.empty()) throw InputError(path, "file has a header but no rows");
+  table.probabilities.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(table.names.size()));
+  for (size_t r = 0; r < rows.size(); ++r) {
+    for (size_t c = 0; c < rows[r].size(); ++c) table.probabilities(r, c) = rows[r][c];
+  }
+  return table;
+}
+
+namespace {
+
+/// Index of the element of sorted `times` nearest to t within max_dt, or -1.
+int Nearest(const std::vector<double>& times, double t, double max_dt) {
+  const auto it = std::lower_bound(times.begin(), times.end(), t);
+  int best = -1;
+  double best_dt = max_dt;
+  if (it != times.end() && *it - t <= best_dt) {
+    best = static_cast<int>(it - times.begin());
+    best_dt = *it - t;
+  }
+  if (it != times.begin() && t - *(it - 1) <= best_dt) best = static_cast<int>(it - 1 - times.begin());
+  return best;
+}
+
+}  // namespace
+
+LabelTable MatchLabelsToFrames(const LabelTable& table, const std::string& path,
+                               const std::vector<double>& frame_times,
+                               const std::vector<double>& known_times, double max_dt_s) {
+  std::vector<double> sorted_known = known_times;
+  std::sort(sorted_known.begin(), sorted_known.end());
+  for (size_t r = 0; r < table.timestamps.size(); ++r) {
+    if (Nearest(sorted_known, table.timestamps[r], max_dt_s) < 0) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.6f", table.timestamps[r]);
+      throw InputError(path, table.lines[r], std::string("timestamp ") + buf +
+                                                 " matches no color frame within " +
+                                                 std::to_string(max_dt_s) + " s");
+    }
+  }
+  LabelTable out;
+  out.names = table.names;
+  out.probabilities.resize(static_cast<Eigen::Index>(frame_times.size()), table.probabilities.cols());
+  for (size_t f = 0; f < frame_times.size(); ++f) {
+    const int r = Nearest(table.timestamps, frame_times[f], max_dt_s);
+    if (r < 0) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.6f", frame_times[f]);
+      throw InputError(path, std::string("no row for the frame at time ") + buf + " (within " +
+                                 std::to_string(max_dt_s) + " s)");
+    }
+    out.timestamps.push_back(frame_times[f]);
+    out.lines.push_back(table.lines[r]);
+    out.probabilities.row(static_cast<Eigen::Index>(f)) = table.probabilities.row(r);
+  }
+  return out;
+}
+
+void Validate(const PreselectConfig& config) {
+  if (config.top_n < 1) throw UsageError("--top-n", "must be at least 1");
+}
+
+Preselection Preselect(const LabelTable& table, const PreselectConfig& config) {
+  Validate(config);
+  const Eigen::Index n = table.probabilities.cols();
+  std::unordered_map<std::string, int> column;
+  for (Eigen::Index i = 0; i < n; ++i) column[table.names[i]] = static_cast<int>(i);
+  auto lookup = [&](const std::string& name, const char* flag) {
+    const auto it = column.find(name);
+    if (it == column.end()) throw UsageError(flag, "'" + name + "' is not a label of labels.csv");
+    return it->second;
+  };
+  const Eigen::VectorXd sums = table.probabilities.cast<double>().colwise().sum().transpose();
+  std::vector<int> order(static_cast<size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  // Largest sum first; ties by column so the result is deterministic.
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return sums[a] > sums[b]; });
+
+  std::vector<char> selected(static_cast<size_t>(n), 0);
+  for (int i = 0; i < std::min<int>(config.top_n, static_cast<int>(n)); ++i) selected[order[i]] = 1;
+  for (const auto& name : config.keep) selected[lookup(name, "--keep")] = 1;
+  for (const auto& name : config.drop) selected[lookup(name, "--drop")] = 0;
+
+  Preselection result;
+  for (int c : order) {
+    result.ranking.push_back({table.names[c], sums[c], selected[c] != 0});
+    if (selected[c]) {
+      result.selected.push_back(c);
+      result.names.push_back(table.names[c]);
+    }
+  }
+  const Eigen::Index rows = table.probabilities.rows();
+  result.normalized.resize(rows, static_cast<Eigen::Index>(result.selected.size()));
+  for (size_t k = 0; k < result.selected.size(); ++k) {
+    result.normalized.col(static_cast<Eigen::Index>(k)) = table.probabilities.col(result.selected[k]);
+  }
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    const float sum = result.normalized.row(r).sum();
+    if (sum > 0) result.normalized.row(r) /= sum;
+  }
+  return result;
+}
+
+namespace {
+
+std::string AsciiLower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+constexpr size_t kMaxFileNameBytes = 100;
+
+}  // namespace
+
+std::string FileNameOf(const std::string& label) {
+  std::string out;
+  for (size_t i = 0; i < label.size() && out.size() < kMaxFileNameBytes;) {
+    const char c = label[i];
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' || c == '_') {
+      out += c;
+      ++i;
+    } else if (const size_t n = Utf8CharLength(label, i); n > 0) {
+      if (out.size() + n > kMaxFileNameBytes) break;
+      out += label.substr(i, n);
+      i += n;
+    } else {
+      out += '_';
+      ++i;
+    }
+  }
+  if (out.empty()) out = "label";
+  if (out[0] == '.') out[0] = '_';
+  return out;
+}
+
+std::vector<std::string> LabelFileNames(const std::vector<std::string>& labels) {
+  std::vector<std::string> names;
+  std::set<std::string> used;  // lower case: case-insensitive file systems
+  for (const std::string& label : labels) {
+    const std::string base = FileNameOf(label);
+    std::string name = base;
+    for (int k = 2; !used.insert(AsciiLower(name)).second; ++k) name = base + "-" + std::to_string(k);
+    names.push_back(name);
+  }
+  return names;
+}
+
+}  // namespace semap

@@ -1,0 +1,183 @@
+#include "semap/io/rgbd.hpp"
+
+#include <zlib.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <vector>
+#include <limits>
+#include <filesystem>
+
+#include "semap/base/error.hpp"
+#include "semap/base/text.hpp"
+
+namespace semap {
+
+namespace {
+
+void CheckSize(const cv::Mat& image, const Intrinsics& k, const std::string& path) {
+  if (image.cols != k.width || image.rows != k.height) {
+    throw InputError(path, "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                               " but the camera is " + std::to_string(k.width) + "x" +
+                               std::to_string(k.height));
+  }
+}
+
+/// The whole file, bounded: no image semap reads is near 1 GB.
+std::vector<uchar> ReadBytes(const std::string& path, const std::string& what) {
+  RequireRegularFile(path, what);
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (!in || size < 0) throw InputError(path, "cannot read " + what);
+  if (size > (std::streamoff(1) << 30)) throw InputError(path, what + " is larger than 1 GB");
+  std::vector<uchar> bytes(static_cast<size_t>(size));
+  in.seekg(0);
+  in.read(reinterpret_cast<char*>(bytes.data()), size);
+  if (in.gcount() != size) throw InputError(path, "cannot read " + what);
+  return bytes;
+}
+
+uint32_t BigEndian32(const uchar* p) {
+  return uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | uint32_t(p[3]);
+}
+
+/// "" when a PNG file's chunks are whole and their CRCs match, else what is
+/// wrong. libpng would find the same, but print it to stderr on its own.
+std::string PngDamage(const std::vector<uchar>& png) {
+  size_t at = 8;  // after the signature
+  while (at + 12 <= png.size()) {
+    const uint32_t length = BigEndian32(&png[at]);
+    if (length > png.size() - at - 12) return "truncated (a chunk runs past the end of the file)";
+    const uchar* type = &png[at + 4];
+    const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), type, length + 4));
+    if (crc != BigEndian32(type + 4 + length)) {
+      return "damaged (CRC error in the " + std::string(reinterpret_cast<const char*>(type), 4) + " chunk)";
+    }
+    if (std::memcmp(type, "IEND", 4) == 0) return "";
+    at += 12 + length;
+  }
+  return "truncated (no IEND chunk)";
+}
+
+cv::Mat Read(const std::string& path, int flags, const char* what) {
+  const std::vector<uchar> bytes = ReadBytes(path, std::string(what) + " image");
+  static const uchar kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0) {
+    const std::string damage = PngDamage(bytes);
+    if (!damage.empty()) throw InputError(path, std::string("cannot decode ") + what + " image: PNG file is " + damage);
+  }
+  cv::Mat image = cv::imdecode(bytes, flags);
+  if (image.empty()) throw InputError(path, std::string("cannot decode ") + what + " image (corrupt or not an image)");
+  return image;
+}
+
+}  // namespace
+
+RgbdImage LoadRgbd(const FrameEntry& entry, const Intrinsics& intrinsics) {
+  RgbdImage frame;
+  frame.timestamp = entry.timestamp;
+  frame.depth = Read(entry.depth_path, cv::IMREAD_UNCHANGED, "depth");
+  if (frame.depth.type() != CV_16UC1) {
+    throw InputError(entry.depth_path, frame.depth.depth() == CV_8U
+                                           ? "depth image is 8-bit; expected 16-bit single channel"
+                                           : "depth image is not 16-bit single channel");
+  }
+  CheckSize(frame.depth, intrinsics, entry.depth_path);
+  frame.color = Read(entry.color_path, cv::IMREAD_COLOR, "color");
+  CheckSize(frame.color, intrinsics, entry.color_path);
+  return frame;
+}
+
+void Validate(const BackProjectConfig& c) {
+  if (!(c.min_depth_m >= 0) || !std::isfinite(c.min_depth_m)) throw UsageError("--min-depth", "must be >= 0 m");
+  if (!(c.max_depth_m > c.min_depth_m) || !std::isfinite(c.max_depth_m)) {
+    throw UsageError("--max-depth", "must be finite and greater than --min-depth");
+  }
+  if (c.stride < 1) throw UsageError("--stride", "must be at least 1");
+}
+
+namespace {
+
+/// The pixel loop of both back-projections; `emit(p_C, pixel_color)`.
+template <typename Emit>
+void ForEachDepthPixel(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
+                       const BackProjectConfig& config, Emit&& emit) {
+  const bool has_color = !color.empty() && color.size == depth.size && color.type() == CV_8UC3;
+  const float inv_scale = static_cast<float>(1.0 / k.depth_scale);
+  const float fx_inv = static_cast<float>(1.0 / k.fx), fy_inv = static_cast<float>(1.0 / k.fy);
+  const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
+  // Depth range as raw units, so the inner loop compares integers.
+  const double lo = std::max(1.0, std::ceil(config.min_depth_m * k.depth_scale));
+  const double hi = std::min(65535.0, std::floor(config.max_depth_m * k.depth_scale));
+  const uint16_t min_raw = static_cast<uint16_t>(lo), max_raw = static_cast<uint16_t>(std::max(lo, hi));
+  const int stride = std::max(1, config.stride);
+  static const cv::Vec3b kWhite(255, 255, 255);
+  for (int v = 0; v < depth.rows; v += stride) {
+    const uint16_t* d_row = depth.ptr<uint16_t>(v);
+    const cv::Vec3b* c_row = has_color ? color.ptr<cv::Vec3b>(v) : nullptr;
+    const float y_over_z = (v - cy) * fy_inv;
+    for (int u = 0; u < depth.cols; u += stride) {
+      const uint16_t d = d_row[u];
+      if (d < min_raw || d > max_raw) continue;
+      const float z = d * inv_scale;
+      emit(Eigen::Vector3f((u - cx) * fx_inv * z, y_over_z * z, z), c_row ? c_row[u] : kWhite);
+    }
+  }
+}
+
+pcl::PointXYZRGB MakePoint(const Eigen::Vector3f& p, const cv::Vec3b& bgr) {
+  pcl::PointXYZRGB q;
+  q.x = p.x(), q.y = p.y(), q.z = p.z();
+  q.b = bgr[0], q.g = bgr[1], q.r = bgr[2], q.a = 255;
+  return q;
+}
+
+void Finish(ColorCloud& cloud) {
+  cloud.width = static_cast<uint32_t>(cloud.size());
+  cloud.height = 1;
+  cloud.is_dense = true;
+}
+
+}  // namespace
+
+void BackProject(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
+                 const BackProjectConfig& config, ColorCloud& points_C) {
+  points_C.clear();
+  if (depth.empty()) return;
+  const int stride = std::max(1, config.stride);
+  points_C.reserve(static_cast<size_t>(depth.rows / stride + 1) * (depth.cols / stride + 1));
+  ForEachDepthPixel(depth, color, k, config,
+                    [&](const Eigen::Vector3f& p_C, const cv::Vec3b& bgr) { points_C.push_back(MakePoint(p_C, bgr)); });
+  Finish(points_C);
+}
+
+void BackProjectToWorld(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
+                        const BackProjectConfig& config, const Eigen::Isometry3f& T_W_C, WorldCloud& cloud) {
+  cloud.points_W.clear();
+  cloud.bounds_C.setEmpty();
+  cloud.bounds_W.setEmpty();
+  if (depth.empty()) return;
+  const int stride = std::max(1, config.stride);
+  cloud.points_W.reserve(static_cast<size_t>(depth.rows / stride + 1) * (depth.cols / stride + 1));
+  const Eigen::Matrix3f R = T_W_C.linear();
+  const Eigen::Vector3f t = T_W_C.translation();
+  Eigen::Vector3f lo_C = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi_C = -lo_C;
+  Eigen::Vector3f lo_W = lo_C, hi_W = hi_C;
+  ForEachDepthPixel(depth, color, k, config, [&](const Eigen::Vector3f& p_C, const cv::Vec3b& bgr) {
+    const Eigen::Vector3f p_W = R * p_C + t;
+    lo_C = lo_C.cwiseMin(p_C), hi_C = hi_C.cwiseMax(p_C);
+    lo_W = lo_W.cwiseMin(p_W), hi_W = hi_W.cwiseMax(p_W);
+    cloud.points_W.push_back(MakePoint(p_W, bgr));
+  });
+  Finish(cloud.points_W);
+  if (!cloud.points_W.empty()) {
+    cloud.bounds_C = Eigen::AlignedBox3f(lo_C, hi_C);
+    cloud.bounds_W = Eigen::AlignedBox3f(lo_W, hi_W);
+  }
+}
+
+}  // namespace semap

@@ -1,0 +1,177 @@
+#include "semap/mapping/map_output.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "semap/io/cloud_file.hpp"
+#include "semap/io/palette.hpp"
+
+namespace semap {
+
+namespace {
+
+nlohmann::json Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
+
+std::string Csv(const std::string& field) {
+  if (field.find_first_of(",\"\r") == std::string::npos) return field;
+  std::string quoted = "\"";
+  for (char c : field) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+}  // namespace
+
+void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper& mapper,
+                     const MapConfig& config, const PoseConfig& poses, const std::string& config_text) {
+  const auto start = std::chrono::steady_clock::now();
+  const VoxelMap& map = mapper.map();
+  const LabelClouds& clouds = mapper.label_clouds();
+  nlohmann::json labels_json = nlohmann::json::array();
+  pcl::PointCloud<pcl::PointXYZRGBL> merged;
+  std::string classes;
+
+  const std::vector<std::string>& names = mapper.label_names();
+  const std::vector<std::string> files = LabelFileNames(names);
+  std::string index = "index,label,file,points\n";
+  const bool hysteresis = config.method == MapMethod::kHysteresis;
+  for (int l = 0; l < static_cast<int>(names.size()); ++l) {
+    const std::string& name = names[l];
+    const std::string file = "labels/" + files[l] + ".pcd";
+    const ColorCloud cloud = clouds.Extract(l, map);
+    SavePcd(out.Path(file), cloud);
+    SavePly(out.Path("labels/" + files[l] + ".ply"), cloud);
+    classes += name + "\n";
+    index += std::to_string(l) + "," + Csv(name) + "," + Csv(file) + "," + std::to_string(cloud.size()) + "\n";
+
+    const auto color = PaletteColor(l);
+    Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      const Eigen::Vector3f p = cloud.points[i].getVector3fMap();
+      lo = i ? lo.cwiseMin(p) : p;
+      hi = i ? hi.cwiseMax(p) : p;
+      pcl::PointXYZRGBL q;
+      q.x = p.x(), q.y = p.y(), q.z = p.z();
+      q.r = color[0], q.g = color[1], q.b = color[2], q.a = 255;
+      q.label = static_cast<uint32_t>(l);
+      merged.push_back(q);
+    }
+    nlohmann::json entry = {{"label", name}, {"file", file}, {"points", cloud.size()}};
+    if (hysteresis) {
+      const LabelStats& stats = mapper.label_stats()[l];
+      entry["frames_added"] = stats.frames_added;
+      entry["cycles"] = stats.cycles;
+      entry["crops"] = stats.crops;
+    }
+    entry["bbox_min_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(lo);
+    entry["bbox_max_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(hi);
+    labels_json.push_back(entry);
+  }
+  // The whole registered map (every voxel, its mean color), labeled or not.
+  SavePcd(out.Path("cloud.pcd"), map.ToCloud());
+  SavePcd(out.Path("map.pcd"), merged);
+  SavePly(out.Path("map.ply"), merged);
+  WriteTextAtomic(out.Path("classes.txt"), classes);
+  WriteTextAtomic(out.Path("labels/index.csv"), index);
+  WriteTumTrajectory(out.Path("poses.txt"), result.poses);
+
+  if (hysteresis) {
+  WriteFileAtomic(out.Path("labels_selected.csv"), [&](std::ostream& os) {
+    os << "label,summed_probability,selected\n";
+    char buf[64];
+    for (const auto& s : result.ranking) {
+      std::snprintf(buf, sizeof buf, "%.6f", s.summed_probability);
+      os << Csv(s.name) << "," << buf << "," << (s.selected ? 1 : 0) << "\n";
+    }
+  });
+
+  WriteFileAtomic(out.Path("profile.csv"), [&](std::ostream& os) {
+    os << "timestamp";
+    for (const auto& name : names) os << "," << Csv(name) << "," << Csv(name + " open");
+    os << "\n";
+    char buf[64];
+    for (const auto& row : result.profile) {
+      std::snprintf(buf, sizeof buf, "%.6f", row.timestamp);
+      os << buf;
+      for (Eigen::Index l = 0; l < row.probabilities.size(); ++l) {
+        std::snprintf(buf, sizeof buf, ",%.6f,%d", row.probabilities[l], row.open[l] ? 1 : 0);
+        os << buf;
+      }
+      os << "\n";
+    }
+  });
+  }
+  if (const PostMap* posts = mapper.posts()) {
+    WritePostsPcd(out.Path("posts.pcd"), *posts);
+    WritePostsCsv(out.Path("posts.csv"), *posts);
+  }
+  if (!result.registration.empty()) WriteRegistrationCsv(out.Path("registration.csv"), result.registration);
+
+  const double write_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::json summary;
+  summary["semap_version"] = SEMAP_VERSION;
+  summary["method"] = ToString(config.method);
+  summary["labels"] = labels_json;
+  summary["map"] = {{"voxels", map.size()}, {"voxel_m", map.voxel_m()}, {"merged_points", merged.size()}};
+  summary["frames"] = {{"associated", result.frames_total},
+                       {"integrated", result.frames_integrated},
+                       {"skipped_without_pose", result.frames_without_pose},
+                       {"failed_registration", result.frames_failed_registration},
+                       {"skipped_failed_registration", result.frames_skipped_failed},
+                       {"color_without_depth", result.unmatched_color}};
+  const Intrinsics& k = result.intrinsics;
+  summary["camera"] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width},
+                       {"height", k.height}, {"depth_scale", k.depth_scale}, {"source", result.intrinsics_source}};
+  summary["poses"] = {{"source", poses.source}, {"init_poses", poses.init_poses},
+                      {"on_icp_failure", poses.integrate_failed ? "integrate" : "skip"}};
+  if (poses.source == "icp") summary["poses"]["icp"] = ToString(poses.registration.method);
+  summary["time_ms"] = {{"wait_for_decode_and_registration", result.stage_wait_ms}, {"register", result.register_ms},
+                        {"cloud", result.cloud_ms},             {"integrate", result.integrate_ms},
+                        {"labels", result.labels_ms},           {"posts", result.posts_ms},
+                        {"posts_labeling", result.finish_ms},   {"mapping_total", result.total_ms},
+                        {"write_outputs", write_ms}};
+  if (const PostMap* posts = mapper.posts()) {
+    const PostsReport& r = result.posts;
+    summary["posts"] = {{"boxes", r.boxes},
+                        {"beams_cast", r.beams_cast},
+                        {"map_hits", r.map_hits},
+                        {"depth_fallbacks", r.depth_fallbacks},
+                        {"no_post", r.no_post},
+                        {"posts_placed", r.posts_placed},
+                        {"merged", r.merged},
+                        {"weakened", r.weakened},
+                        {"removed", r.removed},
+                        {"posts_stored", posts->size()},
+                        {"unmatched_detection_rows", result.unmatched_detections},
+                        {"points_labeled", mapper.points_labeled()},
+                        {"points_unlabeled", mapper.points_unlabeled()}};
+  }
+  summary["frames_per_s"] = result.total_ms > 0 ? 1000.0 * result.frames_integrated / result.total_ms : 0.0;
+  summary["config"] = {{"voxel_m", config.voxel_m},
+                       {"max_dt_s", config.max_dt_s},
+                       {"min_depth_m", config.cloud.min_depth_m},
+                       {"max_depth_m", config.cloud.max_depth_m},
+                       {"stride", config.cloud.stride},
+                       {"top_n", config.preselect.top_n},
+                       {"keep", config.preselect.keep},
+                       {"drop", config.preselect.drop},
+                       {"th1", config.hysteresis.th1},
+                       {"th2", config.hysteresis.th2},
+                       {"crop", ToString(config.hysteresis.crop)},
+                       {"crop_when", ToString(config.hysteresis.crop_when)},
+                       {"beams", config.posts.beams},
+                       {"box_shrink", config.posts.box_shrink},
+                       {"post_merge_m", config.posts.post_merge_m},
+                       {"post_decay", config.posts.decay},
+                       {"radius_m", config.posts.influence.radius_m},
+                       {"influence", ToString(config.posts.influence.kind)},
+                       {"epsilon_per_m2", config.posts.influence.epsilon_per_m2},
+                       {"score_weight", config.posts.influence.score_weight},
+                       {"min_influence", config.posts.influence.min_influence},
+                       {"config_ini", config_text}};
+  WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
+}
+
+}  // namespace semap

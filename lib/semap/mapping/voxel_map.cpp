@@ -1,0 +1,191 @@
+#include "semap/mapping/voxel_map.hpp"
+
+#include <climits>
+#include <cmath>
+
+#include "semap/base/error.hpp"
+
+namespace semap {
+
+namespace {
+
+constexpr uint64_t kEmpty = ~uint64_t{0};
+constexpr int kAxisBits = 21;
+constexpr int64_t kAxisOffset = int64_t{1} << (kAxisBits - 1);
+constexpr uint64_t kAxisMask = (uint64_t{1} << kAxisBits) - 1;
+
+/// 21 bits per axis of block coordinates.
+uint64_t Pack(const VoxelKey& k) {
+  return ((static_cast<uint64_t>(k.x() + kAxisOffset) & kAxisMask) << (2 * kAxisBits)) |
+         ((static_cast<uint64_t>(k.y() + kAxisOffset) & kAxisMask) << kAxisBits) |
+         (static_cast<uint64_t>(k.z() + kAxisOffset) & kAxisMask);
+}
+
+uint64_t Hash(uint64_t key) {
+  // splitmix64 finalizer
+  key ^= key >> 30;
+  key *= 0xbf58476d1ce4e5b9ULL;
+  key ^= key >> 27;
+  key *= 0x94d049bb133111ebULL;
+  key ^= key >> 31;
+  return key;
+}
+
+}  // namespace
+
+VoxelMap::VoxelMap(double voxel_m) : voxel_m_(voxel_m), inv_voxel_(static_cast<float>(1.0 / voxel_m)) {
+  if (!(voxel_m > 0) || !std::isfinite(voxel_m)) throw UsageError("--voxel", "must be a positive size in m");
+  slots_key_.assign(1 << 12, kEmpty);
+  slots_block_.assign(1 << 12, 0);
+}
+
+namespace {
+/// floor() without the libm call (x86-64 without SSE4.1 has no inline floor).
+inline int FastFloor(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i));
+}
+}  // namespace
+
+VoxelKey VoxelMap::KeyOf(const Eigen::Vector3f& p_W) const {
+  return VoxelKey(FastFloor(p_W.x() * inv_voxel_), FastFloor(p_W.y() * inv_voxel_), FastFloor(p_W.z() * inv_voxel_));
+}
+
+Eigen::Vector3f VoxelMap::CenterOf(const VoxelKey& key) const {
+  return (key.cast<float>() + Eigen::Vector3f::Constant(0.5f)) * static_cast<float>(voxel_m_);
+}
+
+namespace {
+
+// Block of a voxel key (arithmetic shift floors negative keys) and the
+// voxel's index inside it.
+inline VoxelKey BlockOf(const VoxelKey& key, int bits) {
+  return VoxelKey(key.x() >> bits, key.y() >> bits, key.z() >> bits);
+}
+inline int LocalOf(const VoxelKey& key, int bits) {
+  const int mask = (1 << bits) - 1;
+  return ((key.x() & mask) << (2 * bits)) | ((key.y() & mask) << bits) | (key.z() & mask);
+}
+
+}  // namespace
+
+const int32_t* VoxelMap::FindBlock(const VoxelKey& block) const {
+  const uint64_t packed = Pack(block);
+  const size_t mask = slots_key_.size() - 1;
+  for (size_t i = Hash(packed) & mask;; i = (i + 1) & mask) {
+    if (slots_key_[i] == packed) return &block_voxels_[static_cast<size_t>(slots_block_[i]) * kBlockVoxels];
+    if (slots_key_[i] == kEmpty) return nullptr;
+  }
+}
+
+int32_t* VoxelMap::FindOrAddBlock(const VoxelKey& block) {
+  const size_t blocks = block_voxels_.size() / kBlockVoxels;
+  if (2 * (blocks + 1) > slots_key_.size()) {  // load factor < 1/2
+    std::vector<uint64_t> old_keys(slots_key_.size() * 2, kEmpty);
+    std::vector<uint32_t> old_blocks(slots_key_.size() * 2, 0);
+    old_keys.swap(slots_key_);
+    old_blocks.swap(slots_block_);
+    const size_t mask = slots_key_.size() - 1;
+    for (size_t s = 0; s < old_keys.size(); ++s) {
+      if (old_keys[s] == kEmpty) continue;
+      size_t i = Hash(old_keys[s]) & mask;
+      while (slots_key_[i] != kEmpty) i = (i + 1) & mask;
+      slots_key_[i] = old_keys[s];
+      slots_block_[i] = old_blocks[s];
+    }
+  }
+  const uint64_t packed = Pack(block);
+  const size_t mask = slots_key_.size() - 1;
+  size_t i = Hash(packed) & mask;
+  for (; slots_key_[i] != kEmpty; i = (i + 1) & mask) {
+    if (slots_key_[i] == packed) return &block_voxels_[static_cast<size_t>(slots_block_[i]) * kBlockVoxels];
+  }
+  slots_key_[i] = packed;
+  slots_block_[i] = static_cast<uint32_t>(blocks);
+  // A chunk holds a whole number of blocks, so a block's slots are contiguous.
+  return &block_voxels_[block_voxels_.Append(kBlockVoxels, -1)];
+}
+
+int64_t VoxelMap::Find(const VoxelKey& key) const {
+  const int32_t* block = FindBlock(BlockOf(key, kBlockBits));
+  return block ? block[LocalOf(key, kBlockBits)] : -1;
+}
+
+void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched) {
+  if (touched) touched->clear();
+  ++insert_stamp_;
+  const size_t n = points_W.size();
+  // Pass 1: the voxel slot of every point. Consecutive pixels mostly fall
+  // into the same block, so most points need no hashing.
+  slot_of_point_.resize(n);
+  VoxelKey last_block(INT32_MIN, INT32_MIN, INT32_MIN);
+  int32_t* last_slots = nullptr;  // stable: chunks never move
+  for (size_t i = 0; i < n; ++i) {
+    const VoxelKey key = KeyOf(points_W.points[i].getVector3fMap());
+    const VoxelKey block = BlockOf(key, kBlockBits);
+    if (block != last_block) {
+      last_slots = FindOrAddBlock(block);
+      last_block = block;
+    }
+    slot_of_point_[i] = last_slots + LocalOf(key, kBlockBits);
+  }
+  // Pass 2: accumulate. The voxels are scattered in memory, so their cache
+  // lines are prefetched a few points ahead (slot first, then voxel).
+  constexpr size_t kSlotAhead = 24, kVoxelAhead = 12;
+  for (size_t i = 0; i < n; ++i) {
+    if (i + kSlotAhead < n) __builtin_prefetch(slot_of_point_[i + kSlotAhead]);
+    if (i + kVoxelAhead < n) {
+      const int32_t ahead = *slot_of_point_[i + kVoxelAhead];
+      if (ahead >= 0) __builtin_prefetch(&voxels_[static_cast<size_t>(ahead)], 1);
+    }
+    int32_t& slot = *slot_of_point_[i];
+    const auto& p = points_W.points[i];
+    if (slot < 0) {
+      Voxel fresh;
+      fresh.key = KeyOf(p.getVector3fMap());
+      min_key_ = min_key_.cwiseMin(fresh.key);
+      max_key_ = max_key_.cwiseMax(fresh.key);
+      slot = static_cast<int32_t>(voxels_.Append(1, fresh));
+    }
+    Voxel& voxel = voxels_[static_cast<size_t>(slot)];
+    // A per-voxel stamp marks voxels already reported in this call, so the
+    // cost stays proportional to the points inserted, not to the map.
+    if (touched && voxel.stamp != insert_stamp_) {
+      voxel.stamp = insert_stamp_;
+      touched->push_back(static_cast<uint32_t>(slot));
+    }
+    voxel.sum += p.getVector3fMap();
+    voxel.rgb_sum += Eigen::Vector3f(p.r, p.g, p.b);
+    ++voxel.count;
+  }
+}
+
+Eigen::Vector3f VoxelMap::Position(uint32_t index) const {
+  return voxels_[index].sum / static_cast<float>(voxels_[index].count);
+}
+
+pcl::PointXYZRGB VoxelMap::Point(uint32_t index) const {
+  const Eigen::Vector3f pos = Position(index);
+  const Eigen::Vector3f rgb = voxels_[index].rgb_sum / static_cast<float>(voxels_[index].count);
+  pcl::PointXYZRGB p;
+  p.x = pos.x(), p.y = pos.y(), p.z = pos.z();
+  p.r = static_cast<uint8_t>(std::lround(rgb.x()));
+  p.g = static_cast<uint8_t>(std::lround(rgb.y()));
+  p.b = static_cast<uint8_t>(std::lround(rgb.z()));
+  p.a = 255;
+  return p;
+}
+
+size_t VoxelMap::MemoryBytes() const {
+  return slots_key_.size() * (sizeof(uint64_t) + sizeof(uint32_t)) + block_voxels_.capacity() * sizeof(int32_t) +
+         voxels_.capacity() * sizeof(Voxel);
+}
+
+ColorCloud VoxelMap::ToCloud() const {
+  ColorCloud cloud;
+  cloud.reserve(size());
+  for (uint32_t i = 0; i < size(); ++i) cloud.push_back(Point(i));
+  return cloud;
+}
+
+}  // namespace semap
