@@ -4,11 +4,12 @@
 # both influence formulas. Prints one markdown table per scene (IoU per class,
 # eval semantic at 3 cm) and the command of each run.
 #   scripts/bench_accuracy.sh [WORK_DIR] [SIZE]     (default /tmp/semap-accuracy 640x480)
+# SEMAP_BUILD=DIR: the build directory to run (default build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=${1:-/tmp/semap-accuracy}
 size=${2:-640x480}
-semap=build/apps/semap
+semap=${SEMAP_BUILD:-build}/apps/semap
 mkdir -p "$work"
 [ -f "$work/spin/rgb.txt" ] || $semap synth "$work/spin" --size "$size" -q > /dev/null
 [ -f "$work/walk/rgb.txt" ] || $semap synth "$work/walk" --trajectory walk --size "$size" -q > /dev/null

@@ -4,17 +4,19 @@
 # `semap synth` and runs build/tests/bench/bench_map on each in its own
 # process (so each peak RSS belongs to one sequence length).
 #   scripts/bench_map.sh [WORK_DIR]      (default /tmp/semap-bench)
+# SEMAP_BUILD=DIR: the build directory to run (default build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=${1:-/tmp/semap-bench}
+build=${SEMAP_BUILD:-build}
 mkdir -p "$work"
 for n in 63 250 500 1000; do
-  [ -f "$work/spin$n/rgb.txt" ] || build/apps/semap synth "$work/spin$n" --trajectory spin --frames "$n" -q > /dev/null
+  [ -f "$work/spin$n/rgb.txt" ] || "$build/apps/semap" synth "$work/spin$n" --trajectory spin --frames "$n" -q > /dev/null
 done
 printf "%-8s %-10s %-12s %-14s %-12s\n" frames voxels "frames/s" "integrate ms" "peak MB"
 for n in 63 250 500 1000; do
   reps=5; [ "$n" -gt 63 ] && reps=1
-  out=$(build/tests/bench/bench_map "$work/spin$n" --reps "$reps")
+  out=$("$build/tests/bench/bench_map" "$work/spin$n" --reps "$reps")
   echo "$out" > "$work/bench_spin$n.txt"
   fps=$(sed -n 's/^frames_per_s_median=\([0-9.]*\).*/\1/p' <<< "$out")
   mem=$(sed -n 's/^peak_rss_mb=\([0-9.]*\).*/\1/p' <<< "$out")

@@ -6,11 +6,12 @@
 # every sequence with --all. Registration-only timings of every method on the
 # same frames: build/tests/bench/bench_registration --data ../shared/data
 #   scripts/bench_registration.sh [--all] [WORK_DIR]
+# SEMAP_BUILD=DIR: the build directory to run (default build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 all=0; [ "${1:-}" = "--all" ] && { all=1; shift; }
 work=${1:-/tmp/semap-registration}
-semap=build/apps/semap
+semap=${SEMAP_BUILD:-build}/apps/semap
 data=../shared/data
 mkdir -p "$work"
 [ -f "$work/synth-walk/rgb.txt" ] || $semap synth "$work/synth-walk" --trajectory walk -q > /dev/null

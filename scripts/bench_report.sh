@@ -1,0 +1,315 @@
+#!/usr/bin/env bash
+# Measures semap's benchmarks again and rewrites their blocks in
+# scripts/benchmark-report.md (the text between `<!-- begin NAME: ... -->` and
+# `<!-- end NAME -->`); the hand-written notes around the blocks stay. Each
+# block gets the command, the date, nproc, the CPU, the load and the git commit.
+# Runs the scripts and programs the report quotes: scripts/bench_accuracy.sh,
+# scripts/bench_registration.sh, scripts/bench_map.sh and build/tests/bench/*.
+#
+#   scripts/bench_report.sh [--work DIR] [SECTION...]   (default: every section)
+#
+# Sections, in the report's order:
+#   accuracy            bench_accuracy.sh 640x480 + hysteresis crop options
+#   registration        bench_registration.sh (PCL methods on princeton-box; 44 s)
+#   registration-all    bench_registration.sh --all (every method everywhere; 45 min)
+#   registration-alone  bench_registration --data ../shared/data
+#   map                 bench_map.sh (spins of 63..1000 frames)
+#   influence           bench_influence --reps 5
+#   grid                semap_tests --gtest_filter='Grid.*'
+# The registration sections need ../shared/data; without it they say
+# "skipped: ../shared/data not available".
+#
+# Environment: SEMAP_BUILD=DIR the build directory to run (default build);
+# WORK_DIR=DIR sequences and outputs (default /tmp/semap-report; --work wins);
+# REPORT=FILE the report to rewrite (default scripts/benchmark-report.md).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+all_sections=(accuracy registration registration-all registration-alone map influence grid)
+build=${SEMAP_BUILD:-build}
+work=${WORK_DIR:-/tmp/semap-report}
+report=${REPORT:-scripts/benchmark-report.md}
+data=../shared/data
+semap=$build/apps/semap
+
+usage() { sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; }
+
+sections=()
+while [ $# -gt 0 ]; do
+  case $1 in
+    -h|--help) usage; exit 0 ;;
+    --work) [ $# -ge 2 ] || { echo "bench_report.sh: --work needs a directory" >&2; exit 2; }
+            work=$2; shift 2 ;;
+    --work=*) work=${1#--work=}; shift ;;
+    *) [[ " ${all_sections[*]} " == *" $1 "* ]] || { echo "bench_report.sh: unknown section '$1' (sections: ${all_sections[*]})" >&2; exit 2; }
+       sections+=("$1"); shift ;;
+  esac
+done
+every=0
+[ ${#sections[@]} -eq 0 ] && { sections=("${all_sections[@]}"); every=1; }
+# Run the requested sections in the report's order, each once.
+ordered=()
+for s in "${all_sections[@]}"; do [[ " ${sections[*]} " == *" $s "* ]] && ordered+=("$s"); done
+
+# --- what each section needs ------------------------------------------------
+needs() {
+  case $1 in
+    accuracy|registration|registration-all) echo "$semap" ;;
+    registration-alone) echo "$build/tests/bench/bench_registration" ;;
+    map) echo "$semap $build/tests/bench/bench_map" ;;
+    influence) echo "$build/tests/bench/bench_influence" ;;
+    grid) echo "$build/tests/semap_tests" ;;
+  esac
+}
+needs_data() { [[ $1 == registration* ]]; }
+have_data() { [ -d "$data" ]; }
+
+missing=0
+for s in "${ordered[@]}"; do
+  needs_data "$s" && ! have_data && continue
+  for bin in $(needs "$s"); do
+    if [ ! -x "$bin" ]; then
+      echo "bench_report.sh: section $s needs $bin: cmake --build $build --target $(basename "$bin")" >&2
+      missing=1
+    fi
+  done
+done
+[ $missing = 0 ] || exit 1
+
+mkdir -p "$work/report"
+work=$(cd "$work" && pwd)
+
+# --- formatting helpers -------------------------------------------------------
+# The benchmarks' "# note" and "$ command" lines become list items; tables,
+# headings and text pass; a blank line separates a table from what follows.
+md_lines() {
+  awk '
+    /^\|/ { if (mode == "list" || mode == "text") print ""; print; mode = "table"; next }
+    /^\$ / { if (mode == "table") print ""; print "- `" $0 "`"; mode = "list"; next }
+    /^# / { if (mode == "table") print ""; sub(/^# /, ""); print "- " $0; mode = "list"; next }
+    /^$/ { print; mode = ""; next }
+    { if (mode == "table" || mode == "list") print ""; print; mode = "text" }'
+}
+
+fenced() { echo '```'; cat; echo '```'; }
+
+
+measured_line() {
+  local commit dirty cpu
+  commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+  dirty=$(git status --porcelain -- . ":(exclude)$report" 2>/dev/null | head -1)
+  [ -n "$dirty" ] && commit="$commit + uncommitted changes"
+  cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)
+  echo "$(date -u '+%Y-%m-%d %H:%M UTC'), nproc $(nproc), ${cpu:-unknown CPU}, commit $commit, load average $(cut -d' ' -f1-3 /proc/loadavg) at the start"
+}
+
+header_line() {
+  local os mem pcl cv build_type
+  os=$(. /etc/os-release 2>/dev/null && echo "$PRETTY_NAME")
+  mem=$(awk '/^MemTotal/ { printf "%.0f GB", $2 / 1024 / 1024 }' /proc/meminfo)
+  pcl=$(dpkg-query -W -f='${Version}' libpcl-dev 2>/dev/null | cut -d+ -f1 || true)
+  cv=$(dpkg-query -W -f='${Version}' libopencv-dev 2>/dev/null | cut -d+ -f1 || true)
+  build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt" 2>/dev/null)
+  echo "**Measured** on $(date -u '+%Y-%m-%d') by \`scripts/bench_report.sh\`: ${os:-unknown OS}, $(nproc) cores, $mem," \
+       "PCL ${pcl:-?}, OpenCV ${cv:-?}, ${build_type:-unknown} build in \`$build\`; each block states its own date, load and commit."
+}
+
+# --- the sections: each prints its block's body on stdout -------------------
+# They print their commands with `cmd`, as run from the repository's root.
+cmd() {
+  local prefix=""
+  [ "$build" != build ] && prefix="SEMAP_BUILD=$build "
+  echo "command: \`$prefix$*\`  "
+}
+
+section_accuracy() {
+  local w=$work/accuracy spin=$work/accuracy/spin
+  cmd scripts/bench_accuracy.sh "$w" 640x480
+  echo "measured: $(measured_line)"
+  echo
+  scripts/bench_accuracy.sh "$w" 640x480 | md_lines
+  echo "### hysteresis options (spin, 640x480, ground-truth poses, eval semantic --tolerance 0.03)"
+  echo "\`semap map $spin --poses groundtruth --method hysteresis OPTIONS --out OUT; semap eval semantic --pred OUT --gt $spin --tolerance 0.03\`, mean IoU:"
+  echo
+  echo "| hysteresis options | mean IoU |"
+  echo "|---|---|"
+  local opts out iou name
+  for opts in "" "--crop-when always" "--crop obb" "--crop obb --crop-when always" "--crop none"; do
+    out="$w/out-spin-hysteresis-options${opts// /_}"
+    echo "    semap map $spin --poses groundtruth --method hysteresis $opts --out $out" >&2
+    # shellcheck disable=SC2086
+    "$semap" map "$spin" --poses groundtruth --method hysteresis $opts --out "$out" -q > /dev/null
+    "$semap" eval semantic --pred "$out" --gt "$spin" --tolerance 0.03 --json "$out.eval.json" > /dev/null
+    iou=$(python3 -c 'import json, sys; print("%.3f" % json.load(open(sys.argv[1]))["mean_iou"])' "$out.eval.json")
+    if [ -z "$opts" ]; then name='`(defaults)`: crop aabb on exit'; else name="\`$opts\`"; fi
+    echo "| $name | $iou |"
+  done
+}
+
+section_registration() {
+  cmd scripts/bench_registration.sh "$work/registration"
+  echo "measured: $(measured_line)"
+  echo
+  if ! have_data; then echo "skipped: $data not available"; return; fi
+  scripts/bench_registration.sh "$work/registration" | md_lines
+}
+
+section_registration-all() {
+  cmd scripts/bench_registration.sh --all "$work/registration"
+  echo "measured: $(measured_line)"
+  echo
+  if ! have_data; then echo "skipped: $data not available"; return; fi
+  scripts/bench_registration.sh --all "$work/registration" | md_lines
+}
+
+section_registration-alone() {
+  cmd "$build/tests/bench/bench_registration" --data "$data"
+  echo "measured: $(measured_line)"
+  echo
+  if ! have_data; then echo "skipped: $data not available"; return; fi
+  "$build/tests/bench/bench_registration" --data "$data" | md_lines
+}
+
+section_map() {
+  local w=$work/map
+  cmd scripts/bench_map.sh "$w"
+  echo "measured: $(measured_line)"
+  echo
+  local table
+  table=$(scripts/bench_map.sh "$w")
+  echo "| frames | voxels | frames/s | back-projection + integration [ms/frame] | peak RSS [MB] |"
+  echo "|---|---|---|---|---|"
+  # voxels in groups of three digits: 4917039 -> 4 917 039
+  awk 'function group(n,  out) { while (length(n) > 3) { out = " " substr(n, length(n) - 2) out; n = substr(n, 1, length(n) - 3) }; return n out }
+       NR > 1 { printf "| %s | %s | %s | %s | %s |\n", $1, group($2), $3, $4, $5 }' <<< "$table"
+  echo
+  echo "<details><summary>bench_map's output for each length</summary>"
+  echo
+  local n
+  for n in 63 250 500 1000; do cat "$w/bench_spin$n.txt"; echo; done | fenced
+  echo
+  echo "</details>"
+}
+
+section_influence() {
+  cmd "$build/tests/bench/bench_influence" --reps 5
+  echo "measured: $(measured_line)"
+  echo
+  "$build/tests/bench/bench_influence" --reps 5 | fenced
+}
+
+section_grid() {
+  cmd "$build/tests/semap_tests" "--gtest_filter='Grid.*'"
+  echo "measured: $(measured_line)"
+  echo
+  local out passed
+  out=$("$build/tests/semap_tests" --gtest_filter='Grid.*')
+  passed=$(sed -n 's/^\[  PASSED  \] \([0-9]*\) tests\{0,1\}\..*/\1/p' <<< "$out")
+  echo "All ${passed:-?} grid tests pass, among them these literal expectations:"
+  echo
+  cat <<'EOF'
+The filled midpoint circle (Appendix A) is computed in one quadrant and
+mirrored without duplicates. Compared with brute-force enumeration of
+dx²+dy² ≤ r² for r = 0..64, the paper's variant never misses a cell but adds
+the cells with r² < dx²+dy² < (r+½)² (4 at r = 1, 8 at r = 2, 6860 over r =
+0..64); semap offers both and uses the exact disk. The 2D beam walk visits
+every cell the beam crosses (a supercover walk, diagonal steps through exact
+corners, the same cells backwards when reversed); the paper's fixed-step
+formula is implemented too, and a test shows it skipping and repeating cells.
+EOF
+}
+
+# --- the report file ------------------------------------------------------------
+skeleton() {
+  cat <<'EOF'
+# semap benchmark report
+
+<!-- begin header: scripts/bench_report.sh rewrites this block when it runs every section -->
+<!-- end header -->
+
+Written by `scripts/bench_report.sh`: each block is the output of one
+benchmark with the command that produced it.
+
+## Semantic accuracy: posts vs hysteresis
+
+<!-- begin accuracy: scripts/bench_report.sh rewrites this block -->
+<!-- end accuracy -->
+
+## Registration
+
+### Whole runs with ICP poses
+
+<!-- begin registration: scripts/bench_report.sh rewrites this block -->
+<!-- end registration -->
+
+### Every method over the full sequences
+
+<!-- begin registration-all: scripts/bench_report.sh rewrites this block -->
+<!-- end registration-all -->
+
+### Registration alone
+
+<!-- begin registration-alone: scripts/bench_report.sh rewrites this block -->
+<!-- end registration-alone -->
+
+## Mapping throughput and memory
+
+<!-- begin map: scripts/bench_report.sh rewrites this block -->
+<!-- end map -->
+
+## Post index and labeling
+
+<!-- begin influence: scripts/bench_report.sh rewrites this block -->
+<!-- end influence -->
+
+## 2D grid kernels
+
+<!-- begin grid: scripts/bench_report.sh rewrites this block -->
+<!-- end grid -->
+EOF
+}
+
+# splice NAME FILE: the block NAME of the report becomes FILE's lines.
+splice() {
+  local name=$1 body=$2 tmp="$report.tmp.$$"
+  if ! grep -q "^<!-- begin $name:" "$report" || ! grep -qx "<!-- end $name -->" "$report"; then
+    echo "bench_report.sh: $report has no block '$name' (<!-- begin $name: ... --> ... <!-- end $name -->)" >&2
+    return 1
+  fi
+  awk -v name="$name" -v body="$body" '
+    index($0, "<!-- begin " name ":") == 1 { print; while ((getline line < body) > 0) print line; skip = 1; next }
+    $0 == "<!-- end " name " -->" { skip = 0 }
+    !skip { print }' "$report" > "$tmp"
+  mv "$tmp" "$report"
+}
+
+[ -f "$report" ] || skeleton > "$report"
+
+failed=()
+for s in "${ordered[@]}"; do
+  body="$work/report/$s.md" log="$work/report/$s.log"
+  echo "bench_report.sh: $s (log: $log)" >&2
+  start=$SECONDS
+  # In the background so that set -e holds inside the section (it does not
+  # in the condition of an if).
+  ( "section_$s" ) > "$body.new" 2> "$log" &
+  if wait $!; then
+    mv "$body.new" "$body"
+    splice "$s" "$body"
+    echo "bench_report.sh: $s done in $((SECONDS - start)) s" >&2
+  else
+    echo "bench_report.sh: $s failed after $((SECONDS - start)) s, its block is unchanged; the end of $log:" >&2
+    tail -5 "$log" >&2
+    failed+=("$s")
+  fi
+done
+
+if [ $every = 1 ] && [ ${#failed[@]} = 0 ]; then
+  header_line > "$work/report/header.md"
+  splice header "$work/report/header.md"
+fi
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "bench_report.sh: failed: ${failed[*]}" >&2
+  exit 1
+fi
+echo "bench_report.sh: wrote $report" >&2
