@@ -97,7 +97,8 @@ fenced() { echo '```'; cat; echo '```'; }
 measured_line() {
   local commit dirty cpu
   commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
-  dirty=$(git status --porcelain -- . ":(exclude)$report" 2>/dev/null | head -1)
+  # Anything changed in the tree but the report itself.
+  dirty=$(git status --porcelain 2>/dev/null | grep -vF " ${report#./}" | head -1 || true)
   [ -n "$dirty" ] && commit="$commit + uncommitted changes"
   cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)
   echo "$(date -u '+%Y-%m-%d %H:%M UTC'), nproc $(nproc), ${cpu:-unknown CPU}, commit $commit, load average $(cut -d' ' -f1-3 /proc/loadavg) at the start"
