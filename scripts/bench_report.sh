@@ -119,7 +119,7 @@ header_line() {
 # They print their commands with `cmd`, as run from the repository's root.
 cmd() {
   local prefix=""
-  [ "$build" != build ] && prefix="SEMAP_BUILD=$build "
+  [ "$build" != build ] && [[ $1 == scripts/* ]] && prefix="SEMAP_BUILD=$build "
   echo "command: \`$prefix$*\`  "
 }
 
