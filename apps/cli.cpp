@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <boost/make_shared.hpp>
+
 #include <csignal>
 #include <cstdio>
 #include <algorithm>
@@ -186,25 +188,62 @@ void Progress::Finish() {
 
 namespace semap::cli {
 
-std::string ConfigText(const po::variables_map& vm, const std::vector<std::string>& skip) {
+void AddSettings(po::options_description& options, const SettingTable& table) {
+  for (const Setting& row : table) {
+    const bool numeric = std::holds_alternative<double*>(row.field) || std::holds_alternative<int*>(row.field);
+    const std::string help = numeric && !row.unit.empty() ? row.help + " [" + row.unit + "]" : row.help;
+    struct Semantic {
+      const Setting& row;
+      po::value_semantic* operator()(double* v) const { return po::value(v)->default_value(*v, FormatReal(*v)); }
+      po::value_semantic* operator()(int* v) const { return po::value(v)->default_value(*v, std::to_string(*v)); }
+      po::value_semantic* operator()(bool* v) const {
+        if (row.is_switch) return po::bool_switch(v);
+        return po::value(v)->default_value(*v, *v ? "true" : "false");
+      }
+      po::value_semantic* operator()(std::string* v) const {
+        auto* value = po::value(v)->value_name(row.unit.empty() ? "TEXT" : row.unit);
+        return v->empty() ? value : value->default_value(*v);
+      }
+      po::value_semantic* operator()(std::vector<std::string>* v) const {
+        return po::value<std::vector<std::string>>()->composing()->value_name("LIST")->notifier(
+            [v](const std::vector<std::string>& items) { *v = SplitList(items); });
+      }
+      po::value_semantic* operator()(const ChoiceField& c) const {
+        return po::value<std::string>()->value_name("NAME")->default_value(c.get())->notifier(c.set);
+      }
+    };
+    options.add(boost::make_shared<po::option_description>(row.flag.c_str(), std::visit(Semantic{row}, row.field),
+                                                           help.c_str()));
+  }
+}
+
+SettingTable Except(const SettingTable& table, const SettingTable& minus) {
+  SettingTable rest;
+  for (const Setting& row : table) {
+    if (!FindSetting(minus, row.flag)) rest.push_back(row);
+  }
+  return rest;
+}
+
+std::string ConfigText(const po::variables_map& vm, const SettingTable& table) {
   std::ostringstream out;
-  out.precision(10);
   out << "# semap configuration; read back with --config FILE\n";
   for (const auto& [key, value] : vm) {
-    if (std::find(skip.begin(), skip.end(), key) != skip.end() || value.empty()) continue;
+    if (key == "config" || key == "help" || key == "quiet" || FindSetting(table, key) || value.empty()) continue;
     const boost::any& v = value.value();
     if (const auto* s = boost::any_cast<std::string>(&v)) {
       out << key << " = " << *s << "\n";
     } else if (const auto* i = boost::any_cast<int>(&v)) {
       out << key << " = " << *i << "\n";
     } else if (const auto* d = boost::any_cast<double>(&v)) {
-      out << key << " = " << *d << "\n";
+      out << key << " = " << FormatReal(*d) << "\n";
     } else if (const auto* b = boost::any_cast<bool>(&v)) {
-      if (*b) out << key << " = true\n";
+      out << key << " = " << (*b ? "true" : "false") << "\n";
     } else if (const auto* list = boost::any_cast<std::vector<std::string>>(&v)) {
       for (const auto& item : *list) out << key << " = " << item << "\n";
     }
   }
+  out << SettingsIni(table);
   return out.str();
 }
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "semap/base/settings.hpp"
+
 namespace semap::cli {
 
 namespace po = boost::program_options;
@@ -86,10 +88,20 @@ int RunGrid(int argc, char** argv);
 
 namespace semap::cli {
 
-/// The options set in `vm` (from the command line or --config) as a
-/// --config file: "key = value" lines, one per value. Options named in
-/// `skip` are left out.
-std::string ConfigText(const po::variables_map& vm, const std::vector<std::string>& skip);
+/// One option per row of `table`, bound to the row's field: its default is
+/// the field's current value, shown as written ("0.4"); the unit is appended
+/// to the help ("[m]"). Choices and lists are parsed into their field by
+/// po::notify (a bad name is the row's UsageError).
+void AddSettings(po::options_description& options, const SettingTable& table);
+
+/// The rows of `table` whose flags are not in `minus` (for --help groups).
+SettingTable Except(const SettingTable& table, const SettingTable& minus);
+
+/// The run's configuration as a --config file: a comment line, then the
+/// options given in `vm` that are not settings (the inputs: sequence, --out,
+/// --labels, --camera, ...) except --config, --help and --quiet, then every
+/// setting of `table` with its current value (SettingsIni).
+std::string ConfigText(const po::variables_map& vm, const SettingTable& table);
 
 /// Splits repeated and comma-separated list flags ("--keep a,b --keep c").
 std::vector<std::string> SplitList(const std::vector<std::string>& values);

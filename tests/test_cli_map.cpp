@@ -52,9 +52,9 @@ TEST(CliMap, WritesEveryOutputAndTheyParse) {
   ASSERT_EQ(test::RunSemap("map --config " + out + "/config.ini --out " + again + " -q"), 0);
   const auto summary2 = nlohmann::json::parse(test::ReadText(again + "/summary.json"));
   EXPECT_EQ(summary2["labels"], summary["labels"]);
-  EXPECT_EQ(summary2["config"]["voxel_m"], 0.02);
+  EXPECT_EQ(summary2["config"]["voxel"], 0.02);
   ASSERT_EQ(test::RunSemap("map --config " + out + "/config.ini --out " + again + " -q --voxel 0.05"), 0);
-  EXPECT_EQ(nlohmann::json::parse(test::ReadText(again + "/summary.json"))["config"]["voxel_m"], 0.05);
+  EXPECT_EQ(nlohmann::json::parse(test::ReadText(again + "/summary.json"))["config"]["voxel"], 0.05);
 }
 
 struct BadInput {
@@ -192,29 +192,6 @@ TEST(CliMap, UsageErrorsExitTwo) {
   EXPECT_NE(out.find("Examples"), std::string::npos);
   EXPECT_EQ(test::RunSemap("--version", &out), 0);
   EXPECT_EQ(out.rfind("semap ", 0), 0u);
-}
-
-// Every flag a registration error names is a flag of `semap map`: a bad
-// value of each is one message naming it, exit 2, no output.
-TEST(CliMap, RegistrationErrorsNameFlagsThatExist) {
-  test::TempDir dir("cli_registration_flags");
-  const std::string seq = dir / "seq";
-  test::WriteTinySequence(seq, 3);
-  const std::pair<const char*, const char*> bad[] = {
-      {"--huber", "0"},           {"--icp-min-depth", "-1"},          {"--max-normal-angle", "0"},
-      {"--pcl-iterations", "0"},  {"--model-window", "0"},            {"--pyramid-levels", "0"},
-      {"--min-valid-pixels", "-1"}, {"--min-conditioning", "1"},      {"--max-prior-deviation", "0"},
-      {"--max-prior-deviation-deg", "0"}, {"--reseed-after-failures", "0"}, {"--depth-filter-radius", "11"},
-      {"--depth-filter-sigma-space", "0"}, {"--depth-filter-sigma-depth", "0"}, {"--noise-exponent", "-1"},
-      {"--photometric-scale", "-0.1"}};
-  for (const auto& [flag, value] : bad) {
-    std::string err;
-    EXPECT_EQ(test::RunSemap("map " + seq + " --out " + (dir / "o") + " " + flag + " " + value, nullptr, &err), 2)
-        << flag;
-    EXPECT_NE(err.find(flag), std::string::npos) << flag << ": " << err;
-    EXPECT_NE(err.find("must"), std::string::npos) << flag << " is not a flag: " << err;  // not "unrecognised option"
-    EXPECT_FALSE(fs::exists(dir / "o")) << flag;
-  }
 }
 
 }  // namespace

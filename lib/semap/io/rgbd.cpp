@@ -13,6 +13,7 @@
 
 #include "semap/base/error.hpp"
 #include "semap/base/text.hpp"
+#include "semap/io/io_settings.hpp"
 
 namespace semap {
 
@@ -93,11 +94,11 @@ RgbdImage LoadRgbd(const FrameEntry& entry, const Intrinsics& intrinsics) {
 }
 
 void Validate(const BackProjectConfig& c) {
-  if (!(c.min_depth_m >= 0) || !std::isfinite(c.min_depth_m)) throw UsageError("--min-depth", "must be >= 0 m");
-  if (!(c.max_depth_m > c.min_depth_m) || !std::isfinite(c.max_depth_m)) {
+  BackProjectConfig copy = c;  // the table binds to fields
+  CheckSettings(Settings(copy));
+  if (!(c.max_depth_m > c.min_depth_m)) {
     throw UsageError("--max-depth", "must be finite and greater than --min-depth");
   }
-  if (c.stride < 1) throw UsageError("--stride", "must be at least 1");
 }
 
 namespace {

@@ -3,12 +3,13 @@
 #include <cmath>
 
 #include "semap/base/error.hpp"
+#include "semap/mapping/mapping_settings.hpp"
 
 namespace semap {
 
 void Validate(const HysteresisConfig& c) {
-  if (!(c.th1 >= 0 && c.th1 <= 1)) throw UsageError("--th1", "must be a probability in [0, 1]");
-  if (!(c.th2 >= 0 && c.th2 <= 1)) throw UsageError("--th2", "must be a probability in [0, 1]");
+  HysteresisConfig copy = c;  // the table binds to fields
+  CheckSettings(Settings(copy));
   if (c.th2 > c.th1) throw UsageError("--th2", "must not exceed --th1 (Th1 opens a cycle, Th2 closes it)");
 }
 

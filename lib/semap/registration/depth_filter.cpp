@@ -4,17 +4,13 @@
 #include <vector>
 
 #include "semap/base/error.hpp"
+#include "semap/registration/registration_settings.hpp"
 
 namespace semap {
 
 void Validate(const DepthFilterConfig& c) {
-  if (c.radius_px < 0 || c.radius_px > 10) throw UsageError("--depth-filter-radius", "must be in [0, 10] px");
-  if (!(c.sigma_space_px > 0) || !std::isfinite(c.sigma_space_px)) {
-    throw UsageError("--depth-filter-sigma-space", "must be > 0 px");
-  }
-  if (!(c.sigma_depth_m > 0) || !std::isfinite(c.sigma_depth_m)) {
-    throw UsageError("--depth-filter-sigma-depth", "must be > 0 m");
-  }
+  DepthFilterConfig copy = c;  // the table binds to fields
+  CheckSettings(Settings(copy));
 }
 
 cv::Mat DepthToMetres(const cv::Mat& raw, double depth_scale, double min_depth_m, double max_depth_m) {
