@@ -9,7 +9,7 @@
 
 #include "semap/base/error.hpp"
 #include "semap/io/cloud_file.hpp"
-#include "semap/mapping/posts.hpp"
+#include "semap/mapping/posts_file.hpp"
 #include "semap/io/sequence.hpp"
 #include "test_util.hpp"
 

@@ -1,45 +1,133 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <random>
 
 #include "semap/base/error.hpp"
 #include "semap/mapping/influence.hpp"
+#include "semap/mapping/post_kdtree.hpp"
 
 namespace semap {
 namespace {
 
 // Five posts at 2, 4, 5, 6 and 8 cm from the point (as in the paper's |P| = 5
-// figures), one at 4 or 5 cm for |P| = 1.
+// figures).
 const float kDist[5] = {0.02f, 0.04f, 0.05f, 0.06f, 0.08f};
 
-TEST(Influence, LinearSinglePost) {
-  const float d = 0.04f;
-  // (D - d) / D = 0.06 / 0.1
-  EXPECT_NEAR(LinearInfluence(&d, nullptr, 1, 0.1), 0.6, 1e-6);
-  const float at_radius = 0.1f;
-  EXPECT_NEAR(LinearInfluence(&at_radius, nullptr, 1, 0.1), 0.0, 1e-6);
-  EXPECT_EQ(LinearInfluence(nullptr, nullptr, 0, 0.1), 0.0);
+// The paper's formulas (Sec. IV-C) written out again, independent of the
+// library: for each label, P = its posts with ||x - p|| <= D (in double);
+// linear (sum w (D - d) / (|P| D))^(1/|P|), gaussian (1/|P|) sum w
+// exp(-(eps / sqrt|P|) d^2); the strongest label wins (ties: smaller label)
+// if it reaches min_influence. `margin` receives, per point, the smallest gap
+// between the winner and another label and between any d^2 and D^2 (the
+// cases where float rounding in the library may decide otherwise).
+Labeling Oracle(const std::vector<Eigen::Vector3f>& points, const InfluencePosts& posts, const InfluenceConfig& c,
+                std::vector<double>* margin = nullptr) {
+  Labeling out;
+  const double D = c.radius_m;
+  for (const Eigen::Vector3f& x : points) {
+    std::map<int32_t, std::vector<std::pair<double, double>>> near;  // label -> (d^2, w)
+    double closest = 1e9;
+    for (size_t j = 0; j < posts.positions_W.size(); ++j) {
+      const Eigen::Vector3d q = posts.positions_W[j].cast<double>();
+      if (!q.allFinite()) continue;
+      const double d2 = (q - x.cast<double>()).squaredNorm();
+      closest = std::min(closest, std::abs(d2 - D * D));
+      const double w = c.score_weight && !posts.weights.empty() ? posts.weights[j] : 1.0;
+      if (d2 <= D * D) near[posts.labels[j]].push_back({d2, w});
+    }
+    int32_t best_label = -1;
+    double best = -1, second = -1;
+    for (const auto& [label, terms] : near) {
+      const double n = static_cast<double>(terms.size());
+      double sum = 0, value;
+      if (c.kind == InfluenceKind::kLinear) {
+        for (const auto& [d2, w] : terms) sum += w * (D - std::sqrt(d2));
+        value = std::pow(std::max(0.0, sum / (n * D)), 1.0 / n);
+      } else {
+        for (const auto& [d2, w] : terms) sum += w * std::exp(-c.epsilon_per_m2 / std::sqrt(n) * d2);
+        value = sum / n;
+      }
+      if (value > best) {
+        second = best;
+        best = value;
+        best_label = label;
+      } else {
+        second = std::max(second, value);
+      }
+    }
+    const bool labeled = best_label >= 0 && best >= c.min_influence;
+    out.labels.push_back(labeled ? best_label : -1);
+    out.influence.push_back(best_label >= 0 ? static_cast<float>(best) : 0.0f);
+    out.labeled += labeled;
+    if (margin) {
+      double m = std::min(closest / (D * D), second >= 0 ? best - second : 1.0);
+      if (best_label >= 0) m = std::min(m, std::abs(best - c.min_influence));
+      margin->push_back(m);
+    }
+  }
+  return out;
 }
 
-TEST(Influence, LinearFivePosts) {
-  // sum(D - d) = 0.25, / (5 * 0.1) = 0.5, ^(1/5) = 0.870550563
-  EXPECT_NEAR(LinearInfluence(kDist, nullptr, 5, 0.1), 0.8705505633, 1e-6);
-  // Score weights 1, .5, .5, 1, 1: sum = 0.08 + 0.03 + 0.025 + 0.04 + 0.02 = 0.195
-  // / 0.5 = 0.39, ^(1/5) = 0.828348178
-  const float w[5] = {1.0f, 0.5f, 0.5f, 1.0f, 1.0f};
-  EXPECT_NEAR(LinearInfluence(kDist, w, 5, 0.1), 0.8283481782, 1e-6);
+// Two labels around the origin: label 0 with posts at 2 and 6 cm, label 1
+// with posts at 3, 5 and 8 cm (D = 0.1 m); weights 1, .5 and .5, .5, .5.
+InfluencePosts TwoLabels() {
+  InfluencePosts posts;
+  posts.positions_W = {{0.02f, 0, 0}, {0, -0.06f, 0}, {0, 0, 0.03f}, {-0.05f, 0, 0}, {0, 0.08f, 0}};
+  posts.labels = {0, 0, 1, 1, 1};
+  posts.weights = {1.0f, 0.5f, 0.5f, 0.5f, 0.5f};
+  return posts;
 }
 
-TEST(Influence, GaussianSingleAndFivePosts) {
-  const float d2 = 0.05f * 0.05f;
-  // exp(-200 * 0.0025) = exp(-0.5)
-  EXPECT_NEAR(GaussianInfluence(&d2, nullptr, 1, 200.0), 0.6065306597, 1e-6);
-  float d2s[5];
-  for (int i = 0; i < 5; ++i) d2s[i] = kDist[i] * kDist[i];
-  // eps / sqrt(5) = 89.4427; mean of exp(-89.4427 d^2) =
-  // (0.96486 + 0.86666 + 0.79963 + 0.72471 + 0.56418) / 5
-  EXPECT_NEAR(GaussianInfluence(d2s, nullptr, 5, 200.0), 0.7839997299, 1e-6);
+const PostIndexKind kIndexes[] = {PostIndexKind::kCells, PostIndexKind::kKdTree};
+
+// LabelPoints, the function the pipeline calls, on hand-worked values.
+TEST(Influence, LinearOnTheProductionPath) {
+  for (const PostIndexKind index : kIndexes) {
+    InfluenceConfig config;
+    config.index = index;
+    // Label 0: (0.08 + 0.04) / (2 * 0.1) = 0.6, ^(1/2) = 0.7745967.
+    // Label 1: (0.07 + 0.05 + 0.02) / (3 * 0.1) = 0.4667, ^(1/3) = 0.7756556:
+    // label 1 wins by the nth root (the plain means, 0.6 and 0.467, would not).
+    const Labeling plain = LabelPoints({{0, 0, 0}, {3, 3, 3}}, TwoLabels(), config);
+    EXPECT_EQ(plain.labels, (std::vector<int32_t>{1, -1})) << ToString(index);
+    EXPECT_NEAR(plain.influence[0], 0.7756556, 1e-6);
+    EXPECT_EQ(plain.influence[1], 0.0f);
+    EXPECT_EQ(plain.labeled, 1u);
+    // Weighted. Label 0: (1 * 0.08 + 0.5 * 0.04) / 0.2 = 0.5, ^(1/2) = 0.7071068.
+    // Label 1: 0.5 * 0.14 / 0.3 = 0.2333, ^(1/3) = 0.6156383.
+    config.score_weight = true;
+    const Labeling weighted = LabelPoints({{0, 0, 0}}, TwoLabels(), config);
+    EXPECT_EQ(weighted.labels[0], 0) << ToString(index);
+    EXPECT_NEAR(weighted.influence[0], 0.7071068, 1e-6);
+    // Threshold: 0.7071 stays below 0.75.
+    config.min_influence = 0.75;
+    EXPECT_EQ(LabelPoints({{0, 0, 0}}, TwoLabels(), config).labels[0], -1);
+  }
+}
+
+TEST(Influence, GaussianOnTheProductionPath) {
+  for (const PostIndexKind index : kIndexes) {
+    InfluenceConfig config;
+    config.index = index;
+    config.kind = InfluenceKind::kGaussian;
+    // eps = 200. Label 0: k = 200 / sqrt 2 = 141.42; exp(-k 0.0004) = 0.9450017,
+    // exp(-k 0.0036) = 0.6010261; mean 0.7730139.
+    // Label 1: k = 200 / sqrt 3 = 115.47; exp(-k 0.0009) = 0.9012947,
+    // exp(-k 0.0025) = 0.7492556, exp(-k 0.0064) = 0.4775873; mean 0.7093792.
+    const Labeling plain = LabelPoints({{0, 0, 0}}, TwoLabels(), config);
+    EXPECT_EQ(plain.labels[0], 0) << ToString(index);
+    EXPECT_NEAR(plain.influence[0], 0.7730139, 1e-6);
+    // Weighted. Label 0: (0.9450017 + 0.5 * 0.6010261) / 2 = 0.6227574;
+    // label 1: 0.5 * 0.7093792 = 0.3546896.
+    config.score_weight = true;
+    const Labeling weighted = LabelPoints({{0, 0, 0}}, TwoLabels(), config);
+    EXPECT_EQ(weighted.labels[0], 0) << ToString(index);
+    EXPECT_NEAR(weighted.influence[0], 0.6227574, 1e-6);
+    // The oracle agrees on the same numbers.
+    EXPECT_NEAR(Oracle({{0, 0, 0}}, TwoLabels(), config).influence[0], 0.6227574, 1e-6);
+  }
 }
 
 TEST(Influence, ParseAndValidate) {
@@ -52,6 +140,10 @@ TEST(Influence, ParseAndValidate) {
   config.epsilon_per_m2 = -1.0;
   EXPECT_THROW(Validate(config), UsageError);
   EXPECT_THROW(PostIndex(InfluencePosts{}, 0.0), UsageError);
+  EXPECT_EQ(ParsePostIndexKind("kdtree"), PostIndexKind::kKdTree);
+  EXPECT_STREQ(ToString(ParsePostIndexKind("cells")), "cells");
+  EXPECT_THROW(ParsePostIndexKind("octree"), UsageError);
+  EXPECT_EQ(InfluenceConfig{}.index, PostIndexKind::kCells);
 }
 
 TEST(Influence, LabelsByStrongestInfluenceWithThresholdAndTies) {
@@ -109,7 +201,22 @@ TEST(Influence, EmptyInputs) {
   EXPECT_TRUE(LabelPoints({}, empty, InfluenceConfig{}).labels.empty());
 }
 
-TEST(Influence, IndexEqualsBruteForceOnRandomData) {
+/// Expects `fast` to equal the oracle on every point whose margin is above
+/// 1e-5; at most 1% of the points may be that close.
+void ExpectOracle(const Labeling& fast, const Labeling& oracle, const std::vector<double>& margin) {
+  size_t close = 0;
+  for (size_t i = 0; i < fast.labels.size(); ++i) {
+    if (margin[i] < 1e-5) {
+      ++close;
+      continue;
+    }
+    ASSERT_EQ(fast.labels[i], oracle.labels[i]) << "point " << i;
+    ASSERT_NEAR(fast.influence[i], oracle.influence[i], 1e-5) << "point " << i;
+  }
+  EXPECT_LE(close, fast.labels.size() / 100);
+}
+
+TEST(Influence, BothIndexesEqualTheOracleAndEachOtherOnRandomData) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(-0.5f, 0.5f);
   InfluencePosts posts;
@@ -123,18 +230,31 @@ TEST(Influence, IndexEqualsBruteForceOnRandomData) {
   posts.weights.push_back(1.0f);
   std::vector<Eigen::Vector3f> points;
   for (int i = 0; i < 3000; ++i) points.push_back({1.2f * u(rng), 1.2f * u(rng), 0.5f * u(rng)});
+  // Exact ties: mirror-image posts of labels 4 and 5 (1/32 m, exact in float)
+  // around points 3000, 3001,
+  // and a post exactly D from point 3002 (both indexes keep d <= D).
+  posts.positions_W.insert(posts.positions_W.end(), {{5.03125f, 5, 5}, {4.96875f, 5, 5}, {-5, -5, -4.9f}});
+  posts.labels.insert(posts.labels.end(), {5, 4, 2});
+  posts.weights.insert(posts.weights.end(), {1, 1, 1});
+  points.insert(points.end(), {{5, 5, 5}, {5, 5, 5}, {-5, -5, -5}});
   for (const double radius : {0.05, 0.1}) {
     const PostIndex index(posts, radius);
-    EXPECT_EQ(index.size(), 3000u);
-    // Radius search equals brute force.
+    const PostKdTree tree(posts);
+    EXPECT_EQ(index.size(), 3003u);
+    EXPECT_EQ(tree.size(), 3003u);
+    // Radius searches equal brute force.
     for (int i = 0; i < 200; ++i) {
       std::vector<uint32_t> found = index.RadiusSearch(points[i], radius);
       std::sort(found.begin(), found.end());
       std::vector<uint32_t> expected;
-      for (uint32_t j = 0; j < 3000; ++j) {
-        if ((posts.positions_W[j] - points[i]).squaredNorm() <= static_cast<float>(radius * radius)) expected.push_back(j);
+      for (uint32_t j = 0; j < posts.positions_W.size(); ++j) {
+        const Eigen::Vector3f e = posts.positions_W[j] - points[i];
+        if (e.x() * e.x() + e.y() * e.y() + e.z() * e.z() <= static_cast<float>(radius * radius)) {
+          expected.push_back(j);
+        }
       }
       ASSERT_EQ(found, expected) << "point " << i;
+      ASSERT_EQ(tree.RadiusSearch(points[i], radius), expected) << "point " << i;
     }
     for (const InfluenceKind kind : {InfluenceKind::kLinear, InfluenceKind::kGaussian}) {
       for (const bool weighted : {false, true}) {
@@ -142,19 +262,35 @@ TEST(Influence, IndexEqualsBruteForceOnRandomData) {
         config.radius_m = radius;
         config.kind = kind;
         config.score_weight = weighted;
-        const Labeling fast = LabelPoints(points, index, config);
-        const Labeling brute = LabelPointsBruteForce(points, posts, config);
-        size_t labeled = 0;
-        for (size_t i = 0; i < points.size(); ++i) {
-          ASSERT_NEAR(fast.influence[i], brute.influence[i], 1e-5) << "point " << i;
-          ASSERT_EQ(fast.labels[i], brute.labels[i]) << "point " << i;
-          labeled += fast.labels[i] >= 0;
-        }
-        EXPECT_EQ(fast.labeled, brute.labeled);
-        EXPECT_GT(labeled, 500u);  // the data exercise labeling, not only misses
+        const Labeling cells = LabelPoints(points, index, config);
+        const Labeling kd = LabelPoints(points, tree, config);
+        std::vector<double> margin;
+        const Labeling oracle = Oracle(points, posts, config, &margin);
+        ExpectOracle(cells, oracle, margin);
+        // The two indexes agree exactly, ties and boundary included.
+        EXPECT_EQ(cells.labels, kd.labels);
+        EXPECT_EQ(cells.influence, kd.influence);
+        EXPECT_EQ(cells.labeled, kd.labeled);
+        EXPECT_EQ(cells.labels[3000], 4);  // the tie goes to the smaller label
+        EXPECT_GT(cells.labeled, 500u);    // the data exercise labeling, not only misses
+        config.index = PostIndexKind::kKdTree;
+        EXPECT_EQ(LabelPoints(points, posts, config).labels, cells.labels);
       }
     }
   }
+}
+
+TEST(Influence, KdTreeOnEmptyAndNonFiniteInput) {
+  const PostKdTree empty(InfluencePosts{});
+  EXPECT_TRUE(empty.empty());
+  EXPECT_TRUE(empty.RadiusSearch({0, 0, 0}, 0.1).empty());
+  EXPECT_EQ(LabelPoints({{0, 0, 0}}, empty, InfluenceConfig{}).labels, (std::vector<int32_t>{-1}));
+  const PostKdTree only_nan(InfluencePosts{{{NAN, 0, 0}}, {0}, {}});
+  EXPECT_TRUE(only_nan.empty());
+  const PostKdTree one(InfluencePosts{{{0, 0, 0}}, {3}, {}});
+  const Labeling l = LabelPoints({{NAN, 0, 0}, {0.05f, 0, 0}}, one, InfluenceConfig{});
+  EXPECT_EQ(l.labels, (std::vector<int32_t>{-1, 3}));
+  EXPECT_NEAR(l.influence[1], 0.5, 1e-6);  // (0.1 - 0.05) / 0.1
 }
 
 TEST(Influence, SparseIndexOverAHugeBoxEqualsBruteForce) {
@@ -177,11 +313,11 @@ TEST(Influence, SparseIndexOverAHugeBoxEqualsBruteForce) {
   EXPECT_TRUE(dense.dense());
   InfluenceConfig config;
   const Labeling fast = LabelPoints(points, index, config);
-  const Labeling brute = LabelPointsBruteForce(points, posts, config);
+  std::vector<double> margin;
+  ExpectOracle(fast, Oracle(points, posts, config, &margin), margin);
   EXPECT_GT(fast.labeled, 1000u);
+  EXPECT_EQ(LabelPoints(points, PostKdTree(posts), config).labels, fast.labels);
   for (size_t i = 0; i < points.size(); ++i) {
-    ASSERT_EQ(fast.labels[i], brute.labels[i]) << "point " << i;
-    ASSERT_NEAR(fast.influence[i], brute.influence[i], 1e-5);
     std::vector<uint32_t> found = index.RadiusSearch(points[i], 0.1);
     size_t expected = 0;
     for (const auto& p : posts.positions_W) expected += (p - points[i]).squaredNorm() <= 0.01f;

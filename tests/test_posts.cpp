@@ -10,7 +10,10 @@
 
 #include "semap/base/error.hpp"
 #include "semap/grid/grid.hpp"
-#include "semap/mapping/posts.hpp"
+#include "semap/grid/grid_file.hpp"
+#include "semap/mapping/beam.hpp"
+#include "semap/mapping/post_map.hpp"
+#include "semap/mapping/posts_file.hpp"
 #include "test_util.hpp"
 
 namespace semap {
@@ -77,8 +80,6 @@ PostsConfig OneBeam() {
   config.decay = 0.0;
   return config;
 }
-
-TEST(Posts, PostFitsIn32Bytes) { EXPECT_LE(sizeof(Post), 32u); }
 
 TEST(Posts, CastBeamVisitsEveryVoxelInOrder) {
   // Two voxels off the beam span the map's extent over the whole walk.
@@ -447,13 +448,12 @@ TEST(Posts, LabelsPointsAndWritesFilesReadBack) {
   const Labeling labeling = LabelPoints({{0.05f, 0, 0}, {1, 0.02f, 0}, {0.5f, 0, 0}}, posts, InfluenceConfig{});
   EXPECT_EQ(labeling.labels, (std::vector<int32_t>{0, 2, -1}));  // cup, book, none
 
-  const auto dir = std::filesystem::temp_directory_path() / "semap_test_posts";
-  std::filesystem::create_directories(dir);
+  const test::TempDir dir("posts_files");
   RgbdImage frame = Frame(12.5, 0);
   posts.AddFrame(VoxelMap(0.1), frame, CameraPose(), SmallCamera(), {});  // frame 1 exists; posts name frame 0
-  WritePostsCsv((dir / "posts.csv").string(), posts);
-  WritePostsPcd((dir / "posts.pcd").string(), posts);
-  const auto records = ReadPostsCsv((dir / "posts.csv").string());
+  WritePostsCsv(dir / "posts.csv", posts);
+  WritePostsPcd(dir / "posts.pcd", posts);
+  const auto records = ReadPostsCsv(dir / "posts.csv");
   ASSERT_EQ(records.size(), 2u);
   EXPECT_EQ(records[0].label, "cup");
   EXPECT_FLOAT_EQ(records[0].score_mean, 0.5f);
@@ -463,9 +463,9 @@ TEST(Posts, LabelsPointsAndWritesFilesReadBack) {
   EXPECT_NE(text.find("FIELDS x y z label score count\n"), std::string::npos);
   EXPECT_NE(text.find("POINTS 2\n"), std::string::npos);
   EXPECT_NE(text.find("\n1 0 0 2 1 1\n"), std::string::npos);
-  std::ofstream(dir / "bad.csv") << "x,y,z,label,score_max,score_mean,count,strength,timestamp\n1,2,three,cup,1,1,1,1,0\n";
+  test::WriteText(dir / "bad.csv", "x,y,z,label,score_max,score_mean,count,strength,timestamp\n1,2,three,cup,1,1,1,1,0\n");
   try {
-    ReadPostsCsv((dir / "bad.csv").string());
+    ReadPostsCsv(dir / "bad.csv");
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 2);

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "semap/mapping/influence.hpp"
-#include "semap/mapping/posts.hpp"
+#include "semap/mapping/post_map.hpp"
 
 namespace {
 

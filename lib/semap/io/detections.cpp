@@ -1,51 +1,23 @@
 #include "semap/io/detections.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 
 #include "semap/base/error.hpp"
 #include "semap/base/text.hpp"
+#include "semap/io/csv.hpp"
 
 namespace semap {
 namespace {
 
-std::string Trim(const std::string& s) {
-  const auto begin = s.find_first_not_of(" \t\r\n");
-  if (begin == std::string::npos) return {};
-  const auto end = s.find_last_not_of(" \t\r\n");
-  return s.substr(begin, end - begin + 1);
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = line.find(',', start);
-    fields.push_back(Trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+float Score(const std::string& path, const CsvRecord& record, size_t column, const std::string& what) {
+  double score = 0.0;
+  if (ParseNumber(record.fields[column], &score) == NumberStatus::kNotFinite) {
+    throw InputError(path, record.line, what + " is not finite");
   }
-  return fields;
-}
-
-double ParseNumber(const std::string& text, const std::string& what, const std::string& path, int line) {
-  if (text.empty()) throw InputError(path, line, what + " is empty");
-  errno = 0;
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size() || errno == ERANGE) {
-    throw InputError(path, line, what + " is not a number: '" + text + "'");
-  }
-  return value;
-}
-
-float ParseScore(const std::string& text, const std::string& what, const std::string& path, int line) {
-  const double score = ParseNumber(text, what, path, line);
-  if (!std::isfinite(score)) throw InputError(path, line, what + " is not finite");
-  if (score < 0.0) throw InputError(path, line, what + " is negative");
+  score = CsvNumber(path, record, column, what);
+  if (score < 0.0) throw InputError(path, record.line, what + " is negative");
   return static_cast<float>(score);
 }
 
@@ -53,15 +25,13 @@ float ParseScore(const std::string& text, const std::string& what, const std::st
 
 std::vector<DetectionRow> ReadDetections(const std::string& path, const Intrinsics& intrinsics) {
   std::ifstream in = OpenText(path, "detections file");
-  std::string text;
-  int line_no = 0;
+  CsvReader reader(in, path);
+  CsvRecord record;
   bool header_seen = false;
   std::vector<DetectionRow> rows;
-  while (std::getline(in, text)) {
-    ++line_no;
-    const std::string trimmed = Trim(text);
-    if (trimmed.empty() || trimmed[0] == '#') continue;
-    const std::vector<std::string> fields = SplitCsv(trimmed);
+  while (reader.Next(record)) {
+    const std::vector<std::string>& fields = record.fields;
+    const int line_no = record.line;
     if (!header_seen) {
       header_seen = true;
       if (fields.size() < 7 || fields[0] != "timestamp" || fields[1] != "label" || fields[2] != "score") {
@@ -78,17 +48,27 @@ std::vector<DetectionRow> ReadDetections(const std::string& path, const Intrinsi
     }
     DetectionRow row;
     row.line = line_no;
-    row.timestamp = ParseNumber(fields[0], "timestamp", path, line_no);
-    if (!std::isfinite(row.timestamp)) throw InputError(path, line_no, "timestamp is not finite");
+    double timestamp = 0.0;
+    if (ParseNumber(fields[0], &timestamp) == NumberStatus::kNotFinite) {
+      throw InputError(path, line_no, "timestamp is not finite");
+    }
+    row.timestamp = CsvNumber(path, record, 0, "timestamp");
     BoxDetection& d = row.detection;
     d.label = fields[1];
     if (d.label.empty()) throw InputError(path, line_no, "label is empty");
-    d.score = ParseScore(fields[2], "score", path, line_no);
+    for (size_t i = 1; i < fields.size(); i += (i == 1 ? 6 : 2)) {
+      if (fields[i].find_first_of("\r\n") != std::string::npos) {
+        throw InputError(path, line_no, "a label holds a line break (column " + std::to_string(i + 1) + ")");
+      }
+    }
+    d.score = Score(path, record, 2, "score");
     const char* names[4] = {"x_min", "y_min", "x_max", "y_max"};
     double box[4];
     for (int i = 0; i < 4; ++i) {
-      box[i] = ParseNumber(fields[3 + i], names[i], path, line_no);
-      if (!std::isfinite(box[i])) throw InputError(path, line_no, std::string(names[i]) + " is not finite");
+      if (ParseNumber(fields[3 + i], &box[i]) == NumberStatus::kNotFinite) {
+        throw InputError(path, line_no, std::string(names[i]) + " is not finite");
+      }
+      box[i] = CsvNumber(path, record, 3 + i, names[i]);
     }
     if (box[0] >= box[2]) throw InputError(path, line_no, "x_min >= x_max");
     if (box[1] >= box[3]) throw InputError(path, line_no, "y_min >= y_max");
@@ -107,7 +87,7 @@ std::vector<DetectionRow> ReadDetections(const std::string& path, const Intrinsi
       ScoredLabel alt;
       alt.label = fields[i];
       if (alt.label.empty()) throw InputError(path, line_no, "label" + std::to_string(k) + " is empty");
-      alt.score = ParseScore(fields[i + 1], "score" + std::to_string(k), path, line_no);
+      alt.score = Score(path, record, i + 1, "score" + std::to_string(k));
       d.alternatives.push_back(alt);
     }
     rows.push_back(std::move(row));

@@ -1,10 +1,8 @@
 #include "semap/io/labels.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cctype>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <numeric>
 #include <set>
@@ -12,78 +10,53 @@
 
 #include "semap/base/error.hpp"
 #include "semap/base/text.hpp"
+#include "semap/io/csv.hpp"
 
 namespace semap {
 
 namespace {
 
-/// Splits one CSV line (RFC 4180 quotes allowed, no embedded newlines).
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        field += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields.push_back(field);
-      field.clear();
-    } else if (c != '\r') {
-      field += c;
-    }
+/// A probability of labels.csv in [0, 1] (up to 1e-4 above 1 is rounded).
+float Probability(const std::string& path, const CsvRecord& record, size_t column, const std::string& name) {
+  const std::string& text = record.fields[column];
+  const std::string what = "probability of '" + name + "'";
+  double p = 0;
+  const NumberStatus status = ParseNumber(text, &p);
+  if (status == NumberStatus::kNotFinite && std::isnan(p)) throw InputError(path, record.line, what + " is NaN");
+  if (status == NumberStatus::kNotFinite) {
+    throw InputError(path, record.line, what + (p < 0 ? " is negative" : " is above 1"));
   }
-  fields.push_back(field);
-  return fields;
-}
-
-std::string Trim(const std::string& s) {
-  const auto a = s.find_first_not_of(" \t");
-  if (a == std::string::npos) return "";
-  return s.substr(a, s.find_last_not_of(" \t") - a + 1);
-}
-
-bool ParseDouble(const std::string& text, double& value) {
-  const std::string t = Trim(text);
-  if (t.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  value = std::strtod(t.c_str(), &end);
-  return end == t.c_str() + t.size() && errno != ERANGE;
+  if (status != NumberStatus::kOk) p = CsvNumber(path, record, column, what);  // throws
+  if (p < 0) throw InputError(path, record.line, what + " is negative");
+  if (p > 1.0 + 1e-4) throw InputError(path, record.line, what + " is above 1");
+  return static_cast<float>(std::min(p, 1.0));
 }
 
 }  // namespace
 
 LabelTable ReadLabelsCsv(const std::string& path) {
   std::ifstream in = OpenText(path, "labels file");
+  CsvReader reader(in, path);
   LabelTable table;
-  std::string line;
-  int line_no = 0;
+  CsvRecord record;
   bool header = false;
   std::vector<std::vector<float>> rows;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (Trim(line).empty() || Trim(line)[0] == '#') continue;
-    const auto fields = SplitCsv(line);
+  while (reader.Next(record)) {
+    const std::vector<std::string>& fields = record.fields;
+    const int line_no = record.line;
     if (!header) {
-      if (Trim(fields[0]) != "timestamp") {
+      if (fields[0] != "timestamp") {
         throw InputError(path, line_no, "header must start with 'timestamp' (timestamp,<label 1>,...)");
       }
       if (fields.size() < 2) throw InputError(path, line_no, "header names no label");
       std::set<std::string> seen;
       for (size_t i = 1; i < fields.size(); ++i) {
-        const std::string name = Trim(fields[i]);
+        const std::string& name = fields[i];
         if (name.empty()) throw InputError(path, line_no, "label " + std::to_string(i) + " has an empty name");
-        if (!seen.insert(name).second) throw InputError(path, line_no, "label '" + name + "' appears twice");
+        if (name.find_first_of("\r\n") != std::string::npos) {
+          throw InputError(path, line_no, "label " + std::to_string(i) + " holds a line break");
+        }
+        if (!seen.insert(name).second) throw InputError(path, line_no, "label '" + Excerpt(name) + "' appears twice");
         table.names.push_back(name);
       }
       header = true;
@@ -94,24 +67,9 @@ LabelTable ReadLabelsCsv(const std::string& path) {
                                           " fields (timestamp and one per label), found " +
                                           std::to_string(fields.size()));
     }
-    double t = 0;
-    if (!ParseDouble(fields[0], t) || !std::isfinite(t)) {
-      throw InputError(path, line_no, "timestamp '" + Trim(fields[0]) + "' is not a number");
-    }
+    const double t = CsvNumber(path, record, 0, "timestamp");
     std::vector<float> row(table.names.size());
-    for (size_t i = 1; i < fields.size(); ++i) {
-      double p = 0;
-      const std::string& name = table.names[i - 1];
-      if (!ParseDouble(fields[i], p)) {
-        throw InputError(path, line_no, "probability of '" + name + "' is not a number: '" + Trim(fields[i]) + "'");
-      }
-      if (std::isnan(p)) throw InputError(path, line_no, "probability of '" + name + "' is NaN");
-      if (p < 0) throw InputError(path, line_no, "probability of '" + name + "' is negative");
-      if (p > 1.0 + 1e-4 || !std::isfinite(p)) {
-        throw InputError(path, line_no, "probability of '" + name + "' is above 1");
-      }
-      row[i - 1] = static_cast<float>(std::min(p, 1.0));
-    }
+    for (size_t i = 1; i < fields.size(); ++i) row[i - 1] = Probability(path, record, i, Excerpt(table.names[i - 1]));
     if (!table.timestamps.empty() && t <= table.timestamps.back()) {
       throw InputError(path, line_no, "timestamps must increase");
     }

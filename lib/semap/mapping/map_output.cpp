@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include "semap/io/cloud_file.hpp"
+#include "semap/io/csv.hpp"
 #include "semap/io/palette.hpp"
 
 namespace semap {
@@ -13,13 +14,6 @@ namespace semap {
 namespace {
 
 nlohmann::json Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
-
-std::string Csv(const std::string& field) {
-  if (field.find_first_of(",\"\r") == std::string::npos) return field;
-  std::string quoted = "\"";
-  for (char c : field) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
-}
 
 }  // namespace
 
@@ -43,7 +37,7 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
     SavePcd(out.Path(file), cloud);
     SavePly(out.Path("labels/" + files[l] + ".ply"), cloud);
     classes += name + "\n";
-    index += std::to_string(l) + "," + Csv(name) + "," + Csv(file) + "," + std::to_string(cloud.size()) + "\n";
+    index += std::to_string(l) + "," + CsvField(name) + "," + CsvField(file) + "," + std::to_string(cloud.size()) + "\n";
 
     const auto color = PaletteColor(l);
     Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
@@ -82,13 +76,13 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
     char buf[64];
     for (const auto& s : result.ranking) {
       std::snprintf(buf, sizeof buf, "%.6f", s.summed_probability);
-      os << Csv(s.name) << "," << buf << "," << (s.selected ? 1 : 0) << "\n";
+      os << CsvField(s.name) << "," << buf << "," << (s.selected ? 1 : 0) << "\n";
     }
   });
 
   WriteFileAtomic(out.Path("profile.csv"), [&](std::ostream& os) {
     os << "timestamp";
-    for (const auto& name : names) os << "," << Csv(name) << "," << Csv(name + " open");
+    for (const auto& name : names) os << "," << CsvField(name) << "," << CsvField(name + " open");
     os << "\n";
     char buf[64];
     for (const auto& row : result.profile) {

@@ -1,18 +1,12 @@
-#include "semap/mapping/posts.hpp"
+#include "semap/mapping/post_map.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
-#include <iomanip>
-#include <limits>
-#include <ostream>
 #include <sstream>
 
-#include "semap/io/atomic_file.hpp"
 #include "semap/base/error.hpp"
-#include "semap/base/text.hpp"
+#include "semap/mapping/mapping_settings.hpp"
+#include "semap/mapping/beam.hpp"
 
 namespace semap {
 namespace {
@@ -45,25 +39,6 @@ inline uint64_t MixKey(uint64_t key) {  // splitmix64 finalizer
   return key ^ (key >> 31);
 }
 
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream ss(line);
-  std::string field;
-  while (std::getline(ss, field, ',')) fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
-
-double ParseDouble(const std::string& text, const std::string& path, int line, const std::string& what) {
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v)) {
-    throw InputError(path, line, what + " is not a finite number: '" + text + "'");
-  }
-  return v;
-}
-
 }  // namespace
 
 PostsReport& PostsReport::operator+=(const PostsReport& o) {
@@ -80,12 +55,8 @@ PostsReport& PostsReport::operator+=(const PostsReport& o) {
 }
 
 void Validate(const PostsConfig& c) {
-  if (c.beams < 1 || c.beams > 64) throw UsageError("--beams", "must be in 1..64");
-  if (!(c.box_shrink >= 0.0 && c.box_shrink < 0.5)) throw UsageError("--box-shrink", "must be in [0, 0.5)");
-  if (!(c.max_range_m > 0.0) || !std::isfinite(c.max_range_m)) throw UsageError("--max-range", "must be > 0");
-  if (!(c.post_merge_m >= 0.0) || !std::isfinite(c.post_merge_m)) throw UsageError("--post-merge", "must be >= 0");
-  if (!(c.decay >= 0.0 && c.decay <= 1.0)) throw UsageError("--post-decay", "must be in [0, 1]");
-  if (!(c.remove_below >= 0.0 && c.remove_below <= 1.0)) throw UsageError("--post-remove-below", "must be in [0, 1]");
+  PostsConfig copy = c;  // the table binds to fields
+  CheckSettings(Settings(copy));
   // A post counts at most 255 unsupported views: by then it must be removed
   // or its strength negligible.
   if (c.decay > 0.0 && !(std::pow(1.0 - c.decay, 255) < std::max(c.remove_below, 1e-3))) {
@@ -99,81 +70,8 @@ void Validate(const PostsConfig& c) {
   Validate(c.influence);
 }
 
-int64_t CastBeam(const VoxelMap& map_W, const Eigen::Vector3d& origin_W, const Eigen::Vector3d& direction_W,
-                 double max_range_m, std::vector<VoxelKey>* visited) {
-  const double norm = direction_W.norm();
-  if (!(norm > 0.0) || !origin_W.allFinite() || !direction_W.allFinite() || map_W.empty()) return -1;
-  const Eigen::Vector3d d = direction_W / norm;
-  const double voxel = map_W.voxel_m();
-  // No voxel lies outside the map's extent: the walk is clipped to it, so its
-  // steps are bounded by the extent, whatever the range or the origin.
-  const Eigen::Vector3d lo = map_W.min_key().cast<double>() * voxel;
-  const Eigen::Vector3d hi = (map_W.max_key().cast<double>() + Eigen::Vector3d::Ones()) * voxel;
-  double t_enter = 0.0, t_exit = max_range_m;
-  for (int a = 0; a < 3; ++a) {
-    if (d[a] == 0.0) {
-      if (origin_W[a] < lo[a] || origin_W[a] >= hi[a]) return -1;
-      continue;
-    }
-    const double t0 = (lo[a] - origin_W[a]) / d[a], t1 = (hi[a] - origin_W[a]) / d[a];
-    t_enter = std::max(t_enter, std::min(t0, t1));
-    t_exit = std::min(t_exit, std::max(t0, t1));
-  }
-  if (!(t_enter <= t_exit)) return -1;
-  const Eigen::Vector3d start_W = origin_W + t_enter * d;
-  VoxelKey key;
-  for (int a = 0; a < 3; ++a) {
-    const double k = std::floor(start_W[a] / voxel);
-    key[a] = static_cast<int>(std::clamp(k, double(map_W.min_key()[a]), double(map_W.max_key()[a])));
-  }
-  // Amanatides & Woo: t_max = ray length at which the next boundary on each
-  // axis is crossed, t_delta = ray length per voxel on that axis.
-  Eigen::Vector3i step;
-  Eigen::Vector3d t_max, t_delta;
-  for (int a = 0; a < 3; ++a) {
-    if (d[a] > 0) {
-      step[a] = 1;
-      t_max[a] = ((key[a] + 1) * voxel - origin_W[a]) / d[a];
-      t_delta[a] = voxel / d[a];
-    } else if (d[a] < 0) {
-      step[a] = -1;
-      t_max[a] = (key[a] * voxel - origin_W[a]) / d[a];
-      t_delta[a] = -voxel / d[a];
-    } else {
-      step[a] = 0;
-      t_max[a] = t_delta[a] = std::numeric_limits<double>::infinity();
-    }
-  }
-  const int64_t max_steps = (map_W.max_key() - map_W.min_key()).cast<int64_t>().sum() + 4;
-  for (int64_t n = 0; n < max_steps; ++n) {
-    if (visited) visited->push_back(key);
-    const int64_t index = map_W.Find(key);
-    if (index >= 0) return index;
-    int axis = 0;
-    if (t_max[1] < t_max[axis]) axis = 1;
-    if (t_max[2] < t_max[axis]) axis = 2;
-    if (t_max[axis] > t_exit) return -1;
-    key[axis] += step[axis];
-    t_max[axis] += t_delta[axis];
-  }
-  return -1;
-}
-
-std::vector<Eigen::Vector2d> BeamPixels(const BoxDetection& box, int beams, double box_shrink) {
-  std::vector<Eigen::Vector2d> pixels;
-  if (beams <= 1) {
-    pixels.emplace_back(0.5 * (box.x_min + box.x_max), 0.5 * (box.y_min + box.y_max));
-    return pixels;
-  }
-  const double w = box.x_max - box.x_min, h = box.y_max - box.y_min;
-  const double x0 = box.x_min + box_shrink * w, y0 = box.y_min + box_shrink * h;
-  const double cw = (1.0 - 2.0 * box_shrink) * w / beams, ch = (1.0 - 2.0 * box_shrink) * h / beams;
-  for (int j = 0; j < beams; ++j)
-    for (int i = 0; i < beams; ++i) pixels.emplace_back(x0 + (i + 0.5) * cw, y0 + (j + 0.5) * ch);
-  return pixels;
-}
-
 namespace {
+
 constexpr int kLatticeBits = 21;
 constexpr int64_t kLatticeOffset = int64_t{1} << (kLatticeBits - 1);
 constexpr uint64_t kLatticeMask = (uint64_t{1} << kLatticeBits) - 1;
@@ -194,6 +92,7 @@ uint64_t PackLattice(const int64_t (&c)[3]) {
 
 uint64_t CellHash(const Eigen::Vector3i& cell) { return MixKey(PackCell(cell.x(), cell.y(), cell.z())); }
 uint32_t Fingerprint(uint64_t hash) { return static_cast<uint32_t>(hash & 31u) << kIndexBits; }
+
 }  // namespace
 
 uint64_t PackPostPosition(const Eigen::Vector3f& p_W) {
@@ -518,87 +417,7 @@ InfluencePosts ToInfluencePosts(const PostMap& posts) {
 
 Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const PostMap& posts,
                      const InfluenceConfig& config) {
-  const PostIndex index(ToInfluencePosts(posts), config.radius_m);
-  return LabelPoints(points_W, index, config);
-}
-
-void WritePostsCsv(const std::string& path, const PostMap& posts) {
-  size_t k = 0;
-  for (size_t i = 0; i < posts.size(); ++i) k = std::max(k, posts.Alternatives(i).size());
-  WriteFileAtomic(path, [&](std::ostream& os) {
-    os << "x,y,z,label,score_max,score_mean,count,strength,timestamp";
-    for (size_t j = 0; j < k; ++j) os << ",label" << j + 2 << ",score" << j + 2;
-    os << "\n" << std::setprecision(9);
-    for (size_t i = 0; i < posts.size(); ++i) {
-      const Post& p = posts.post(i);
-      const Eigen::Vector3f x = p.position_W();
-      os << x.x() << "," << x.y() << "," << x.z() << "," << posts.labels()[p.label] << "," << p.score_max << ","
-         << p.score_mean() << "," << p.count << "," << posts.Strength(p) << "," << std::setprecision(17) << posts.FrameTimestamp(p) << std::setprecision(9);
-      const auto alts = posts.Alternatives(i);
-      for (size_t j = 0; j < k; ++j) {
-        if (j < alts.size()) {
-          os << "," << posts.labels()[alts[j].first] << "," << alts[j].second;
-        } else {
-          os << ",,";
-        }
-      }
-      os << "\n";
-    }
-  });
-}
-
-void WritePostsPcd(const std::string& path, const PostMap& posts) {
-  WriteFileAtomic(path, [&](std::ostream& os) {
-    const size_t n = posts.size();
-    os << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z label score count\n"
-          "SIZE 4 4 4 4 4 4\nTYPE F F F U F U\nCOUNT 1 1 1 1 1 1\nWIDTH "
-       << n << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA ascii\n"
-       << std::setprecision(9);
-    for (size_t i = 0; i < n; ++i) {
-      const Post& p = posts.post(i);
-      const Eigen::Vector3f x = p.position_W();
-      os << x.x() << " " << x.y() << " " << x.z() << " " << p.label << " "
-         << p.score_mean() << " " << p.count << "\n";
-    }
-  });
-}
-
-std::vector<PostRecord> ReadPostsCsv(const std::string& path) {
-  std::ifstream in = OpenText(path, "posts file");
-  std::string line;
-  int line_no = 0;
-  std::vector<PostRecord> records;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const std::vector<std::string> f = SplitCsv(line);
-    if (!header) {
-      if (f.size() < 9 || f[0] != "x" || f[3] != "label" || f[8] != "timestamp") {
-        throw InputError(path, line_no, "expected header 'x,y,z,label,score_max,score_mean,count,strength,timestamp'");
-      }
-      header = true;
-      continue;
-    }
-    if (f.size() < 9) throw InputError(path, line_no, "expected at least 9 columns");
-    PostRecord r;
-    for (int a = 0; a < 3; ++a) r.position_W[a] = static_cast<float>(ParseDouble(f[a], path, line_no, "coordinate"));
-    r.label = f[3];
-    if (r.label.empty()) throw InputError(path, line_no, "label is empty");
-    r.score_max = static_cast<float>(ParseDouble(f[4], path, line_no, "score_max"));
-    r.score_mean = static_cast<float>(ParseDouble(f[5], path, line_no, "score_mean"));
-    const double count = ParseDouble(f[6], path, line_no, "count");
-    if (!(count >= 0 && count <= std::numeric_limits<int>::max()) || count != std::floor(count)) {
-      throw InputError(path, line_no, "count must be a whole number in [0, 2^31)");
-    }
-    r.count = static_cast<int>(count);
-    r.strength = static_cast<float>(ParseDouble(f[7], path, line_no, "strength"));
-    r.timestamp = ParseDouble(f[8], path, line_no, "timestamp");
-    records.push_back(r);
-  }
-  if (!header) throw InputError(path, "empty posts file (no header)");
-  return records;
+  return LabelPoints(points_W, ToInfluencePosts(posts), config);
 }
 
 }  // namespace semap

@@ -1,0 +1,166 @@
+// The post store of the posts method (Sec. IV-B, IV-E, IV-F of "An Efficient
+// Probability-Based Method of Fusing Mapping Data with Neural Network Object
+// Detection Labels"): every detector box casts beams (beam.hpp) from the
+// camera centre into the voxel map of the world frame W; the first occupied
+// voxel becomes a post (position, label, score). Same-label posts closer than
+// post_merge_m are merged; posts that later frames see without a supporting
+// detection are weakened and removed. Distances in metres, poses T_W_C
+// camera-to-world, pixels as in camera.hpp.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "semap/base/chunked.hpp"
+#include "semap/io/detections.hpp"
+#include "semap/io/rgbd.hpp"
+#include "semap/mapping/influence.hpp"
+#include "semap/mapping/voxel_map.hpp"
+
+namespace semap {
+
+struct PostsConfig {
+  // Defaults chosen on the synth spin and walk scenes (README table).
+  int beams = 9;                 ///< K: a K x K grid of beams per box (1 = the box centre)
+  double box_shrink = 0.1;       ///< share of the box width/height trimmed on each side for K > 1 [0, 0.5)
+  double max_range_m = 8.0;      ///< beam walk length before falling back to the frame's depth [m]
+  double post_merge_m = 0.0;     ///< same-label posts closer than this merge; 0 = one map voxel [m]
+  double decay = 0.8;            ///< strength lost per unsupported observation (0 = keep all) [0, 1]
+  double remove_below = 0.25;    ///< a post whose strength falls below this is removed [0, 1]
+  double depth_tolerance_m = 0.05;  ///< |depth - post depth| for "the surface is there" [m]
+  double min_depth_m = 0.1;      ///< depth readings used by fallback and decay [m]
+  double max_depth_m = 8.0;      ///< [m]
+  /// Labeling of map points (Sec. IV-C): D = 0.1 m, linear, eps = 200/m^2,
+  /// no score weighting, min_influence 0.3, 2 threads.
+  InfluenceConfig influence{0.1, InfluenceKind::kLinear, 200.0, false, 0.3, 2};
+};
+
+/// Throws UsageError naming the flag (--beams, --box-shrink, --max-range,
+/// --post-merge, --post-decay, ...). Also validates `influence`.
+void Validate(const PostsConfig& config);
+
+/// Posts are kept on a lattice of 2^-11 m (about 0.5 mm) within +-512 m of
+/// the world origin; a post outside that range is an Error.
+constexpr double kPostLatticeM = 1.0 / 2048.0;
+constexpr double kPostRangeM = 512.0;
+
+/// A stored post: 24 bytes, so that with the merge table a post costs at
+/// most 32 bytes (100 M posts in 3.2 GB). Top-k alternatives live in a side
+/// table of PostMap, the frame timestamp in its per-frame table; strength is
+/// (1 - decay)^misses (PostMap::Strength).
+struct Post {
+  uint64_t position_q = 0;     ///< lattice coordinates, 21 bits per axis (x high, z low), offset by 2^20
+  float score_max = 0.0f;      ///< max detector score of merged detections
+  float score_sum = 0.0f;      ///< sum of scores (mean = score_sum / count)
+  uint32_t frame_misses = 0;   ///< last frame that placed or merged it (low 24 bits) | misses (high 8 bits)
+  uint16_t label = 0;          ///< index into PostMap::labels()
+  uint16_t count = 1;          ///< merged posts (saturates at 65535)
+
+  /// Mean of the merged positions, on the lattice [m].
+  Eigen::Vector3f position_W() const;
+  /// Index of the last frame that placed or merged the post.
+  uint32_t frame() const { return frame_misses & 0xFFFFFFu; }
+  /// Unsupported views since the post was last supported (saturates at 255).
+  int misses() const { return static_cast<int>(frame_misses >> 24); }
+  float score_mean() const { return score_sum / count; }
+};
+static_assert(sizeof(Post) == 24, "a post must fit in 24 bytes");
+
+/// Lattice coordinates of `p_W`; throws Error when p_W is outside +-kPostRangeM.
+uint64_t PackPostPosition(const Eigen::Vector3f& p_W);
+Eigen::Vector3f UnpackPostPosition(uint64_t position_q);
+
+/// Counts of one AddFrame call or, summed, of a sequence.
+struct PostsReport {
+  int64_t boxes = 0;          ///< detections processed
+  int64_t beams_cast = 0;
+  int64_t map_hits = 0;       ///< beams that hit an occupied voxel within max_range_m
+  int64_t depth_fallbacks = 0;///< beams placed by the frame's own depth
+  int64_t no_post = 0;        ///< beams with neither a hit nor valid depth
+  int64_t posts_placed = 0;   ///< new posts
+  int64_t merged = 0;         ///< beams merged into an existing post
+  int64_t weakened = 0;       ///< unsupported observations of a post
+  int64_t removed = 0;        ///< posts removed by decay
+  PostsReport& operator+=(const PostsReport& o);
+};
+
+
+class PostMap {
+ public:
+  /// `voxel_m` is the map's voxel (default merge distance). `labels` may fix
+  /// the first label indices; new detection labels are appended.
+  PostMap(const PostsConfig& config, double voxel_m, std::vector<std::string> labels = {});
+
+  /// One frame (after the frame's cloud is in `map_W`): decay of existing posts
+  /// this frame observes without support, then beam casting and merging of the
+  /// frame's detections.
+  PostsReport AddFrame(const VoxelMap& map_W, const RgbdImage& frame, const Eigen::Isometry3d& T_W_C,
+                       const Intrinsics& intrinsics, const std::vector<BoxDetection>& detections);
+
+  size_t size() const { return posts_.size(); }
+  const Post& post(size_t i) const { return posts_[i]; }
+  const std::vector<std::string>& labels() const { return labels_; }
+  /// 1 when supported, (1 - decay) per unsupported view since.
+  float Strength(const Post& post) const { return strength_of_misses_[post.misses()]; }
+  /// Timestamp [s] of the frame a post names (0 for a frame AddFrame never saw).
+  double FrameTimestamp(const Post& post) const {
+    return post.frame() < frame_timestamps_.size() ? frame_timestamps_[post.frame()] : 0.0;
+  }
+  /// Top-k alternatives (label index, score) of the best detection merged into post i.
+  std::vector<std::pair<uint16_t, float>> Alternatives(size_t i) const;
+  const PostsConfig& config() const { return config_; }
+  const PostsReport& total() const { return total_; }
+  /// Bytes held by the map: posts, merge table, alternatives, frame table [B].
+  size_t MemoryBytes() const;
+  double MemoryBytesPerPost() const { return posts_.empty() ? 0.0 : static_cast<double>(MemoryBytes()) / size(); }
+
+  /// Adds one post (a beam's result) and merges it; returns true when merged.
+  /// `frame` < 2^24. Public for tests and tools.
+  bool AddPost(const Eigen::Vector3f& position_W, uint16_t label, float score, uint32_t frame,
+               const std::vector<std::pair<uint16_t, float>>& alternatives = {});
+  /// Label index of `name`, added when new.
+  uint16_t LabelIndex(const std::string& name);
+
+ private:
+  /// Merge cell of a lattice position: cells of merge_m, packed and hashed.
+  Eigen::Vector3i CellOf(uint64_t position_q) const;
+  /// Nearest same-label post strictly closer than merge_m, or -1.
+  int64_t FindMergeTarget(uint64_t position_q, uint16_t label) const;
+  // Merge table: open addressing (linear probing) over post indices, keyed
+  // by the post's cell; an entry is (5-bit cell fingerprint << 27) | (index + 1),
+  // 0 = empty. 4 bytes per entry at a load of 0.6 .. 0.75.
+  uint64_t HashOf(uint32_t index) const;  ///< hash of the cell of post `index`
+  size_t HomeSlot(uint64_t hash) const;
+  void TableInsert(uint32_t index);
+  size_t TableFind(uint32_t index) const;
+  void TableErase(uint32_t index);
+  void TableGrow();
+  void RemovePost(uint32_t i);
+  void Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& intrinsics,
+             const std::vector<BoxDetection>& detections, PostsReport& report);
+
+  PostsConfig config_;
+  double merge_m_;
+  double cells_per_unit_;  ///< kPostLatticeM / merge_m_
+  float strength_of_misses_[256];
+  Chunked<Post, 12> posts_;  // 4096 x 24 B = 96 KB chunks
+  std::vector<uint32_t> slots_;
+  size_t slots_used_ = 0;
+  std::vector<std::string> labels_;
+  std::unordered_map<std::string, uint16_t> label_index_;
+  std::unordered_map<uint32_t, std::vector<std::pair<uint16_t, float>>> alternatives_;
+  std::vector<double> frame_timestamps_;
+  PostsReport total_;
+};
+
+/// Posts as influence sources: weight = mean score x strength.
+InfluencePosts ToInfluencePosts(const PostMap& posts);
+
+/// Labels map points by post influence (Sec. IV-C); labels index posts.labels().
+Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const PostMap& posts,
+                     const InfluenceConfig& config);
+
+}  // namespace semap
