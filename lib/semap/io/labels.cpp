@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "semap/base/error.hpp"
+#include "semap/io/io_settings.hpp"
 #include "semap/base/text.hpp"
 #include "semap/io/csv.hpp"
 
@@ -136,7 +137,8 @@ LabelTable MatchLabelsToFrames(const LabelTable& table, const std::string& path,
 }
 
 void Validate(const PreselectConfig& config) {
-  if (config.top_n < 1) throw UsageError("--top-n", "must be at least 1");
+  PreselectConfig copy = config;  // the table binds to fields
+  CheckSettings(Settings(copy));
 }
 
 Preselection Preselect(const LabelTable& table, const PreselectConfig& config) {
