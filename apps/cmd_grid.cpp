@@ -14,7 +14,9 @@
 #include "semap/base/error.hpp"
 #include "semap/io/cloud_file.hpp"
 #include "semap/grid/grid.hpp"
+#include "semap/grid/grid_settings.hpp"
 #include "semap/eval/semantic_eval.hpp"
+#include "semap/mapping/mapping_settings.hpp"
 #include "semap/mapping/posts.hpp"
 #include "semap/io/trajectory.hpp"
 
@@ -72,43 +74,39 @@ PlacedPosts PlacePosts(const OccupancyGrid& grid, const std::vector<PostRecord>&
 
 int RunGrid(int argc, char** argv) {
   const Command command{"grid", "semap grid MAP_OUT_DIR [options]", kExamples};
-  std::string map_dir, out_dir, posts_2d = "beam", influence = "linear";
+  std::string map_dir, out_dir, posts_2d = "beam";
   GridConfig grid_config;
   InfluenceConfig influence_config;
-  influence_config.radius_m = 0.25;
+  influence_config.radius_m = 0.25;  // the grid's default D: cells are coarser than map voxels
   double slack_m = 0.5;
   po::options_description options("Grid options");
   options.add_options()
       ("map-dir", po::value(&map_dir)->required()->value_name("DIR"),
        "output directory of semap map (cloud.pcd or map.pcd, classes.txt, poses.txt, posts.csv)")
-      ("out", po::value(&out_dir)->value_name("DIR"), "output directory [default: MAP_OUT_DIR/grid]")
-      ("resolution", Bound(&grid_config.resolution_m),
-       "cell size [m]")
-      ("z-min", Bound(&grid_config.z_min_m),
-       "map points from this height up are obstacles; below it they are floor (free) [m]")
-      ("z-max", Bound(&grid_config.z_max_m),
-       "map points above this height are ignored [m]")
-      ("posts-2d", Bound(&posts_2d),
-       "2D posts: 'beam' (first occupied cell on the beam from the pose at the post's frame towards it) "
-       "or 'project' (the post's own x-y)")
-      ("beam-slack", Bound(&slack_m),
-       "the 2D beam walks this far past the 3D post [m]")
-      ("radius", Bound(&influence_config.radius_m),
-       "influence radius D of a post on the grid [m]")
-      ("influence", Bound(&influence), "linear or gaussian (Sec. IV-C)")
-      ("epsilon", Bound(&influence_config.epsilon_per_m2),
-       "epsilon of the gaussian influence [1/m^2]")
-      ("score-weight", po::bool_switch(&influence_config.score_weight),
-       "weight each post by its mean score x strength")
-      ("min-influence", Bound(&influence_config.min_influence),
-       "cells below this influence stay unlabeled");
+      ("out", po::value(&out_dir)->value_name("DIR"), "output directory [default: MAP_OUT_DIR/grid]");
+  SettingTable settings = Settings(grid_config);
+  Append(settings, {
+      Choice("posts-2d",
+             ChoiceField{[&posts_2d] { return posts_2d; },
+                         [&posts_2d](const std::string& text) {
+                           if (text != "beam" && text != "project") {
+                             throw UsageError("--posts-2d", "expected 'beam' or 'project'");
+                           }
+                           posts_2d = text;
+                         }},
+             "2D posts: 'beam' (first occupied cell on the beam from the pose at the post's frame towards it) "
+             "or 'project' (the post's own x-y)"),
+      Real("beam-slack", &slack_m, "m", "the 2D beam walks this far past the 3D post", ">= 0"),
+  });
+  for (const Setting& row : Settings(influence_config)) {
+    if (row.flag != "post-index") settings.push_back(row);  // the grid labels cells by disks, no index
+  }
+  AddSettings(options, settings);
   po::positional_options_description positional;
   positional.add("map-dir", 1);
   po::variables_map vm;
   if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
-  influence_config.kind = ParseInfluenceKind(influence);
-  if (posts_2d != "beam" && posts_2d != "project") throw UsageError("--posts-2d", "expected 'beam' or 'project'");
-  if (!(slack_m >= 0.0)) throw UsageError("--beam-slack", "must be >= 0");
+  CheckSettings(settings);
   Validate(grid_config);
   Validate(influence_config);
   if (out_dir.empty()) out_dir = (fs::path(map_dir) / "grid").string();
@@ -166,10 +164,7 @@ int RunGrid(int argc, char** argv) {
                      {"occupied_cells", occupied},   {"free_cells", free}};
   summary["posts"] = {{"read", records.size()}, {"beam_hits", placed.beam_hits}, {"projected", placed.projected}};
   summary["labeled_cells"] = labeling.labeled;
-  summary["config"] = {{"z_min_m", grid_config.z_min_m},       {"z_max_m", grid_config.z_max_m},
-                       {"posts_2d", posts_2d},                  {"radius_m", influence_config.radius_m},
-                       {"influence", ToString(influence_config.kind)}, {"epsilon_per_m2", influence_config.epsilon_per_m2},
-                       {"score_weight", influence_config.score_weight}, {"min_influence", influence_config.min_influence}};
+  summary["config"] = SettingsJson(settings);
   WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
   ThrowIfInterrupted();
   out.Commit();

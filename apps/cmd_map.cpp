@@ -7,6 +7,8 @@
 #include "cli.hpp"
 #include "semap/base/error.hpp"
 #include "semap/mapping/map_output.hpp"
+#include "semap/mapping/mapping_settings.hpp"
+#include "semap/registration/registration_settings.hpp"
 #include "semap/mapping/pipeline.hpp"
 
 namespace semap::cli {
@@ -68,19 +70,13 @@ int RunMap(int argc, char** argv) {
   MapConfig config;
   PoseConfig poses;
   MapInputs inputs;
-  std::string sequence_dir, out_dir, method = "hysteresis", crop = "aabb", crop_when = "exit";
-  std::string icp = ToString(poses.registration.method), on_failure = "skip", influence = "linear";
-  std::vector<std::string> keep, drop;
+  std::string sequence_dir, out_dir;
 
   po::options_description options("semap map options");
   options.add_options()
       ("sequence", po::value(&sequence_dir)->required()->value_name("DIR"),
        "recorded sequence (TUM rgb.txt/depth.txt, 7-Scenes or Redwood layout)")
       ("out,o", po::value(&out_dir)->required()->value_name("DIR"), "output directory (created or replaced)")
-      ("method", Bound(&method), "hysteresis (classifier labels.csv) or posts (detector detections.csv)")
-      ("poses", Bound(&poses.source)->value_name("SRC"),
-       "camera poses: icp (register the frames), groundtruth (groundtruth.txt of the sequence), "
-       "or a TUM trajectory FILE")
       ("labels", po::value(&inputs.labels_path)->value_name("FILE"), "per-frame label probabilities [SEQ/labels.csv]")
       ("detections", po::value(&inputs.detections_path)->value_name("FILE"),
        "posts: detector boxes [SEQ/detections.csv]")
@@ -92,74 +88,17 @@ int RunMap(int argc, char** argv) {
       ("cy", po::value<double>(), "principal point y [px]")
       ("width", po::value<int>(), "image width [px]")
       ("height", po::value<int>(), "image height [px]")
-      ("depth-scale", po::value<double>(), "depth units per metre (TUM 5000, mm 1000)")
-      ("top-n", Bound(&config.preselect.top_n),
-       "keep the N labels with the largest summed probability (Sec. III-B)")
-      ("keep", po::value(&keep)->composing()->value_name("LABELS"), "labels always kept (repeat or comma-separate)")
-      ("drop", po::value(&drop)->composing()->value_name("LABELS"), "labels removed by hand (repeat or comma-separate)")
-      ("th1", Bound(&config.hysteresis.th1),
-       "probability that opens a label's cycle (Algorithm 1)")
-      ("th2", Bound(&config.hysteresis.th2),
-       "probability the label must exceed to stay in its cycle; <= th1")
-      ("crop", Bound(&crop), "crop box: aabb (world axes), obb (camera axes), none")
-      ("crop-when", Bound(&crop_when),
-       "exit: crop when a cycle ends (paper text); always: on every frame outside a cycle (Algorithm 1)")
-      ("voxel", Bound(&config.voxel_m), "voxel size of the clouds [m]")
-      ("stride", Bound(&config.cloud.stride), "use every N-th pixel")
-      ("min-depth", Bound(&config.cloud.min_depth_m), "[m]")
-      ("max-depth", Bound(&config.cloud.max_depth_m), "[m]")
-      ("max-dt", Bound(&config.max_dt_s),
-       "time window matching depth, labels and poses to color frames [s]");
+      ("depth-scale", po::value<double>(), "depth units per metre (TUM 5000, mm 1000)");
+  // Every setting once, from the tables; --help groups registration and posts.
+  const SettingTable settings = MapSettings(config, poses);
+  const SettingTable registration = Settings(poses.registration), posts = Settings(config.posts);
+  SettingTable grouped = registration;
+  Append(grouped, posts);
+  AddSettings(options, Except(settings, grouped));
   po::options_description icp_options("Registration (--poses icp)");
-  RegistrationConfig& reg = poses.registration;
-  icp_options.add_options()
-      ("icp", Bound(&icp), "projective (semap's, default), point-to-point, point-to-plane, gicp (PCL)")
-      ("init-poses", po::value(&poses.init_poses)->value_name("FILE"),
-       "TUM trajectory used as the motion prior (external odometry) instead of constant velocity")
-      ("on-icp-failure", Bound(&on_failure), "skip: failed frames are not integrated; integrate: they are")
-      ("icp-voxel", Bound(&reg.voxel_m), "voxel of the local model and of the PCL methods' clouds [m]")
-      ("icp-iterations", Bound(&reg.max_iterations), "Gauss-Newton steps at the finest level (projective)")
-      ("icp-downsample", Bound(&reg.finest_halvings),
-       "halvings of the depth image for the finest ICP level (-1: keep it >= 160 px wide)")
-      ("max-correspondence", Bound(&reg.max_correspondence_m), "max distance of an associated pair [m]")
-      ("icp-max-depth", Bound(&reg.max_depth_m), "depth used for registration up to [m]")
-      ("min-inlier-ratio", Bound(&reg.min_inlier_ratio), "registration fails below this inlier share")
-      ("max-rmse", Bound(&reg.max_rmse_m), "registration fails above this RMSE [m]")
-      ("filter-depth", Bound(&reg.filter_depth), "edge-preserving depth filter before registration (true/false)")
-      ("depth-filter-radius", Bound(&reg.depth_filter.radius_px), "its window half-size [px]")
-      ("depth-filter-sigma-space", Bound(&reg.depth_filter.sigma_space_px), "its spatial sigma [px]")
-      ("depth-filter-sigma-depth", Bound(&reg.depth_filter.sigma_depth_m), "its range sigma at 1 m, scaled by z^2 [m]")
-      ("icp-min-depth", Bound(&reg.min_depth_m), "depth used for registration from [m]")
-      ("pyramid-levels", Bound(&reg.pyramid_levels), "image pyramid levels (projective)")
-      ("huber", Bound(&reg.huber_m), "Huber threshold of the point-to-plane residual at 1 m depth (projective) [m]")
-      ("noise-exponent", Bound(&reg.noise_exponent),
-       "projective: depth noise grows as z^this; residuals are weighted by its inverse square; 0 = unweighted")
-      ("photometric-scale", Bound(&reg.photometric_scale_m),
-       "projective: weight of the photometric term against the previous frame's image: an intensity step of 1 counts as this residual; 0 = depth only [m]")
-      ("max-normal-angle", Bound(&reg.max_normal_angle_deg), "max angle between associated normals (projective) [deg]")
-      ("pcl-iterations", Bound(&reg.pcl_max_iterations), "iterations of the PCL methods")
-      ("model-window", Bound(&reg.model_window_frames), "frames a local-model voxel survives unseen")
-      ("min-valid-pixels", Bound(&reg.min_valid_pixels), "registration fails with fewer valid depth pixels")
-      ("min-conditioning", Bound(&reg.min_conditioning),
-       "registration fails below this lambda_min/lambda_max of the normal equations (degenerate geometry)")
-      ("max-prior-deviation", Bound(&reg.max_prior_deviation_m), "registration fails if it moves farther from the prior [m]")
-      ("max-prior-deviation-deg", Bound(&reg.max_prior_deviation_deg), "... or turns farther from it [deg]")
-      ("reseed-after-failures", Bound(&reg.reseed_after_failures),
-       "restart the local model after this many failed frames in a row");
+  AddSettings(icp_options, registration);
   po::options_description posts_options("Posts (--method posts)");
-  PostsConfig& pc = config.posts;
-  posts_options.add_options()
-      ("beams", Bound(&pc.beams), "K: a K x K grid of beams per box (1 = the box centre)")
-      ("box-shrink", Bound(&pc.box_shrink), "share of the box trimmed on each side for K > 1")
-      ("max-range", Bound(&pc.max_range_m), "beam length before falling back to the frame's depth [m]")
-      ("post-merge", Bound(&pc.post_merge_m), "same-label posts closer than this merge; 0 = one voxel [m]")
-      ("post-decay", Bound(&pc.decay), "strength lost per unsupported view (0 = keep all posts)")
-      ("post-remove-below", Bound(&pc.remove_below), "a post whose strength falls below this is removed")
-      ("radius", Bound(&pc.influence.radius_m), "D: influence radius of a post [m]")
-      ("influence", Bound(&influence), "linear (nth-root formula) or gaussian (RBF)")
-      ("epsilon", Bound(&pc.influence.epsilon_per_m2), "eps of the gaussian formula [1/m^2]")
-      ("score-weight", po::bool_switch(&pc.influence.score_weight), "weight each post's term by its detection score")
-      ("min-influence", Bound(&pc.influence.min_influence), "points below this stay unlabeled");
+  AddSettings(posts_options, posts);
   options.add(icp_options).add(posts_options);
   po::positional_options_description positional;
   positional.add("sequence", 1);
@@ -167,19 +106,8 @@ int RunMap(int argc, char** argv) {
   const Command command{"map", "semap map SEQ_DIR --out DIR [options]", kExamples};
   if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
 
-  config.method = ParseMapMethod(method);
-  reg.method = ParseIcpMethod(icp);
-  if (on_failure != "skip" && on_failure != "integrate") {
-    throw UsageError("--on-icp-failure", "expected skip or integrate, got '" + on_failure + "'");
-  }
-  poses.integrate_failed = on_failure == "integrate";
-  pc.influence.kind = ParseInfluenceKind(influence);
-  config.preselect.keep = SplitList(keep);
-  config.preselect.drop = SplitList(drop);
-  config.hysteresis.crop = ParseCropBox(crop);
-  config.hysteresis.crop_when = ParseCropWhen(crop_when);
   Validate(config);
-  if (poses.source == "icp") Validate(reg);
+  if (poses.source == "icp") Validate(poses.registration);
   if (inputs.labels_path.empty()) inputs.labels_path = (fs::path(sequence_dir) / "labels.csv").string();
   if (inputs.detections_path.empty()) inputs.detections_path = (fs::path(sequence_dir) / "detections.csv").string();
 
@@ -210,7 +138,7 @@ int RunMap(int argc, char** argv) {
       MapSequence(sequence, inputs, poses, config, mapper, [&](int done, int) { progress.Update(done); });
   progress.Finish();
 
-  const std::string config_text = ConfigText(vm, {"config", "help", "quiet"});
+  const std::string config_text = ConfigText(vm, settings);
   WriteMapOutputs(out, result, *mapper, config, poses, config_text);
   WriteTextAtomic(out.Path("config.ini"), config_text);
   ThrowIfInterrupted();

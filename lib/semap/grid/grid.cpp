@@ -13,6 +13,7 @@
 
 #include "semap/io/atomic_file.hpp"
 #include "semap/base/error.hpp"
+#include "semap/grid/grid_settings.hpp"
 #include "semap/base/text.hpp"
 #include "semap/io/palette.hpp"
 
@@ -93,11 +94,9 @@ GridCell OccupancyGrid::CellOf(const Eigen::Vector2d& p_W) const {
 }
 
 void Validate(const GridConfig& config) {
-  if (!(config.resolution_m > 0.0) || !std::isfinite(config.resolution_m)) {
-    throw UsageError("--resolution", "must be > 0");
-  }
-  if (!std::isfinite(config.z_min_m)) throw UsageError("--z-min", "must be finite");
-  if (!std::isfinite(config.z_max_m) || !(config.z_max_m > config.z_min_m)) {
+  GridConfig copy = config;  // the table binds to fields
+  CheckSettings(Settings(copy));
+  if (!(config.z_max_m > config.z_min_m)) {
     throw UsageError("--z-max", "must be above --z-min");
   }
   if (config.padding_cells < 0) throw UsageError("padding_cells", "must be >= 0");

@@ -8,6 +8,7 @@
 #include "semap/io/cloud_file.hpp"
 #include "semap/io/csv.hpp"
 #include "semap/io/palette.hpp"
+#include "semap/mapping/mapping_settings.hpp"
 
 namespace semap {
 
@@ -143,28 +144,8 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
                         {"points_unlabeled", mapper.points_unlabeled()}};
   }
   summary["frames_per_s"] = result.total_ms > 0 ? 1000.0 * result.frames_integrated / result.total_ms : 0.0;
-  summary["config"] = {{"voxel_m", config.voxel_m},
-                       {"max_dt_s", config.max_dt_s},
-                       {"min_depth_m", config.cloud.min_depth_m},
-                       {"max_depth_m", config.cloud.max_depth_m},
-                       {"stride", config.cloud.stride},
-                       {"top_n", config.preselect.top_n},
-                       {"keep", config.preselect.keep},
-                       {"drop", config.preselect.drop},
-                       {"th1", config.hysteresis.th1},
-                       {"th2", config.hysteresis.th2},
-                       {"crop", ToString(config.hysteresis.crop)},
-                       {"crop_when", ToString(config.hysteresis.crop_when)},
-                       {"beams", config.posts.beams},
-                       {"box_shrink", config.posts.box_shrink},
-                       {"post_merge_m", config.posts.post_merge_m},
-                       {"post_decay", config.posts.decay},
-                       {"radius_m", config.posts.influence.radius_m},
-                       {"influence", ToString(config.posts.influence.kind)},
-                       {"epsilon_per_m2", config.posts.influence.epsilon_per_m2},
-                       {"score_weight", config.posts.influence.score_weight},
-                       {"min_influence", config.posts.influence.min_influence},
-                       {"config_ini", config_text}};
+  summary["config"] = MapSettingsJson(config, poses);  // every setting, keyed by flag
+  summary["config"]["config_ini"] = config_text;
   WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
 }
 
