@@ -6,6 +6,7 @@
 //
 //   bench_influence [--points 1000000] [--posts 100000] [--big-posts 10000000]
 //                   [--radius 0.1] [--reps 5] [--queries 100000]
+//                   [--post-index both|cells|kdtree]   (full labeling through each index)
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/octree/octree_search.h>
 
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "semap/mapping/influence.hpp"
+#include "semap/mapping/post_kdtree.hpp"
 #include "semap/mapping/post_map.hpp"
 
 namespace {
@@ -132,10 +134,13 @@ int main(int argc, char** argv) {
   size_t n_points = 1000000, n_posts = 100000, n_big = 10000000, n_queries = 100000;
   double radius = 0.1;
   int reps = 5;
+  std::string post_index = "both";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     const double v = std::atof(argv[i + 1]);
-    if (flag == "--points") n_points = static_cast<size_t>(v);
+    if (flag == "--post-index" && (std::string(argv[i + 1]) == "both" || std::string(argv[i + 1]) == "cells" ||
+                                   std::string(argv[i + 1]) == "kdtree")) post_index = argv[i + 1];
+    else if (flag == "--points") n_points = static_cast<size_t>(v);
     else if (flag == "--posts") n_posts = static_cast<size_t>(v);
     else if (flag == "--big-posts") n_big = static_cast<size_t>(v);
     else if (flag == "--queries") n_queries = static_cast<size_t>(v);
@@ -197,6 +202,34 @@ int main(int argc, char** argv) {
                 }
                 return buf;
               }());
+
+  // 1b. Full labeling through each index, as LabelPoints(points, posts,
+  //     config) runs it in semap map (--post-index): index build + labeling,
+  //     2 threads, linear.
+  {
+    double t_cells = 0, t_kd = 0, t_kd_label = 0;
+    semap::Labeling by_cells, by_kd;
+    if (post_index != "kdtree") {
+      config.index = semap::PostIndexKind::kCells;
+      t_cells = MedianOf(reps, [&] { by_cells = semap::LabelPoints(points, posts, config); });
+    }
+    if (post_index != "cells") {
+      config.index = semap::PostIndexKind::kKdTree;
+      t_kd = MedianOf(reps, [&] { by_kd = semap::LabelPoints(points, posts, config); });
+      const semap::PostKdTree tree(posts);
+      t_kd_label = MedianOf(reps, [&] { semap::LabelPoints(points, tree, config); });
+      config.index = semap::PostIndexKind::kCells;
+    }
+    std::printf("\n[--post-index] build + label %zu points over %zu posts (2 threads, median of %d):", n_points,
+                n_posts, reps);
+    if (t_cells > 0) std::printf(" cells %.1f ms;", 1e3 * t_cells);
+    if (t_kd > 0) std::printf(" kdtree %.1f ms (%.1f ms without the build);", 1e3 * t_kd, 1e3 * t_kd_label);
+    if (t_cells > 0 && t_kd > 0) {
+      std::printf(" kdtree / cells = %.2fx; labels identical: %s", t_kd / t_cells,
+                  by_cells.labels == by_kd.labels && by_cells.influence == by_kd.influence ? "yes" : "NO");
+    }
+    std::printf("\n");
+  }
 
   // 2. Brute force on a subset, checked against the index.
   const size_t n_brute = std::min<size_t>(2000, n_points);
