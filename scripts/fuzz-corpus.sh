@@ -67,7 +67,7 @@ mats = [matrix([float(v) for v in p[1:4]], [float(v) for v in p[4:8]]) for p in 
 for i, m in enumerate(mats):
     open('%s/seven_scenes/%s_%d' % (corpus, name, i), 'w').write(m)
 open('%s/redwood/%s' % (corpus, name), 'w').write(
-    ''.join('%d %d %d\n%s' % (i, i, i, m) for i, m in enumerate(mats[:2])))
+    ''.join('%d %d %d\n%s' % (i, i, i + 1, m) for i, m in enumerate(mats[:2])))
 EOF
     n=$((n + 4))
   fi

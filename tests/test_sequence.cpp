@@ -83,9 +83,12 @@ TEST(OpenSequence, SevenScenesAndRedwoodLayouts) {
     cv::imwrite(redwood + "/color/" + name + ".jpg", cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)));
     cv::imwrite(redwood + "/depth/" + name + ".png", cv::Mat(480, 640, CV_16UC1, cv::Scalar(1000)));
   }
+  // Open3D's convention: block i has the header "i i i+1", the third number
+  // the 1-based frame number. All three frames, so the last block names frame 3.
   test::WriteText(redwood + "/trajectory.log",
-                  "0 0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n"
-                  "1 1 2\n1 0 0 0.5\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+                  "0 0 1\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n"
+                  "1 1 2\n1 0 0 0.5\n0 1 0 0\n0 0 1 0\n0 0 0 1\n"
+                  "2 2 3\n1 0 0 0.7\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
   const Sequence s7 = OpenSequence(seven);
   EXPECT_EQ(s7.layout, SequenceLayout::kSevenScenes);
   ASSERT_EQ(s7.frames.size(), 3u);
@@ -95,9 +98,17 @@ TEST(OpenSequence, SevenScenesAndRedwoodLayouts) {
   const Sequence sr = OpenSequence(redwood);
   EXPECT_EQ(sr.layout, SequenceLayout::kRedwood);
   ASSERT_EQ(sr.frames.size(), 3u);
-  ASSERT_EQ(sr.groundtruth->size(), 2u);
-  EXPECT_NEAR(sr.groundtruth->back().T_W_C.translation().x(), 0.5, 1e-9);
-  EXPECT_NEAR(sr.groundtruth->back().timestamp, 2 / 30.0, 1e-9);
+  ASSERT_EQ(sr.groundtruth->size(), 3u);
+  // Pose k belongs to frame k (0-based): the first to the first image.
+  for (size_t k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ((*sr.groundtruth)[k].timestamp, sr.frames[k].timestamp);
+  EXPECT_NEAR((*sr.groundtruth)[1].T_W_C.translation().x(), 0.5, 1e-9);
+  EXPECT_NEAR((*sr.groundtruth)[2].T_W_C.translation().x(), 0.7, 1e-9);
+  EXPECT_NEAR((*sr.groundtruth)[2].timestamp, 2 / 30.0, 1e-9);
+  // Frame numbers are 1-based: 0 and 4 are not in a three-frame color/.
+  for (const char* header : {"0 0 0\n", "3 3 4\n"}) {
+    test::WriteText(redwood + "/trajectory.log", std::string(header) + "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+    EXPECT_THROW(OpenSequence(redwood), InputError) << header;
+  }
 }
 
 TEST(OpenSequence, Errors) {

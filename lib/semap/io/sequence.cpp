@@ -157,13 +157,16 @@ Sequence OpenRedwood(const std::string& dir, const SequenceOptions& options) {
       ++line_no;
       if (IsBlank(line)) continue;
       std::istringstream words(line);
+      // Open3D writes block i as "i i i+1": the third number is the 1-based
+      // frame number (the i+1-th image of color/).
       long a = 0, b = 0, frame = 0;
       if (!(words >> a >> b >> frame)) throw InputError(log, line_no, "expected 'id id frame' header line");
       const Eigen::Isometry3d T = ReadMatrix(in, log, line_no);
-      if (frame < 0 || frame >= static_cast<long>(seq.frames.size())) {
-        throw InputError(log, line_no, "frame " + std::to_string(frame) + " is not in color/");
+      if (frame < 1 || frame > static_cast<long>(seq.frames.size())) {
+        throw InputError(log, line_no, "frame " + std::to_string(frame) + " is not in color/ (frames are 1 to " +
+                                           std::to_string(seq.frames.size()) + ")");
       }
-      gt.push_back({seq.frames[frame].timestamp, T});
+      gt.push_back({seq.frames[frame - 1].timestamp, T});
     }
     std::sort(gt.begin(), gt.end(), [](auto& x, auto& y) { return x.timestamp < y.timestamp; });
     if (!gt.empty()) seq.groundtruth = gt;

@@ -2,7 +2,8 @@
 //  - TUM RGB-D: rgb.txt, depth.txt ("timestamp relative/path"), optional
 //    groundtruth.txt, camera.yaml; color and depth associated by nearest time.
 //  - 7-Scenes: frame-XXXXXX.color.{png,jpg} / .depth.png / .pose.txt.
-//  - Redwood/Open3D: color/, depth/ image folders and trajectory.log.
+//  - Redwood/Open3D: color/, depth/ image folders and trajectory.log (blocks
+//    "i i n" + 4x4 T_W_C; n is the 1-based frame number, as Open3D writes it).
 #pragma once
 
 #include <optional>
