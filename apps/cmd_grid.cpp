@@ -14,6 +14,7 @@
 #include "semap/base/error.hpp"
 #include "semap/io/cloud_file.hpp"
 #include "semap/grid/grid.hpp"
+#include "semap/grid/grid_file.hpp"
 #include "semap/grid/grid_settings.hpp"
 #include "semap/eval/semantic_eval.hpp"
 #include "semap/mapping/mapping_settings.hpp"

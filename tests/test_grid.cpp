@@ -8,6 +8,8 @@
 
 #include "semap/base/error.hpp"
 #include "semap/grid/grid.hpp"
+#include "semap/grid/grid_file.hpp"
+#include "test_util.hpp"
 
 namespace semap {
 namespace {
@@ -175,8 +177,8 @@ TEST(Grid, BuildsFromPointsAndRoundTripsMapServerFiles) {
   config.z_max_m = 0.0;
   EXPECT_THROW(BuildOccupancyGrid(points, config), UsageError);
 
-  const auto dir = std::filesystem::temp_directory_path() / "semap_test_grid";
-  std::filesystem::create_directories(dir);
+  const test::TempDir temp("grid");
+  const std::filesystem::path& dir = temp.path();
   OccupancyGrid shifted = grid;
   shifted.origin_m = {-1.25, 3.5};
   SaveMapServer((dir / "grid.pgm").string(), (dir / "grid.yaml").string(), shifted);
@@ -210,15 +212,18 @@ TEST(Grid, LabelsOccupiedCellsByPostInfluenceAndWritesImages) {
   EXPECT_EQ(labeling.labeled, 9u);
   for (int x = 0; x < 10; ++x) EXPECT_EQ(labeling.labels[x], -1);  // free cells stay unlabeled
 
-  const auto dir = std::filesystem::temp_directory_path() / "semap_test_grid";
-  std::filesystem::create_directories(dir);
+  const test::TempDir temp("grid");
+  const std::filesystem::path& dir = temp.path();
   SaveLabelPgm((dir / "labels.pgm").string(), grid, labeling, 3);
   const cv::Mat pgm = cv::imread((dir / "labels.pgm").string(), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(pgm.rows, 4);
   ASSERT_EQ(pgm.cols, 10);
-  EXPECT_EQ(pgm.at<uint8_t>(2, 0), 2);    // row 1 is image row 4 - 1 - 1
-  EXPECT_EQ(pgm.at<uint8_t>(2, 4), 255);  // no label
-  EXPECT_EQ(pgm.at<uint8_t>(2, 9), 0);
+  ASSERT_EQ(pgm.type(), CV_8UC1);
+  // 0 = no label (free, unknown or unreached cells), class index + 1 otherwise.
+  EXPECT_EQ(pgm.at<uint8_t>(2, 0), 3);  // label 2; row 1 is image row 4 - 1 - 1
+  EXPECT_EQ(pgm.at<uint8_t>(2, 4), 0);  // occupied, no label
+  EXPECT_EQ(pgm.at<uint8_t>(2, 9), 1);  // label 0, the first class
+  EXPECT_EQ(pgm.at<uint8_t>(3, 0), 0);  // free
   SaveLabelPng((dir / "labels.png").string(), grid, labeling, {"chair", "table", "door"});
   const cv::Mat png = cv::imread((dir / "labels.png").string(), cv::IMREAD_COLOR);
   ASSERT_FALSE(png.empty());
@@ -226,6 +231,29 @@ TEST(Grid, LabelsOccupiedCellsByPostInfluenceAndWritesImages) {
   const Eigen::Vector3i door = ClassColorBgr(2);
   EXPECT_EQ(png.at<cv::Vec3b>(2, 0), cv::Vec3b(door[0], door[1], door[2]));
   EXPECT_EQ(png.at<cv::Vec3b>(2, 4), cv::Vec3b(0, 0, 0));  // occupied, unlabeled
+}
+
+// labels.pgm stores class index + 1: 8 bits hold 255 classes (the last one
+// as 255), a 256th makes the image 16-bit; 0 stays "none" in both.
+TEST(Grid, LabelPgmWidensPast255Classes) {
+  OccupancyGrid grid = EmptyGrid(2, 1);
+  Occupy(grid, 0, 0);
+  GridLabeling labeling;
+  labeling.labels = {254, -1};
+  const test::TempDir temp("grid_pgm");
+  const std::string path = temp / "labels.pgm";
+  SaveLabelPgm(path, grid, labeling, 255);
+  cv::Mat pgm = cv::imread(path, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(pgm.type(), CV_8UC1);
+  EXPECT_EQ(pgm.at<uint8_t>(0, 0), 255);
+  EXPECT_EQ(pgm.at<uint8_t>(0, 1), 0);
+  labeling.labels = {299, -1};
+  SaveLabelPgm(path, grid, labeling, 300);
+  pgm = cv::imread(path, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(pgm.type(), CV_16UC1);
+  EXPECT_EQ(pgm.at<uint16_t>(0, 0), 300);
+  EXPECT_EQ(pgm.at<uint16_t>(0, 1), 0);
+  EXPECT_THROW(SaveLabelPgm(path, grid, labeling, 70000), Error);
 }
 
 }  // namespace

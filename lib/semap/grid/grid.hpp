@@ -1,5 +1,6 @@
 // 2D occupancy grid of the world's x-y plane (Sec. IV-B, IV-D, Appendix A of
-// the posts paper) and its ROS map_server files. Cell (x, y) covers
+// the posts paper) and its kernels: projection, beam walks, disks, labeling
+// (the files: grid_file.hpp). Cell (x, y) covers
 // [origin.x + x r, origin.x + (x+1) r) x [origin.y + y r, ...) for resolution
 // r; cells are stored row-major from y = 0 (lowest world y). In grid.pgm, as
 // in map_server, the first image row is the highest y. Kernels take cells in
@@ -59,15 +60,6 @@ inline constexpr double kMaxGridCells = 1e8;
 /// do, unknown otherwise. The grid spans the points' x-y extent plus padding.
 /// No points give an empty grid (0 x 0).
 OccupancyGrid BuildOccupancyGrid(const std::vector<Eigen::Vector3f>& points_W, const GridConfig& config);
-
-/// Writes `pgm_path` (P5, occupied 0, free 254, unknown 205) and `yaml_path`
-/// (image: <pgm file name>, resolution, origin [x, y, 0], negate 0,
-/// occupied_thresh 0.65, free_thresh 0.196), both atomically.
-void SaveMapServer(const std::string& pgm_path, const std::string& yaml_path, const OccupancyGrid& grid);
-
-/// Reads a map_server yaml and its image (trinary interpretation with the
-/// file's thresholds and negate). Throws InputError naming the file.
-OccupancyGrid LoadMapServer(const std::string& yaml_path);
 
 /// 2D beam walk (Amanatides-Woo in 2D) from `start` to `end` in grid
 /// coordinates: every cell the segment passes through, in order, starting with
@@ -130,19 +122,5 @@ struct GridLabeling {
 /// the cell centre <= D); every occupied cell takes the label of strongest
 /// influence (the formulas of influence.hpp).
 GridLabeling LabelGrid(const OccupancyGrid& grid, const std::vector<Post2D>& posts, const InfluenceConfig& config);
-
-/// Colored PNG: free white, unknown grey, occupied unlabeled black, labeled
-/// cells in the class color, with a legend of the classes present on the
-/// right. Row 0 is the highest y, as in grid.pgm.
-void SaveLabelPng(const std::string& path, const OccupancyGrid& grid, const GridLabeling& labeling,
-                  const std::vector<std::string>& class_names);
-
-/// Label grid PGM: value = class index (line of classes.txt), maxval (255, or
-/// 65535 with more than 254 classes) = no label. Same orientation as grid.pgm.
-void SaveLabelPgm(const std::string& path, const OccupancyGrid& grid, const GridLabeling& labeling,
-                  size_t num_classes);
-
-/// Color of class `index`: the palette of map.ply (PaletteColor), BGR order.
-Eigen::Vector3i ClassColorBgr(int index);
 
 }  // namespace semap
