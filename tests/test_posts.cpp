@@ -11,7 +11,6 @@
 #include "semap/base/error.hpp"
 #include "semap/grid/grid.hpp"
 #include "semap/grid/grid_file.hpp"
-#include "semap/grid/grid_file.hpp"
 #include "semap/mapping/beam.hpp"
 #include "semap/mapping/post_map.hpp"
 #include "semap/mapping/posts_file.hpp"
