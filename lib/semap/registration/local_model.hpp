@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "semap/io/camera.hpp"
-#include "semap/registration/projective_icp.hpp"
+#include "semap/registration/point_map.hpp"
 
 namespace semap {
 

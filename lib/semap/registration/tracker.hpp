@@ -3,7 +3,8 @@
 // last frames' surfaces in a voxel map) and registers each new depth frame
 // against it, starting from an external prior or a constant-velocity guess.
 // Methods: semap's projective point-to-plane ICP (default, projective_icp.hpp)
-// and PCL's point-to-point ICP, point-to-plane ICP and GICP (baselines).
+// and PCL's point-to-point ICP, point-to-plane ICP and GICP (baselines,
+// pcl_icp.hpp); settings in registration_config.hpp.
 // Every frame yields a FrameRegistration row with its figures; a frame that
 // fails the thresholds keeps the motion prior and is flagged, never NaN.
 #pragma once
@@ -13,65 +14,12 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
-#include <vector>
 
 #include "semap/io/camera.hpp"
-#include "semap/registration/depth_filter.hpp"
+#include "semap/registration/registration_config.hpp"
+#include "semap/registration/registration_csv.hpp"  // WriteRegistrationCsv of Track's rows
 
 namespace semap {
-
-enum class IcpMethod { kPointToPoint, kPointToPlane, kGicp, kProjective };
-
-/// "point-to-point", "point-to-plane", "gicp", "projective"; throws
-/// UsageError("--icp", ...) listing the accepted names otherwise.
-IcpMethod ParseIcpMethod(const std::string& name);
-const char* ToString(IcpMethod method);
-std::vector<std::string> IcpMethodNames();
-
-struct RegistrationConfig {
-  IcpMethod method = IcpMethod::kProjective;  ///< --icp
-  /// Local-model voxel; PCL methods also downsample the frame to it [m] (--icp-voxel)
-  double voxel_m = 0.02;
-  /// Projective: Gauss-Newton steps at the finest pyramid level; the next
-  /// levels get (n+1)/2 and (n+1)/2 - 1 (5 -> 5, 3, 2) [-] (--icp-iterations)
-  int max_iterations = 5;
-  int pcl_max_iterations = 30;         ///< iterations of the PCL methods [-] (--pcl-iterations)
-  double max_correspondence_m = 0.1;   ///< max distance of an associated pair [m] (--max-correspondence)
-  double max_normal_angle_deg = 30.0;  ///< projective: max angle of associated normals [deg] (--max-normal-angle)
-  double huber_m = 0.003;              ///< projective: Huber threshold of the residual at 1 m [m] (--huber)
-  /// Projective: depth noise grows as (z / 1 m)^this; residuals are weighted
-  /// by its inverse square; 0 = unweighted [-] (--noise-exponent)
-  double noise_exponent = 2.0;
-  /// Projective: weight of the photometric term against the previous
-  /// registered frame's image, when frames have colour: an intensity
-  /// difference of 1 counts as a residual of this length; 0 = depth only
-  /// [m] (--photometric-scale)
-  double photometric_scale_m = 0.0;
-  /// The finest pyramid level has the depth resolution halved this many
-  /// times (2: 160x120 of 640x480); the PCL methods take their cloud from
-  /// that level too. -1: as often as the level stays at least 160 px wide
-  /// (2 at 640x480, 1 at 320x240) [-] (--icp-downsample)
-  int finest_halvings = -1;
-  int pyramid_levels = 3;              ///< projective: pyramid levels [-] (--pyramid-levels)
-  int model_window_frames = 30;        ///< frames a model voxel survives unseen [frames] (--model-window)
-  double min_depth_m = 0.1;            ///< nearer depth readings are ignored [m] (--icp-min-depth)
-  double max_depth_m = 4.0;            ///< farther depth readings are ignored [m] (--icp-max-depth)
-  bool filter_depth = true;            ///< bilateral depth filter before registration (--filter-depth)
-  DepthFilterConfig depth_filter;      ///< its parameters
-  // Failure thresholds: a frame violating any of them falls back to the prior.
-  int min_valid_pixels = 3000;         ///< valid depth pixels at full resolution [px] (--min-valid-pixels)
-  double min_inlier_ratio = 0.3;       ///< associated / valid source points [-] (--min-inlier-ratio)
-  double max_rmse_m = 0.02;            ///< point-to-plane RMSE of the inliers [m] (--max-rmse)
-  double min_conditioning = 2e-3;      ///< lambda_min/lambda_max of the 6x6 normal equations [-] (--min-conditioning)
-  double max_prior_deviation_m = 0.3;  ///< result may differ from the prior by at most [m] (--max-prior-deviation)
-  double max_prior_deviation_deg = 30; ///< ... and [deg] (--max-prior-deviation-deg)
-  int reseed_after_failures = 5;       ///< restart the local model after so many failures in a row [frames]
-  /// Pose of the first frame (default: identity, or the prior if one is given).
-  std::optional<Eigen::Isometry3d> initial_T_W_C;
-};
-
-/// Throws UsageError naming the flag of the first invalid field.
-void Validate(const RegistrationConfig& config);
 
 /// One frame's registration: one row of registration.csv.
 struct FrameRegistration {
@@ -122,10 +70,5 @@ class Tracker {
   struct State;
   std::unique_ptr<State> state_;
 };
-
-/// Writes the rows as CSV (header: timestamp,tx,ty,tz,qx,qy,qz,qw,converged,
-/// fallback,iterations,inlier_ratio,rmse_m,conditioning,elapsed_ms,
-/// valid_depth_pixels,failure) atomically. Throws Error with the path.
-void WriteRegistrationCsv(const std::string& path, const std::vector<FrameRegistration>& rows);
 
 }  // namespace semap
