@@ -118,12 +118,7 @@ int RunMap(int argc, char** argv) {
   if (sequence.intrinsics_defaulted && !vm["quiet"].as<bool>()) {
     PrintNote("intrinsics from " + sequence.intrinsics_source + ": " + Describe(sequence.intrinsics));
   }
-  if (config.method == MapMethod::kHysteresis && !fs::exists(inputs.labels_path)) {
-    throw InputError(inputs.labels_path, "missing (labels.csv, or give --labels FILE)");
-  }
-  if (config.method == MapMethod::kPosts && !fs::exists(inputs.detections_path)) {
-    throw InputError(inputs.detections_path, "missing (detections.csv, or give --detections FILE)");
-  }
+  RequireLabelInput(FindLabelingMethod(config.method).source, inputs);
 
   OutputRules rules{"map", "--out", {sequence_dir}, {inputs.labels_path, inputs.detections_path}};
   for (const std::string& file : {poses.source, poses.init_poses}) {
@@ -133,33 +128,29 @@ int RunMap(int argc, char** argv) {
   OutputDir out(out_dir, rules);
   const bool quiet = vm["quiet"].as<bool>();
   Progress progress("frames", static_cast<int>(sequence.frames.size()), quiet);
-  std::unique_ptr<Mapper> mapper;
-  const MapResult result =
-      MapSequence(sequence, inputs, poses, config, mapper, [&](int done, int) { progress.Update(done); });
+  const MapRun run = MapSequence(sequence, inputs, poses, config, [&](int done, int) { progress.Update(done); });
   progress.Finish();
 
   const std::string config_text = ConfigText(vm, settings);
-  WriteMapOutputs(out, result, *mapper, config, poses, config_text);
+  WriteMapOutputs(out, run, config, poses, config_text);
   WriteTextAtomic(out.Path("config.ini"), config_text);
   ThrowIfInterrupted();
   out.Commit();
 
-  const auto& names = mapper->label_names();
-  std::cout << "semap map (" << ToString(config.method) << ", poses " << poses.source << "): "
-            << result.frames_integrated << " frames integrated";
+  const MapResult& result = run.result;
+  const LabelingMethod& labeling = run.mapper.method();
+  const auto& names = labeling.label_names();
+  std::cout << "semap map (" << config.method << ", poses " << poses.source << "): " << result.frames_integrated
+            << " frames integrated";
   if (result.frames_without_pose) std::cout << ", " << result.frames_without_pose << " without pose skipped";
   if (poses.source == "icp") {
     std::cout << ", " << result.frames_failed_registration << " failed registration ("
               << result.frames_skipped_failed << " skipped)";
   }
-  std::cout << "; " << names.size() << " labels, " << mapper->map().size() << " voxels\n";
-  if (const PostMap* posts = mapper->posts()) {
-    std::cout << "  posts: " << result.posts.beams_cast << " beams, " << posts->size() << " posts ("
-              << result.posts.merged << " merged, " << result.posts.removed << " removed), "
-              << mapper->points_labeled() << " points labeled, " << mapper->points_unlabeled() << " unlabeled\n";
-  }
+  std::cout << "; " << names.size() << " labels, " << run.mapper.map().size() << " voxels\n";
+  if (const std::string figures = labeling.Describe(); !figures.empty()) std::cout << "  " << figures << "\n";
   for (size_t l = 0; l < names.size(); ++l) {
-    std::cout << "  " << names[l] << ": " << mapper->label_clouds().PointCount(static_cast<int>(l)) << " points\n";
+    std::cout << "  " << names[l] << ": " << labeling.label_clouds().PointCount(static_cast<int>(l)) << " points\n";
   }
   std::cout << "outputs in " << out.final_dir() << "/ (map.pcd, map.ply, labels/, summary.json)\n";
   return kOk;

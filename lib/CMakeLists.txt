@@ -45,8 +45,8 @@ semap_subsystem(registration
   PUBLIC semap::io
   PRIVATE opencv_imgproc pcl_kdtree pcl_search pcl_registration pcl_features pcl_filters)
 semap_subsystem(mapping
-  PUBLIC semap::registration
-  PRIVATE nlohmann_json::nlohmann_json pcl_kdtree)
+  PUBLIC semap::registration nlohmann_json::nlohmann_json
+  PRIVATE pcl_kdtree)
 semap_subsystem(grid
   PUBLIC semap::mapping
   PRIVATE opencv_imgcodecs opencv_imgproc)

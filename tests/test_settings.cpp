@@ -104,6 +104,7 @@ std::map<std::string, std::string> NonDefaultMapValues(const std::string& seq) {
   return {{"method", "posts"},
           {"voxel", "0.0312345678901234"},
           {"max-dt", "0.025"},
+          {"threads", "1"},
           {"stride", "2"},
           {"min-depth", "0.2"},
           {"max-depth", "7.5"},
@@ -189,7 +190,6 @@ TEST(Settings, EverySettingSurvivesSummaryAndConfigRoundTrip) {
   PoseConfig poses;
   const SettingTable table = MapSettings(config, poses);
   std::map<std::string, std::string> values = NonDefaultMapValues(seq);
-  if (!FindSetting(table, "post-index")) values.erase("post-index");  // not there yet
   std::string args;
   for (const Setting& s : table) {
     ASSERT_EQ(values.count(s.flag), 1u) << "no test value for --" << s.flag;

@@ -56,18 +56,18 @@ int main(int argc, char** argv) {
   std::vector<double> fps, integrate_ms, labels_ms;
   size_t voxels = 0;
   for (int r = 0; r < reps; ++r) {
-    std::unique_ptr<semap::Mapper> mapper;
     semap::PoseConfig poses;
     poses.source = "groundtruth";
     semap::MapInputs inputs;
     inputs.labels_path = dir + "/labels.csv";
     start = std::chrono::steady_clock::now();
-    const semap::MapResult result = semap::MapSequence(sequence, inputs, poses, config, mapper);
+    const semap::MapRun run = semap::MapSequence(sequence, inputs, poses, config);
+    const semap::MapResult& result = run.result;
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     fps.push_back(result.frames_integrated / s);
-    integrate_ms.push_back((result.cloud_ms + result.integrate_ms) / result.frames_integrated);
-    labels_ms.push_back(result.labels_ms / result.frames_integrated);
-    voxels = mapper->map().size();
+    integrate_ms.push_back((result.time.cloud_ms + result.time.integrate_ms) / result.frames_integrated);
+    labels_ms.push_back(result.time.labels_ms / result.frames_integrated);
+    voxels = run.mapper.map().size();
   }
   std::printf("command: bench_map %s --reps %d --stride %d --voxel %g\n", dir.c_str(), reps, config.cloud.stride,
               config.voxel_m);

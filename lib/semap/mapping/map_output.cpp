@@ -18,19 +18,20 @@ nlohmann::json Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
 
-void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper& mapper,
-                     const MapConfig& config, const PoseConfig& poses, const std::string& config_text) {
+void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& config, const PoseConfig& poses,
+                     const std::string& config_text) {
   const auto start = std::chrono::steady_clock::now();
-  const VoxelMap& map = mapper.map();
-  const LabelClouds& clouds = mapper.label_clouds();
+  const MapResult& result = run.result;
+  const VoxelMap& map = run.mapper.map();
+  const LabelingMethod& method = run.mapper.method();
+  const LabelClouds& clouds = method.label_clouds();
   nlohmann::json labels_json = nlohmann::json::array();
   pcl::PointCloud<pcl::PointXYZRGBL> merged;
   std::string classes;
 
-  const std::vector<std::string>& names = mapper.label_names();
+  const std::vector<std::string>& names = method.label_names();
   const std::vector<std::string> files = LabelFileNames(names);
   std::string index = "index,label,file,points\n";
-  const bool hysteresis = config.method == MapMethod::kHysteresis;
   for (int l = 0; l < static_cast<int>(names.size()); ++l) {
     const std::string& name = names[l];
     const std::string file = "labels/" + files[l] + ".pcd";
@@ -53,12 +54,6 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
       merged.push_back(q);
     }
     nlohmann::json entry = {{"label", name}, {"file", file}, {"points", cloud.size()}};
-    if (hysteresis) {
-      const LabelStats& stats = mapper.label_stats()[l];
-      entry["frames_added"] = stats.frames_added;
-      entry["cycles"] = stats.cycles;
-      entry["crops"] = stats.crops;
-    }
     entry["bbox_min_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(lo);
     entry["bbox_max_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(hi);
     labels_json.push_back(entry);
@@ -70,44 +65,15 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
   WriteTextAtomic(out.Path("classes.txt"), classes);
   WriteTextAtomic(out.Path("labels/index.csv"), index);
   WriteTumTrajectory(out.Path("poses.txt"), result.poses);
-
-  if (hysteresis) {
-  WriteFileAtomic(out.Path("labels_selected.csv"), [&](std::ostream& os) {
-    os << "label,summed_probability,selected\n";
-    char buf[64];
-    for (const auto& s : result.ranking) {
-      std::snprintf(buf, sizeof buf, "%.6f", s.summed_probability);
-      os << CsvField(s.name) << "," << buf << "," << (s.selected ? 1 : 0) << "\n";
-    }
-  });
-
-  WriteFileAtomic(out.Path("profile.csv"), [&](std::ostream& os) {
-    os << "timestamp";
-    for (const auto& name : names) os << "," << CsvField(name) << "," << CsvField(name + " open");
-    os << "\n";
-    char buf[64];
-    for (const auto& row : result.profile) {
-      std::snprintf(buf, sizeof buf, "%.6f", row.timestamp);
-      os << buf;
-      for (Eigen::Index l = 0; l < row.probabilities.size(); ++l) {
-        std::snprintf(buf, sizeof buf, ",%.6f,%d", row.probabilities[l], row.open[l] ? 1 : 0);
-        os << buf;
-      }
-      os << "\n";
-    }
-  });
-  }
-  if (const PostMap* posts = mapper.posts()) {
-    WritePostsPcd(out.Path("posts.pcd"), *posts);
-    WritePostsCsv(out.Path("posts.csv"), *posts);
-  }
+  method.WriteFiles(out);
   if (!result.registration.empty()) WriteRegistrationCsv(out.Path("registration.csv"), result.registration);
 
   const double write_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   nlohmann::json summary;
   summary["semap_version"] = SEMAP_VERSION;
-  summary["method"] = ToString(config.method);
+  summary["method"] = config.method;
+  method.Summarize(summary, labels_json);
   summary["labels"] = labels_json;
   summary["map"] = {{"voxels", map.size()}, {"voxel_m", map.voxel_m()}, {"merged_points", merged.size()}};
   summary["frames"] = {{"associated", result.frames_total},
@@ -122,27 +88,11 @@ void WriteMapOutputs(const OutputDir& out, const MapResult& result, const Mapper
   summary["poses"] = {{"source", poses.source}, {"init_poses", poses.init_poses},
                       {"on_icp_failure", poses.integrate_failed ? "integrate" : "skip"}};
   if (poses.source == "icp") summary["poses"]["icp"] = ToString(poses.registration.method);
-  summary["time_ms"] = {{"wait_for_decode_and_registration", result.stage_wait_ms}, {"register", result.register_ms},
-                        {"cloud", result.cloud_ms},             {"integrate", result.integrate_ms},
-                        {"labels", result.labels_ms},           {"posts", result.posts_ms},
-                        {"posts_labeling", result.finish_ms},   {"mapping_total", result.total_ms},
-                        {"write_outputs", write_ms}};
-  if (const PostMap* posts = mapper.posts()) {
-    const PostsReport& r = result.posts;
-    summary["posts"] = {{"boxes", r.boxes},
-                        {"beams_cast", r.beams_cast},
-                        {"map_hits", r.map_hits},
-                        {"depth_fallbacks", r.depth_fallbacks},
-                        {"no_post", r.no_post},
-                        {"posts_placed", r.posts_placed},
-                        {"merged", r.merged},
-                        {"weakened", r.weakened},
-                        {"removed", r.removed},
-                        {"posts_stored", posts->size()},
-                        {"unmatched_detection_rows", result.unmatched_detections},
-                        {"points_labeled", mapper.points_labeled()},
-                        {"points_unlabeled", mapper.points_unlabeled()}};
-  }
+  const StageTimes& t = result.time;
+  summary["time_ms"] = {{"wait_for_decode_and_registration", t.wait_ms}, {"register", t.register_ms},
+                        {"cloud", t.cloud_ms},           {"integrate", t.integrate_ms},
+                        {"labels", t.labels_ms},         {"finish", t.finish_ms},
+                        {"mapping_total", result.total_ms}, {"write_outputs", write_ms}};
   summary["frames_per_s"] = result.total_ms > 0 ? 1000.0 * result.frames_integrated / result.total_ms : 0.0;
   summary["config"] = MapSettingsJson(config, poses);  // every setting, keyed by flag
   summary["config"]["config_ini"] = config_text;

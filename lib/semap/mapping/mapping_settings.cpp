@@ -53,6 +53,10 @@ SettingTable Settings(MapConfig& c) {
              "hysteresis (classifier labels.csv) or posts (detector detections.csv)"),
       Real("voxel", &c.voxel_m, "m", "voxel size of the clouds", "(0.0005, 10)"),
       Real("max-dt", &c.max_dt_s, "s", "time window matching depth, labels and poses to color frames", ">= 0"),
+      Integer("threads", &c.threads, "",
+              "worker threads of influence labeling (decoding and registration always run in their own stages); "
+              "results do not depend on it",
+              "[1, 256]"),
   };
   Append(table, Settings(c.cloud));
   Append(table, Settings(c.preselect));

@@ -17,7 +17,7 @@ struct MapConfig;   // pipeline.hpp
 struct PoseConfig;
 
 SettingTable Settings(HysteresisConfig& config);
-/// threads is not a setting (the pipeline sets it).
+/// threads is not a setting here: the run sets it from MapConfig::threads (--threads).
 SettingTable Settings(InfluenceConfig& config);
 /// Includes the influence rows; the depth range and tolerance of the decay
 /// are not settings.

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #include "semap/base/error.hpp"
+#include "semap/mapping/mapping_settings.hpp"
 #include "semap/base/async_stage.hpp"
 
 namespace semap {
@@ -17,134 +19,66 @@ double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+/// Milliseconds between successive Lap() calls.
+class Stopwatch {
+ public:
+  double Lap() {
+    const Clock::time_point now = Clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
+  }
+
+ private:
+  Clock::time_point last_ = Clock::now();
+};
+
 }  // namespace
 
-MapMethod ParseMapMethod(const std::string& name) {
-  if (name == "hysteresis") return MapMethod::kHysteresis;
-  if (name == "posts") return MapMethod::kPosts;
-  throw UsageError("--method", "expected hysteresis or posts, got '" + name + "'");
+StageTimes& StageTimes::operator+=(const StageTimes& o) {
+  wait_ms += o.wait_ms;
+  register_ms += o.register_ms;
+  cloud_ms += o.cloud_ms;
+  integrate_ms += o.integrate_ms;
+  labels_ms += o.labels_ms;
+  finish_ms += o.finish_ms;
+  return *this;
 }
 
-const char* ToString(MapMethod method) { return method == MapMethod::kHysteresis ? "hysteresis" : "posts"; }
-
 void Validate(const MapConfig& config) {
-  if (!(config.voxel_m > 0.0005 && config.voxel_m < 10)) throw UsageError("--voxel", "must be in (0.0005, 10) m");
-  if (!(config.max_dt_s >= 0)) throw UsageError("--max-dt", "must be >= 0 s");
+  FindLabelingMethod(config.method);
+  MapConfig copy = config;  // the table binds to fields
+  CheckSettings(Settings(copy));
   Validate(config.cloud);
   Validate(config.preselect);
   Validate(config.hysteresis);
   Validate(config.posts);
 }
 
-Mapper::Mapper(const Intrinsics& intrinsics, const MapConfig& config, const PoseConfig& poses,
-               std::vector<std::string> label_names)
-    : intrinsics_(intrinsics),
-      config_(config),
-      poses_(poses),
-      map_(config.voxel_m),
-      label_names_(config.method == MapMethod::kHysteresis ? std::move(label_names) : std::vector<std::string>{}),
-      labels_(static_cast<int>(label_names_.size())),
-      open_(label_names_.size(), false),
-      stats_(label_names_.size()) {
-  if (config.method == MapMethod::kPosts) posts_ = std::make_unique<PostMap>(config.posts, config.voxel_m);
-}
+Mapper::Mapper(const Intrinsics& intrinsics, const MapConfig& config, std::unique_ptr<LabelingMethod> method)
+    : intrinsics_(intrinsics), cloud_config_(config.cloud), map_(config.voxel_m), method_(std::move(method)) {}
 
-FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const FrameInputs& inputs) {
+FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const FrameLabels& labels) {
   FrameReport report;
-  report.timestamp = frame.timestamp;
-
-  // Place the camera in the world: the given pose or the ICP registration.
-  const Eigen::Isometry3d T_W_C = Localize(inputs, report);
-  if (!report.integrated) return report;
+  Stopwatch watch;
 
   // Depth to cloud, placed in the world (Escalona et al. Sec. III-A).
-  auto start = Clock::now();
-  const Eigen::Isometry3f T_W_C_f = T_W_C.cast<float>();
-  BackProjectToWorld(frame.depth, frame.color, intrinsics_, config_.cloud, T_W_C_f, cloud_);
+  BackProjectToWorld(frame.depth, frame.color, intrinsics_, cloud_config_, T_W_C.cast<float>(), cloud_);
   report.points = cloud_.points_W.size();
-  report.cloud_ms = MsSince(start);
+  report.time.cloud_ms = watch.Lap();
 
   // Integrate into the voxel map.
-  start = Clock::now();
   map_.Insert(cloud_.points_W, &touched_);
   report.voxels = touched_.size();
-  report.integrate_ms = MsSince(start);
+  report.time.integrate_ms = watch.Lap();
 
-  // Hysteresis label clouds (Algorithm 1).
-  start = Clock::now();
-  if (config_.method == MapMethod::kHysteresis && inputs.probabilities) {
-    UpdateLabelClouds(*inputs.probabilities, T_W_C_f, report);
-  }
-  report.labels_ms = MsSince(start);
-
-  // Posts from the detector boxes (posts paper Sec. IV-B).
-  start = Clock::now();
-  if (posts_ && inputs.detections) {
-    report.posts = posts_->AddFrame(map_, frame, T_W_C, intrinsics_, *inputs.detections);
-  }
-  report.posts_ms = MsSince(start);
+  // Update the labels: hysteresis label clouds (Algorithm 1) or posts (Sec. IV-B).
+  method_->AddFrame({frame, T_W_C, cloud_, touched_}, labels, map_);
+  report.time.labels_ms = watch.Lap();
   return report;
 }
 
-Eigen::Isometry3d Mapper::Localize(const FrameInputs& inputs, FrameReport& report) const {
-  if (inputs.registration) {
-    report.registration = inputs.registration;
-    report.register_ms = inputs.registration->elapsed_ms;
-    // A failed registration keeps the motion prior; by default such a frame
-    // is not integrated, so that it cannot smear the label clouds.
-    report.integrated = !inputs.registration->fallback || poses_.integrate_failed;
-    report.T_W_C = inputs.registration->T_W_C;
-  } else {
-    report.integrated = inputs.T_W_C.has_value();
-    report.T_W_C = inputs.T_W_C.value_or(Eigen::Isometry3d::Identity());
-  }
-  return report.T_W_C;
-}
-
-void Mapper::UpdateLabelClouds(const Eigen::VectorXf& probabilities, const Eigen::Isometry3f& T_W_C,
-                               FrameReport& report) {
-  std::vector<int> to_crop;
-  for (int l = 0; l < labels_.num_labels(); ++l) {
-    bool open = open_[l];
-    const LabelAction action = StepHysteresis(open, probabilities[l], config_.hysteresis);
-    if (open && !open_[l]) ++stats_[l].cycles;
-    open_[l] = open;
-    if (action == LabelAction::kAdd) {
-      labels_.Add(l, touched_, map_);
-      ++stats_[l].frames_added;
-      ++report.labels_added;
-    } else if (action == LabelAction::kCrop) {
-      to_crop.push_back(l);
-    }
-  }
-  if (to_crop.empty()) return;
-  // Crop the leaving labels with the frame's bounding box (Sec. III-C).
-  const CropRegion region = config_.hysteresis.crop == CropBox::kObb
-                                ? RegionOf(cloud_.bounds_C, T_W_C)
-                                : RegionOf(cloud_.bounds_W, Eigen::Isometry3f::Identity());
-  report.points_cropped = labels_.Crop(to_crop, region, map_);
-  for (int l : to_crop) ++stats_[l].crops;
-  report.labels_cropped = static_cast<int>(to_crop.size());
-}
-
-void Mapper::Finish() {
-  if (!posts_) return;
-  // Every map point takes the label of strongest post influence (Sec. IV-C).
-  std::vector<Eigen::Vector3f> points_W(map_.size());
-  for (uint32_t v = 0; v < map_.size(); ++v) points_W[v] = map_.Position(v);
-  const Labeling labeling = LabelPoints(points_W, *posts_, config_.posts.influence);
-  label_names_ = posts_->labels();
-  labels_ = LabelClouds(static_cast<int>(label_names_.size()));
-  std::vector<std::vector<uint32_t>> members(label_names_.size());
-  for (uint32_t v = 0; v < labeling.labels.size(); ++v) {
-    if (labeling.labels[v] >= 0) members[labeling.labels[v]].push_back(v);
-  }
-  for (size_t l = 0; l < members.size(); ++l) labels_.Add(static_cast<int>(l), members[l], map_);
-  stats_.assign(label_names_.size(), LabelStats{});
-  open_.assign(label_names_.size(), false);
-  points_labeled_ = labeling.labeled;
-  points_unlabeled_ = map_.size() - labeling.labeled;
-}
+void Mapper::Finish() { method_->Finish(map_); }
 
 namespace {
 
@@ -189,127 +123,125 @@ void CheckSomethingWasMapped(const Sequence& sequence, const MapConfig& config, 
   }
 }
 
+
+/// The frames to map: their index in the sequence, the given pose (ground
+/// truth or a file) or the ICP motion prior.
+struct FramePlan {
+  size_t index = 0;
+  std::optional<Eigen::Isometry3d> T_W_C;        ///< given pose
+  std::optional<Eigen::Isometry3d> prior_T_W_C;  ///< ICP motion prior (--init-poses)
+};
+
+/// A given trajectory interpolated at the frame times (frames outside it are
+/// skipped and counted), or the frames as they are for ICP with an optional
+/// prior trajectory.
+std::vector<FramePlan> PlanFrames(const Sequence& sequence, const PoseConfig& poses, double max_dt_s,
+                                  int& frames_without_pose) {
+  const Trajectory given = GivenTrajectory(sequence, poses);
+  const Trajectory prior = poses.init_poses.empty() ? Trajectory{} : ReadTumTrajectory(poses.init_poses);
+  std::vector<FramePlan> plan;
+  for (size_t i = 0; i < sequence.frames.size(); ++i) {
+    const double t = sequence.frames[i].timestamp;
+    FramePlan frame{i, std::nullopt, std::nullopt};
+    if (!given.empty()) {
+      frame.T_W_C = InterpolatePose(given, t, max_dt_s);
+      if (!frame.T_W_C) {
+        ++frames_without_pose;
+        continue;
+      }
+    }
+    if (!prior.empty()) frame.prior_T_W_C = InterpolatePose(prior, t, max_dt_s);
+    plan.push_back(frame);
+  }
+  if (plan.empty()) {
+    throw InputError(poses.source == "groundtruth" ? sequence.dir + "/groundtruth.txt" : poses.source,
+                     "no frame time lies within the trajectory");
+  }
+  return plan;
+}
+
+/// A decoded frame with its resolved pose.
+struct PosedFrame {
+  size_t index = 0;
+  RgbdImage image;
+  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+  std::optional<FrameRegistration> registration;  ///< when registered with ICP
+  bool integrate = true;  ///< false: registration failed and failed frames are skipped
+};
+
 }  // namespace
 
-MapResult MapSequence(const Sequence& sequence, const MapInputs& inputs, const PoseConfig& poses,
-                      const MapConfig& config, std::unique_ptr<Mapper>& mapper,
-                      const std::function<void(int, int)>& progress) {
+MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const PoseConfig& poses,
+                   const MapConfig& config, const std::function<void(int, int)>& progress) {
   Validate(config);
   if (poses.source == "icp") Validate(poses.registration);
+  const LabelingMethodInfo& method = FindLabelingMethod(config.method);
   const auto run_start = Clock::now();
   MapResult result;
   result.intrinsics = sequence.intrinsics;
   result.intrinsics_source = sequence.intrinsics_source;
   result.frames_total = static_cast<int>(sequence.frames.size());
   result.unmatched_color = sequence.unmatched_color;
-  std::vector<double> frame_times;
-  for (const auto& f : sequence.frames) frame_times.push_back(f.timestamp);
 
-  // Labels: hysteresis reads, matches, preselects and renormalizes the
-  // classifier's probabilities (Sec. III-B); posts reads the detections.
-  Preselection selection;
-  std::vector<std::vector<BoxDetection>> detections;
-  if (config.method == MapMethod::kHysteresis) {
-    const LabelTable table = MatchLabelsToFrames(ReadLabelsCsv(inputs.labels_path), inputs.labels_path, frame_times,
-                                                 sequence.color_timestamps, config.max_dt_s);
-    selection = Preselect(table, config.preselect);
-    result.ranking = selection.ranking;
-  } else {
-    detections = GroupDetectionsByFrame(ReadDetections(inputs.detections_path, sequence.intrinsics), frame_times,
-                                        config.max_dt_s, &result.unmatched_detections);
-  }
+  // The network outputs matched to the frames, and the frames to map.
+  const SequenceLabels labels =
+      ReadSequenceLabels(method.source, inputs, sequence, config.preselect, config.max_dt_s);
+  const std::vector<FramePlan> plan = PlanFrames(sequence, poses, config.max_dt_s, result.frames_without_pose);
+  Mapper mapper(sequence.intrinsics, config, method.make({sequence.intrinsics, config, labels}));
 
-  // Poses: a given trajectory interpolated at frame times (frames outside it
-  // are skipped), or ICP with an optional prior trajectory.
-  const Trajectory given = GivenTrajectory(sequence, poses);
-  const Trajectory prior = poses.init_poses.empty() ? Trajectory{} : ReadTumTrajectory(poses.init_poses);
-  std::vector<size_t> indices;
-  std::vector<FrameInputs> frame_inputs;
-  for (size_t i = 0; i < sequence.frames.size(); ++i) {
-    FrameInputs in;
-    if (!given.empty()) {
-      in.T_W_C = InterpolatePose(given, frame_times[i], config.max_dt_s);
-      if (!in.T_W_C) {
-        ++result.frames_without_pose;
-        continue;
-      }
-    }
-    if (!prior.empty()) in.prior_T_W_C = InterpolatePose(prior, frame_times[i], config.max_dt_s);
-    indices.push_back(i);
-    frame_inputs.push_back(in);
-  }
-  if (indices.empty()) {
-    throw InputError(poses.source == "groundtruth" ? sequence.dir + "/groundtruth.txt" : poses.source,
-                     "no frame time lies within the trajectory");
-  }
-
-  // The per-frame loop. Decoding and ICP registration run ahead in their
-  // own stages (threads), so they overlap the integration of earlier frames;
-  // each stage keeps frame order, so results do not depend on the threads.
-  mapper = std::make_unique<Mapper>(sequence.intrinsics, config, poses, selection.names);
-  const int total = static_cast<int>(indices.size());
+  // Decoding and ICP registration run ahead in their own stages (threads),
+  // overlapping the integration of earlier frames; each stage keeps frame
+  // order, so results do not depend on the threads.
+  const int total = static_cast<int>(plan.size());
   AsyncStage<RgbdImage> decode([&, n = 0]() mutable -> std::optional<RgbdImage> {
     if (n == total) return std::nullopt;
-    return LoadRgbd(sequence.frames[indices[n++]], sequence.intrinsics);
+    return LoadRgbd(sequence.frames[plan[n++].index], sequence.intrinsics);
   });
-  std::unique_ptr<Tracker> tracker;
-  if (poses.source == "icp") tracker = std::make_unique<Tracker>(sequence.intrinsics, poses.registration);
-  struct Localized {
-    RgbdImage frame;
-    std::optional<FrameRegistration> registration;
-  };
-  AsyncStage<Localized> localize([&, n = 0]() mutable -> std::optional<Localized> {
-    std::optional<RgbdImage> frame = decode.Next();
-    if (!frame) return std::nullopt;
-    Localized out{std::move(*frame), std::nullopt};
-    if (tracker) out.registration = tracker->Track(out.frame.timestamp, out.frame.depth, frame_inputs[n].prior_T_W_C, out.frame.color);
-    ++n;
-    return out;
-  });
-  Eigen::VectorXf probabilities;
-  for (int n = 0; n < total; ++n) {
-    auto wait_start = Clock::now();
-    std::optional<Localized> localized = localize.Next();
-    result.stage_wait_ms += MsSince(wait_start);
-    if (!localized) throw Error("internal: pipeline stopped early");
-    const RgbdImage* frame = &localized->frame;
-    frame_inputs[n].registration = std::move(localized->registration);
-    const size_t i = indices[n];
-    FrameInputs& in = frame_inputs[n];
-    if (config.method == MapMethod::kHysteresis) {
-      probabilities = selection.normalized.row(static_cast<Eigen::Index>(i)).transpose();
-      in.probabilities = &probabilities;
+  std::optional<Tracker> tracker;
+  if (poses.source == "icp") tracker.emplace(sequence.intrinsics, poses.registration);
+  AsyncStage<PosedFrame> localize([&, n = 0]() mutable -> std::optional<PosedFrame> {
+    std::optional<RgbdImage> image = decode.Next();
+    if (!image) return std::nullopt;
+    const FramePlan& planned = plan[n++];
+    PosedFrame frame{planned.index, std::move(*image)};
+    if (tracker) {
+      frame.registration = tracker->Track(frame.image.timestamp, frame.image.depth, planned.prior_T_W_C,
+                                          frame.image.color);
+      frame.T_W_C = frame.registration->T_W_C;
+      // A failed registration keeps the motion prior; by default such a
+      // frame is not integrated, so that it cannot smear the labels.
+      frame.integrate = !frame.registration->fallback || poses.integrate_failed;
     } else {
-      in.detections = &detections[i];
+      frame.T_W_C = *planned.T_W_C;
     }
-    const FrameReport report = mapper->ProcessFrame(*frame, in);
-    result.register_ms += report.register_ms;
-    result.cloud_ms += report.cloud_ms;
-    result.integrate_ms += report.integrate_ms;
-    result.labels_ms += report.labels_ms;
-    result.posts_ms += report.posts_ms;
-    result.posts += report.posts;
-    if (report.registration) {
-      result.registration.push_back(*report.registration);
-      result.frames_failed_registration += report.registration->fallback;
+    return frame;
+  });
+
+  for (int n = 0; n < total; ++n) {
+    const auto wait_start = Clock::now();
+    std::optional<PosedFrame> frame = localize.Next();
+    result.time.wait_ms += MsSince(wait_start);
+    if (!frame) throw Error("internal: pipeline stopped early");
+    if (frame->registration) {
+      result.registration.push_back(*frame->registration);
+      result.frames_failed_registration += frame->registration->fallback;
+      result.time.register_ms += frame->registration->elapsed_ms;
     }
-    if (report.integrated) {
+    if (frame->integrate) {
+      result.time += mapper.ProcessFrame(frame->image, frame->T_W_C, labels.Of(frame->index)).time;
       ++result.frames_integrated;
-      result.poses.push_back({frame->timestamp, report.T_W_C});
-      if (config.method == MapMethod::kHysteresis) {
-        result.profile.push_back({frame->timestamp, probabilities, mapper->cycle_open()});
-      }
+      result.poses.push_back({frame->image.timestamp, frame->T_W_C});
     } else {
       ++result.frames_skipped_failed;
     }
     if (progress) progress(n + 1, total);
   }
-  CheckSomethingWasMapped(sequence, config, result, mapper->map());
+  CheckSomethingWasMapped(sequence, config, result, mapper.map());
   const auto finish_start = Clock::now();
-  mapper->Finish();
-  result.finish_ms = MsSince(finish_start);
+  mapper.Finish();
+  result.time.finish_ms = MsSince(finish_start);
   result.total_ms = MsSince(run_start);
-  return result;
+  return {std::move(mapper), std::move(result)};
 }
 
 }  // namespace semap

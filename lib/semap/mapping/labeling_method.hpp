@@ -1,0 +1,76 @@
+// A labeling method turns the integrated frames of a run into per-label point
+// sets over the voxel map: the hysteresis label clouds of Escalona et al.
+// (hysteresis_method.hpp) or the posts and their influence (posts_method.hpp).
+// The pipeline and the output writer hold one method behind this interface
+// and never ask which; a new method is one header/source pair plus one line
+// in the table of labeling_methods.cpp.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
+
+#include "semap/io/atomic_file.hpp"
+#include "semap/io/camera.hpp"
+#include "semap/io/rgbd.hpp"
+#include "semap/mapping/frame_labels.hpp"
+#include "semap/mapping/label_clouds.hpp"
+#include "semap/mapping/voxel_map.hpp"
+
+namespace semap {
+
+struct MapConfig;
+
+/// One frame after integration, as a method sees it.
+struct IntegratedFrame {
+  const RgbdImage& image;
+  const Eigen::Isometry3d& T_W_C;          ///< camera in world
+  const WorldCloud& cloud;                 ///< its back-projected points in W, its boxes in C and W
+  const std::vector<uint32_t>& touched;    ///< map voxels the frame touched
+};
+
+class LabelingMethod {
+ public:
+  virtual ~LabelingMethod() = default;
+
+  /// Updates the labels with one frame whose points are already in `map`.
+  virtual void AddFrame(const IntegratedFrame& frame, const FrameLabels& labels, const VoxelMap& map) = 0;
+  /// After the last frame (posts: labels every map voxel by influence).
+  virtual void Finish(const VoxelMap& map) = 0;
+
+  /// The labels; label l's points are label_clouds() member voxels of the map.
+  virtual const std::vector<std::string>& label_names() const = 0;
+  virtual const LabelClouds& label_clouds() const = 0;
+
+  /// Writes the method's own files into `out` (labels_selected.csv, posts.pcd, ...).
+  virtual void WriteFiles(const OutputDir& out) const = 0;
+  /// Adds the method's figures to summary.json: its own section and per-label
+  /// fields of `labels[l]`.
+  virtual void Summarize(nlohmann::json& summary, nlohmann::json& labels) const = 0;
+  /// One line of figures for the CLI to print ("" for none).
+  virtual std::string Describe() const = 0;
+};
+
+/// What a method is built from: the camera, the configuration and the
+/// sequence's network outputs (read by ReadSequenceLabels).
+struct MethodContext {
+  const Intrinsics& intrinsics;
+  const MapConfig& config;
+  const SequenceLabels& labels;
+};
+
+/// A registered labeling method.
+struct LabelingMethodInfo {
+  const char* name;       ///< value of --method
+  LabelSource source;     ///< which network output it reads
+  std::unique_ptr<LabelingMethod> (*make)(const MethodContext& context);
+};
+
+/// The registered methods, in --help order.
+const std::vector<LabelingMethodInfo>& LabelingMethods();
+/// The method named `name`; throws UsageError("--method", ...) naming the choices.
+const LabelingMethodInfo& FindLabelingMethod(const std::string& name);
+
+}  // namespace semap

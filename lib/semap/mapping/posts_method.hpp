@@ -1,0 +1,43 @@
+// The posts method: each detector box casts beams into the map, the first
+// surface a beam hits becomes a labeled post (posts paper Sec. IV-B), and
+// after the last frame every map voxel takes the label whose posts influence
+// it most (Sec. IV-C). Writes posts.pcd and posts.csv.
+#pragma once
+
+#include "semap/mapping/labeling_method.hpp"
+#include "semap/mapping/post_map.hpp"
+#include "semap/mapping/posts_file.hpp"
+
+namespace semap {
+
+class PostsMethod final : public LabelingMethod {
+ public:
+  PostsMethod(const Intrinsics& intrinsics, const PostsConfig& config, double voxel_m, int unmatched_rows);
+
+  void AddFrame(const IntegratedFrame& frame, const FrameLabels& labels, const VoxelMap& map) override;
+  void Finish(const VoxelMap& map) override;
+  const std::vector<std::string>& label_names() const override { return names_; }
+  const LabelClouds& label_clouds() const override { return clouds_; }
+  void WriteFiles(const OutputDir& out) const override;
+  void Summarize(nlohmann::json& summary, nlohmann::json& labels) const override;
+  std::string Describe() const override;
+
+  const PostMap& posts() const { return posts_; }
+  const PostsReport& total() const { return total_; }
+  size_t points_labeled() const { return points_labeled_; }
+  size_t points_unlabeled() const { return points_unlabeled_; }
+
+ private:
+  Intrinsics intrinsics_;
+  PostsConfig config_;
+  PostMap posts_;
+  PostsReport total_;
+  int unmatched_rows_;
+  std::vector<std::string> names_;
+  LabelClouds clouds_{0};
+  size_t points_labeled_ = 0, points_unlabeled_ = 0;
+};
+
+std::unique_ptr<LabelingMethod> MakePostsMethod(const MethodContext& context);
+
+}  // namespace semap

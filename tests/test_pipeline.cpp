@@ -1,0 +1,192 @@
+// The frame step in-process: hysteresis through Mapper on scripted
+// probabilities and hand-built frames, asserting the exact voxel set of each
+// label cloud for every crop box and crop rule. Each frame is a 4 x 2 image
+// (fx = fy = 2, cx = 1.5, cy = 0.5) whose left half is 1 m away and right half
+// 2 m, so its eight points are (-0.75 | -0.25) x +-0.25 at z = 1 and
+// (0.5 | 1.5) x +-0.5 at z = 2 in the camera frame, 0.36 m or more apart: one
+// voxel each. The crop boxes were checked to clear every other point by 5 cm.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <memory>
+
+#include "semap/mapping/hysteresis_method.hpp"
+#include "semap/mapping/pipeline.hpp"
+
+namespace semap {
+namespace {
+
+Intrinsics TinyCamera() {
+  Intrinsics k;
+  k.fx = k.fy = 2.0;
+  k.cx = 1.5, k.cy = 0.5;
+  k.width = 4, k.height = 2;
+  k.depth_scale = 1000.0;
+  return k;
+}
+
+RgbdImage TinyFrame(double timestamp) {
+  RgbdImage frame;
+  frame.timestamp = timestamp;
+  frame.color = cv::Mat(2, 4, CV_8UC3, cv::Scalar(10, 20, 30));
+  frame.depth = cv::Mat(2, 4, CV_16UC1);
+  for (int v = 0; v < 2; ++v) {
+    for (int u = 0; u < 4; ++u) frame.depth.at<uint16_t>(v, u) = u < 2 ? 1000 : 2000;
+  }
+  return frame;
+}
+
+/// The eight points of the tiny frame in the camera frame, pixel order (row-major).
+std::vector<Eigen::Vector3d> TinyPoints_C() {
+  return {{-0.75, -0.25, 1}, {-0.25, -0.25, 1}, {0.5, -0.5, 2}, {1.5, -0.5, 2},
+          {-0.75, 0.25, 1},  {-0.25, 0.25, 1},  {0.5, 0.5, 2},  {1.5, 0.5, 2}};
+}
+
+/// Camera poses of the four frames: F0 at the origin, F1 3 m along x, F2
+/// turned 30 degrees about y (its oriented box differs from its world box),
+/// F3 moved to cover two of F0's far points.
+std::vector<Eigen::Isometry3d> Poses_W_C() {
+  Eigen::Isometry3d f0 = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d f1 = Eigen::Isometry3d::Identity();
+  f1.translation() = Eigen::Vector3d(3, 0, 0);
+  Eigen::Isometry3d f2 = Eigen::Isometry3d::Identity();
+  f2.linear() = Eigen::AngleAxisd(30.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  f2.translation() = Eigen::Vector3d(0.6, 0, -0.2);
+  Eigen::Isometry3d f3 = Eigen::Isometry3d::Identity();
+  f3.translation() = Eigen::Vector3d(0.2, 0.05, 0.4);
+  return {f0, f1, f2, f3};
+}
+
+/// Point `k` of frame `f` in the world.
+Eigen::Vector3f PointOf(int f, int k) { return (Poses_W_C()[f] * TinyPoints_C()[k]).cast<float>(); }
+
+/// Labels "A" and "B" over four frames (th1 0.4, th2 0.25): A opens at F0,
+/// stays at F1 and leaves at F2; B opens at F1, stays at F2 and leaves at F3.
+std::vector<Eigen::Vector2f> ScriptedProbabilities() {
+  return {{0.9f, 0.1f}, {0.8f, 0.6f}, {0.1f, 0.8f}, {0.1f, 0.1f}};
+}
+
+struct ScriptedRun {
+  std::vector<std::vector<Eigen::Vector3f>> clouds;  ///< per label, sorted
+  std::vector<LabelStats> stats;
+};
+
+ScriptedRun MapScripted(CropBox crop, CropWhen when) {
+  MapConfig config;
+  config.voxel_m = 0.01;
+  config.hysteresis.crop = crop;
+  config.hysteresis.crop_when = when;
+  auto method = std::make_unique<HysteresisMethod>(config.hysteresis, std::vector<LabelSummary>{},
+                                                   std::vector<std::string>{"A", "B"});
+  const HysteresisMethod& hysteresis = *method;
+  Mapper mapper(TinyCamera(), config, std::move(method));
+  const auto poses = Poses_W_C();
+  const auto probabilities = ScriptedProbabilities();
+  for (int f = 0; f < 4; ++f) {
+    FrameLabels labels;
+    labels.probabilities = probabilities[f];
+    const FrameReport report = mapper.ProcessFrame(TinyFrame(f * 0.1), poses[f], labels);
+    EXPECT_EQ(report.points, 8u);
+    EXPECT_EQ(report.voxels, 8u);
+  }
+  mapper.Finish();
+  EXPECT_EQ(mapper.map().size(), 32u);
+  ScriptedRun run;
+  for (int l = 0; l < 2; ++l) {
+    const ColorCloud cloud = mapper.method().label_clouds().Extract(l, mapper.map());
+    std::vector<Eigen::Vector3f> points;
+    for (const auto& p : cloud.points) points.push_back(p.getVector3fMap());
+    run.clouds.push_back(points);
+  }
+  run.stats = hysteresis.label_stats();
+  return run;
+}
+
+/// Points (frame, index) as world positions.
+std::vector<Eigen::Vector3f> Points(const std::vector<std::pair<int, int>>& which) {
+  std::vector<Eigen::Vector3f> points;
+  for (auto [f, k] : which) points.push_back(PointOf(f, k));
+  return points;
+}
+
+/// All eight points of each frame in `frames`, except `except`.
+std::vector<std::pair<int, int>> Frames(std::vector<int> frames, std::vector<std::pair<int, int>> except = {}) {
+  std::vector<std::pair<int, int>> out;
+  for (int f : frames) {
+    for (int k = 0; k < 8; ++k) {
+      if (std::find(except.begin(), except.end(), std::make_pair(f, k)) == except.end()) out.push_back({f, k});
+    }
+  }
+  return out;
+}
+
+/// Every point of `expected` is in `actual` within 0.1 mm, and the sizes agree.
+void ExpectSameSet(const std::vector<Eigen::Vector3f>& actual, const std::vector<Eigen::Vector3f>& expected,
+                   const std::string& what) {
+  ASSERT_EQ(actual.size(), expected.size()) << what;
+  for (const Eigen::Vector3f& p : expected) {
+    const bool found = std::any_of(actual.begin(), actual.end(),
+                                   [&](const Eigen::Vector3f& q) { return (p - q).norm() < 1e-4f; });
+    EXPECT_TRUE(found) << what << ": missing (" << p.transpose() << ")";
+  }
+}
+
+TEST(Pipeline, HysteresisWithoutCropKeepsEveryFrameOfEachCycle) {
+  for (CropWhen when : {CropWhen::kExit, CropWhen::kAlways}) {
+    const ScriptedRun run = MapScripted(CropBox::kNone, when);
+    ExpectSameSet(run.clouds[0], Points(Frames({0, 1})), "A");
+    ExpectSameSet(run.clouds[1], Points(Frames({1, 2})), "B");
+    EXPECT_EQ(run.stats[0].frames_added, 2);
+    EXPECT_EQ(run.stats[1].frames_added, 2);
+    EXPECT_EQ(run.stats[0].cycles, 1);
+    EXPECT_EQ(run.stats[0].crops, 0);
+  }
+}
+
+TEST(Pipeline, AxisAlignedCropRemovesWhatTheLeavingFramesWorldBoxHolds) {
+  // F2's world box holds F1's four near points (x 2.25 and 2.75, z = 1): A
+  // leaves at F2 and loses them. B leaves at F3, whose box holds none of B's.
+  ScriptedRun run = MapScripted(CropBox::kAabb, CropWhen::kExit);
+  ExpectSameSet(run.clouds[0], Points(Frames({0, 1}, {{1, 0}, {1, 1}, {1, 4}, {1, 5}})), "A, exit");
+  ExpectSameSet(run.clouds[1], Points(Frames({1, 2})), "B, exit");
+  EXPECT_EQ(run.stats[0].crops, 1);
+  EXPECT_EQ(run.stats[1].crops, 1);
+  // Algorithm 1 also crops on every frame outside a cycle: at F3, A loses
+  // F0's two far points on the +y side, which F3's box holds.
+  run = MapScripted(CropBox::kAabb, CropWhen::kAlways);
+  ExpectSameSet(run.clouds[0], Points(Frames({0, 1}, {{1, 0}, {1, 1}, {1, 4}, {1, 5}, {0, 6}, {0, 7}})),
+                "A, always");
+  ExpectSameSet(run.clouds[1], Points(Frames({1, 2})), "B, always");
+  EXPECT_EQ(run.stats[0].crops, 2);
+}
+
+TEST(Pipeline, OrientedCropUsesTheLeavingFramesCameraBox) {
+  // F2's box in its own (turned) camera axes holds only two of the four
+  // points its world box holds.
+  ScriptedRun run = MapScripted(CropBox::kObb, CropWhen::kExit);
+  ExpectSameSet(run.clouds[0], Points(Frames({0, 1}, {{1, 0}, {1, 4}})), "A, exit");
+  ExpectSameSet(run.clouds[1], Points(Frames({1, 2})), "B, exit");
+  run = MapScripted(CropBox::kObb, CropWhen::kAlways);
+  ExpectSameSet(run.clouds[0], Points(Frames({0, 1}, {{1, 0}, {1, 4}, {0, 6}, {0, 7}})), "A, always");
+  ExpectSameSet(run.clouds[1], Points(Frames({1, 2})), "B, always");
+}
+
+TEST(Pipeline, FrameReportCountsPointsAndTimesEachStage) {
+  MapConfig config;
+  Mapper mapper(TinyCamera(), config,
+                std::make_unique<HysteresisMethod>(config.hysteresis, std::vector<LabelSummary>{},
+                                                   std::vector<std::string>{"A"}));
+  FrameLabels labels;
+  labels.probabilities = Eigen::VectorXf::Constant(1, 0.9f);
+  const FrameReport report = mapper.ProcessFrame(TinyFrame(0), Eigen::Isometry3d::Identity(), labels);
+  EXPECT_EQ(report.points, 8u);
+  EXPECT_EQ(report.voxels, 8u);
+  EXPECT_GE(report.time.cloud_ms, 0.0);
+  EXPECT_GE(report.time.integrate_ms, 0.0);
+  EXPECT_GE(report.time.labels_ms, 0.0);
+  EXPECT_EQ(mapper.method().label_clouds().PointCount(0), 8u);
+}
+
+}  // namespace
+}  // namespace semap
