@@ -11,8 +11,12 @@
 #include <algorithm>
 #include <memory>
 
+#include <nlohmann/json.hpp>
+
 #include "semap/mapping/hysteresis_method.hpp"
+#include "semap/mapping/map_output.hpp"
 #include "semap/mapping/pipeline.hpp"
+#include "test_util.hpp"
 
 namespace semap {
 namespace {
@@ -186,6 +190,61 @@ TEST(Pipeline, FrameReportCountsPointsAndTimesEachStage) {
   EXPECT_GE(report.time.integrate_ms, 0.0);
   EXPECT_GE(report.time.labels_ms, 0.0);
   EXPECT_EQ(mapper.method().label_clouds().PointCount(0), 8u);
+}
+
+/// A third labeling method, written only against the interface: every voxel
+/// any frame touched is "seen".
+class SeenMethod final : public LabelingMethod {
+ public:
+  void AddFrame(const IntegratedFrame& frame, const FrameLabels&, const VoxelMap& map) override {
+    clouds_.Add(0, frame.touched, map);
+    ++frames_;
+  }
+  void Finish(const VoxelMap&) override { finished_ = true; }
+  const std::vector<std::string>& label_names() const override { return names_; }
+  const LabelClouds& label_clouds() const override { return clouds_; }
+  void WriteFiles(const OutputDir& out) const override { WriteTextAtomic(out.Path("seen.txt"), "seen\n"); }
+  void Summarize(nlohmann::json& summary, nlohmann::json& labels) const override {
+    summary["seen"] = {{"frames", frames_}, {"finished", finished_}};
+    labels[0]["note"] = "every voxel";
+  }
+  std::string Describe() const override { return "seen: " + std::to_string(frames_) + " frames"; }
+
+ private:
+  std::vector<std::string> names_{"seen"};
+  LabelClouds clouds_{1};
+  int frames_ = 0;
+  bool finished_ = false;
+};
+
+TEST(Pipeline, AnyLabelingMethodRunsThroughTheMapperAndTheOutputWriter) {
+  MapConfig config;
+  config.method = "seen";  // the writer records the name; it branches on nothing
+  MapRun run{Mapper(TinyCamera(), config, std::make_unique<SeenMethod>()), MapResult{}};
+  const auto poses = Poses_W_C();
+  for (int f = 0; f < 4; ++f) {
+    run.mapper.ProcessFrame(TinyFrame(f * 0.1), poses[f], FrameLabels{});
+    run.result.poses.push_back({f * 0.1, poses[f]});
+  }
+  run.mapper.Finish();
+  run.result.frames_integrated = 4;
+
+  test::TempDir dir("pipeline_method");
+  const std::string out_dir = dir / "out";
+  {
+    OutputDir out(out_dir, OutputRules{"map"});
+    WriteMapOutputs(out, run, config, PoseConfig{}, "");
+    out.Commit();
+  }
+  EXPECT_EQ(test::ReadText(out_dir + "/seen.txt"), "seen\n");
+  EXPECT_EQ(test::ReadText(out_dir + "/classes.txt"), "seen\n");
+  const auto summary = nlohmann::json::parse(test::ReadText(out_dir + "/summary.json"));
+  EXPECT_EQ(summary["method"], "seen");
+  EXPECT_EQ(summary["seen"]["frames"], 4);
+  EXPECT_EQ(summary["seen"]["finished"], true);
+  EXPECT_EQ(summary["labels"][0]["points"], 32);
+  EXPECT_EQ(summary["labels"][0]["note"], "every voxel");
+  EXPECT_EQ(run.mapper.method().Describe(), "seen: 4 frames");
 }
 
 }  // namespace
