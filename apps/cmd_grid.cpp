@@ -18,7 +18,7 @@
 #include "semap/grid/grid_settings.hpp"
 #include "semap/eval/semantic_eval.hpp"
 #include "semap/mapping/mapping_settings.hpp"
-#include "semap/mapping/posts.hpp"
+#include "semap/mapping/posts_file.hpp"
 #include "semap/io/trajectory.hpp"
 
 namespace semap::cli {
