@@ -55,9 +55,7 @@ Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const PostInd
                      const InfluenceConfig& config) {
   Validate(config);
   const size_t n = points_W.size();
-  Labeling out;
-  out.labels.assign(n, -1);
-  out.influence.assign(n, 0.0f);
+  Labeling out = Labeling::Unlabeled(n);
   if (n == 0 || index.empty()) return out;
   // Sort the points by cell so that neighbouring cells are gathered once per
   // run of points in the same cell.
@@ -94,9 +92,7 @@ Labeling LabelPointsBruteForce(const std::vector<Eigen::Vector3f>& points_W, con
                                const InfluenceConfig& config) {
   Validate(config);
   const size_t n = points_W.size();
-  Labeling out;
-  out.labels.assign(n, -1);
-  out.influence.assign(n, 0.0f);
+  Labeling out = Labeling::Unlabeled(n);
   const double r2 = config.radius_m * config.radius_m;
   std::vector<LabeledDistance> nb;
   for (size_t i = 0; i < n; ++i) {

@@ -25,6 +25,11 @@ struct Labeling {
   std::vector<int32_t> labels;   ///< per point, -1 = unlabeled
   std::vector<float> influence;  ///< influence of the chosen (or best) label, 0 if none
   size_t labeled = 0;            ///< points with a label
+
+  /// `points` points, none labeled.
+  static Labeling Unlabeled(size_t points) {
+    return {std::vector<int32_t>(points, -1), std::vector<float>(points, 0.0f), 0};
+  }
 };
 
 /// Labels every point with the label of strongest influence if it reaches

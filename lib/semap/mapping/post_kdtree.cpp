@@ -72,9 +72,7 @@ Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const PostKdT
                      const InfluenceConfig& config) {
   Validate(config);
   const size_t n = points_W.size();
-  Labeling out;
-  out.labels.assign(n, -1);
-  out.influence.assign(n, 0.0f);
+  Labeling out = Labeling::Unlabeled(n);
   if (n == 0 || tree.empty()) return out;
   // The cell list sums a label's posts in the order (cell z, y, x of cells of
   // edge D, build index): rank the posts that way so the sums, and so the
