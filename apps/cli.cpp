@@ -39,12 +39,13 @@ std::string MessageOf(const po::error& e) {
 
 /// Reads a --config file into `vm`. Unknown keys are an error (a typo must
 /// not be ignored); every error names the file and line.
-void StoreConfigFile(const std::string& path, const po::options_description& options, po::variables_map& vm) {
+void StoreConfigFile(const std::string& path, const po::options_description& options, po::variables_map& vm,
+                     const std::string& flag) {
   std::ifstream in;
   try {
     in = OpenText(path, "configuration file");
   } catch (const InputError& e) {
-    throw UsageError("--config", e.what());
+    throw UsageError(flag, e.what());
   }
   std::stringstream text;
   text << in.rdbuf();
@@ -58,13 +59,13 @@ void StoreConfigFile(const std::string& path, const po::options_description& opt
     if (first != std::string::npos && line[first] != '#') {
       const auto eq = line.find('=');
       if (eq == std::string::npos || line[first] == '[') {
-        throw UsageError("--config", path + ":" + std::to_string(line_no) + ": expected 'key = value', got '" +
+        throw UsageError(flag, path + ":" + std::to_string(line_no) + ": expected 'key = value', got '" +
                                          Excerpt(line.substr(first), 60) + "'");
       }
       key = line.substr(first, eq - first);
       key.erase(key.find_last_not_of(" \t") + 1);
       if (!options.find_nothrow(key, false)) {
-        throw UsageError("--config", path + ":" + std::to_string(line_no) + ": unknown option '" +
+        throw UsageError(flag, path + ":" + std::to_string(line_no) + ": unknown option '" +
                                          Excerpt(key, 60) + "'");
       }
     }
@@ -78,13 +79,23 @@ void StoreConfigFile(const std::string& path, const po::options_description& opt
                                                             ? e.get_option_name().substr(2)
                                                             : e.get_option_name());
     const std::string where = it == keys.end() ? path : path + ":" + std::to_string(it - keys.begin() + 1);
-    throw UsageError("--config", where + ": " + Excerpt(MessageOf(e), 200));
+    throw UsageError(flag, where + ": " + Excerpt(MessageOf(e), 200));
   } catch (const po::error& e) {
-    throw UsageError("--config", path + ": " + Excerpt(MessageOf(e), 200));
+    throw UsageError(flag, path + ": " + Excerpt(MessageOf(e), 200));
   }
 }
 
 }  // namespace
+
+std::string PeekFlag(int argc, char** argv, const std::string& flag) {
+  std::string value;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == flag && i + 1 < argc) value = argv[++i];
+    if (arg.rfind(flag + "=", 0) == 0) value = arg.substr(flag.size() + 1);
+  }
+  return value;
+}
 
 bool Parse(const Command& command, po::options_description& options,
            const po::positional_options_description& positional, int argc, char** argv,
@@ -93,7 +104,7 @@ bool Parse(const Command& command, po::options_description& options,
   common.add_options()
       ("help,h", "print this help and exit")
       ("quiet,q", po::bool_switch(), "no progress line on stderr")
-      ("config", po::value<std::string>()->value_name("FILE"),
+      (command.settings_flag.c_str(), po::value<std::string>()->value_name("FILE"),
        "read options from FILE (\"key = value\" lines, as written to config.ini); "
        "command-line flags override it");
   po::options_description all;
@@ -106,7 +117,9 @@ bool Parse(const Command& command, po::options_description& options,
       if (!command.examples.empty()) std::cout << "Examples:\n" << command.examples << "\n";
       return false;
     }
-    if (vm.count("config")) StoreConfigFile(vm["config"].as<std::string>(), options, vm);
+    if (vm.count(command.settings_flag)) {
+      StoreConfigFile(vm[command.settings_flag].as<std::string>(), options, vm, "--" + command.settings_flag);
+    }
     po::notify(vm);
   } catch (const po::error& e) {
     throw UsageError(command.name, Excerpt(MessageOf(e), 200) + " (see semap " + command.name + " --help)");
@@ -197,7 +210,9 @@ void AddSettings(po::options_description& options, const SettingTable& table) {
       po::value_semantic* operator()(double* v) const { return po::value(v)->default_value(*v, FormatReal(*v)); }
       po::value_semantic* operator()(int* v) const { return po::value(v)->default_value(*v, std::to_string(*v)); }
       po::value_semantic* operator()(bool* v) const {
-        if (row.is_switch) return po::bool_switch(v);
+        // A switch: "--flag" alone sets true; its default is the field's
+        // value (which a preset may have set), and "--flag=false" clears it.
+        if (row.is_switch) return po::value(v)->default_value(*v, *v ? "true" : "false")->implicit_value(true, "");
         return po::value(v)->default_value(*v, *v ? "true" : "false");
       }
       po::value_semantic* operator()(std::string* v) const {

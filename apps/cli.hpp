@@ -21,6 +21,9 @@ struct Command {
   std::string name;      ///< "map", "synth", "eval semantic", ...
   std::string synopsis;  ///< one line: "semap map SEQ_DIR [options]"
   std::string examples;  ///< lines printed after the options by --help
+  /// The flag of the settings file ("key = value" lines); classify and
+  /// detect call it --settings, since their --config is the network's.
+  std::string settings_flag = "config";
 };
 
 /// Parses argv (argv[0] is the subcommand) against `options` and the
@@ -39,6 +42,11 @@ po::typed_value<T>* Bound(T* field) {
   text << *field;
   return po::value(field)->default_value(*field, text.str());
 }
+
+/// The value of `flag` ("--preset") on the command line ("--preset X" or
+/// "--preset=X"; the last one wins), or "" when it is not given. Read before
+/// Parse(), so that a preset can set the defaults that flags override.
+std::string PeekFlag(int argc, char** argv, const std::string& flag);
 
 /// SIGINT or SIGTERM received: the run stops at the next frame boundary.
 struct Interrupted {
@@ -83,6 +91,8 @@ int RunMap(int argc, char** argv);
 int RunSynth(int argc, char** argv);
 int RunEval(int argc, char** argv);
 int RunGrid(int argc, char** argv);
+int RunClassify(int argc, char** argv);
+int RunDetect(int argc, char** argv);
 
 }  // namespace semap::cli
 

@@ -14,6 +14,8 @@ constexpr const char* kUsage =
     "Usage: semap <command> [options]\n"
     "\n"
     "Commands:\n"
+    "  classify SEQ_DIR          run an image classifier on every frame -> labels.csv\n"
+    "  detect SEQ_DIR            run an object detector on every frame -> detections.csv\n"
     "  map SEQ_DIR --out DIR     build per-label clouds and a labeled map of a sequence\n"
     "  synth OUT_DIR             render a synthetic labeled sequence with ground truth\n"
     "  eval semantic|trajectory  score a map against ground truth, or a trajectory\n"
@@ -42,6 +44,8 @@ int main(int argc, char** argv) {
   InstallInterruptHandlers();
   try {
     if (command == "map") return RunMap(argc - 1, argv + 1);
+    if (command == "classify") return RunClassify(argc - 1, argv + 1);
+    if (command == "detect") return RunDetect(argc - 1, argv + 1);
     if (command == "synth") return RunSynth(argc - 1, argv + 1);
     if (command == "eval") return RunEval(argc - 1, argv + 1);
     if (command == "grid") return RunGrid(argc - 1, argv + 1);

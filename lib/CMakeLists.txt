@@ -7,10 +7,11 @@
 #   registration  depth filtering, projective ICP, local model, the frame tracker
 #   mapping       voxel map, labeling methods (hysteresis, posts), the pipeline, result files
 #   grid          the 2D occupancy-grid variant of posts
+#   network       classifiers and detectors run with OpenCV dnn, model presets
 #   eval          semantic and trajectory evaluation
 #   synth         synthetic scenes, rendering and recordings (tests and benchmarks)
 #
-#   base <- io <- registration <- mapping <- grid;  io <- eval;  io <- synth
+#   base <- io <- registration <- mapping <- grid;  io <- network;  io <- eval;  io <- synth
 
 # -fno-trapping-math: semap never reads floating-point exception flags, and
 # without it GCC will not vectorise loops with float compares and selects
@@ -50,6 +51,24 @@ semap_subsystem(mapping
 semap_subsystem(grid
   PUBLIC semap::mapping
   PRIVATE opencv_imgcodecs opencv_imgproc)
+semap_subsystem(network
+  PUBLIC semap::io opencv_dnn
+  PRIVATE opencv_imgcodecs)
+# The presets (data/presets/*.ini) and class lists (data/labels/*.txt) are
+# compiled in (network/bundled.hpp); editing one re-runs CMake.
+file(GLOB SEMAP_BUNDLED_PRESETS ${PROJECT_SOURCE_DIR}/data/presets/*.ini)
+file(GLOB SEMAP_BUNDLED_LABELS ${PROJECT_SOURCE_DIR}/data/labels/*.txt)
+set(SEMAP_BUNDLED_ENTRIES "")
+foreach(kind_file IN LISTS SEMAP_BUNDLED_PRESETS SEMAP_BUNDLED_LABELS)
+  get_filename_component(kind_dir ${kind_file} DIRECTORY)
+  get_filename_component(kind ${kind_dir} NAME)
+  get_filename_component(name ${kind_file} NAME_WLE)
+  file(READ ${kind_file} text)
+  string(APPEND SEMAP_BUNDLED_ENTRIES "    {\"${kind}\", \"${name}\", R\"semap_bundle(${text})semap_bundle\"},\n")
+endforeach()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SEMAP_BUNDLED_PRESETS} ${SEMAP_BUNDLED_LABELS})
+configure_file(${SEMAP_LIB_ROOT}/semap/network/bundled_data.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/bundled_data.cpp @ONLY)
+target_sources(semap_network PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/bundled_data.cpp)
 semap_subsystem(eval PUBLIC semap::io)
 semap_subsystem(synth
   PUBLIC semap::io
@@ -58,4 +77,4 @@ semap_subsystem(synth
 # Everything an application links: every subsystem.
 add_library(semap_all INTERFACE)
 add_library(semap::all ALIAS semap_all)
-target_link_libraries(semap_all INTERFACE semap::grid semap::eval semap::synth)
+target_link_libraries(semap_all INTERFACE semap::grid semap::network semap::eval semap::synth)

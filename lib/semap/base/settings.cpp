@@ -1,5 +1,6 @@
 #include "semap/base/settings.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -148,6 +149,46 @@ std::string ValueText(const Setting& setting) {
     std::string operator()(const ChoiceField& c) const { return c.get(); }
   };
   return std::visit(Visit{}, setting.field);
+}
+
+void SetFromText(const Setting& setting, const std::string& text) {
+  const std::string value = Trim(text);
+  const std::string flag = "--" + setting.flag;
+  struct Visit {
+    const std::string& value;
+    const std::string& flag;
+    void operator()(double* v) const {
+      char* end = nullptr;
+      const double number = std::strtod(value.c_str(), &end);
+      if (value.empty() || *end != '\0') throw UsageError(flag, "must be a number, not '" + value + "'");
+      *v = number;
+    }
+    void operator()(int* v) const {
+      int number = 0;
+      const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), number);
+      if (value.empty() || error != std::errc() || end != value.data() + value.size()) {
+        throw UsageError(flag, "must be an integer, not '" + value + "'");
+      }
+      *v = number;
+    }
+    void operator()(bool* v) const {
+      if (value != "true" && value != "false") throw UsageError(flag, "must be true or false, not '" + value + "'");
+      *v = value == "true";
+    }
+    void operator()(std::string* v) const { *v = value; }
+    void operator()(std::vector<std::string>* v) const {
+      v->clear();
+      size_t start = 0;
+      while (start <= value.size()) {
+        const size_t comma = std::min(value.find(',', start), value.size());
+        const std::string item = Trim(value.substr(start, comma - start));
+        if (!item.empty()) v->push_back(item);
+        start = comma + 1;
+      }
+    }
+    void operator()(const ChoiceField& c) const { c.set(value); }
+  };
+  std::visit(Visit{value, flag}, setting.field);
 }
 
 std::string SettingsIni(const SettingTable& table) {

@@ -79,6 +79,12 @@ std::string FormatReal(double value);
 /// A scalar setting's value as text (a list: its items joined by ",").
 std::string ValueText(const Setting& setting);
 
+/// Sets the field of `setting` from its text as a --config file writes it
+/// ("0.4", "12", "true"/"false", a choice's name; a list takes comma-separated
+/// items). Throws UsageError naming the flag on text that does not parse; the
+/// bounds are checked by CheckSettings.
+void SetFromText(const Setting& setting, const std::string& text);
+
 /// Every setting as --config lines, "flag = value", in table order; a list
 /// gives one line per item, an empty text none.
 std::string SettingsIni(const SettingTable& table);

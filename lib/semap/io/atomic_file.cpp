@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -70,6 +71,54 @@ void WriteFileAtomic(const std::string& path, const std::function<void(std::ostr
 
 void WriteTextAtomic(const std::string& path, const std::string& text) {
   WriteFileAtomic(path, [&](std::ostream& out) { out << text; });
+}
+
+namespace {
+
+std::string FileMarkerPath(const std::string& path) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / ("." + p.filename().string() + ".semap-output")).string();
+}
+
+std::string FileMarkerText(const std::string& command, const std::string& text) {
+  const uint32_t crc = static_cast<uint32_t>(
+      crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(text.data()), static_cast<uInt>(text.size())));
+  std::ostringstream marker;
+  marker << "semap-output-file " << kOutputMarkerVersion << "\ncommand " << command << "\nsize " << text.size()
+         << "\ncrc32 " << crc << "\n";
+  return marker.str();
+}
+
+}  // namespace
+
+std::string WhyNotReplaceableFile(const std::string& path, const std::string& command) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::symlink_status(path, ec);
+  if (!fs::exists(status)) return "";
+  if (!fs::is_regular_file(status)) return path + " exists and is not a regular file";
+  const std::string mine = path + " exists and semap " + command + " did not write it";
+  std::ifstream marker_in(FileMarkerPath(path), std::ios::binary);
+  if (!marker_in) return mine;
+  std::stringstream marker;
+  marker << marker_in.rdbuf();
+  // The file must still hold exactly what the marker describes (at most 1 GB read).
+  if (fs::file_size(path, ec) > (1u << 30) || ec) return mine;
+  std::ifstream file_in(path, std::ios::binary);
+  std::stringstream contents;
+  contents << file_in.rdbuf();
+  if (!file_in.good() && !file_in.eof()) return mine;
+  if (marker.str() != FileMarkerText(command, contents.str())) return path + " was changed since semap " + command + " wrote it";
+  return "";
+}
+
+void WriteOwnedFile(const std::string& path, const std::string& command, const std::string& text,
+                    const std::string& flag) {
+  if (const std::string why = WhyNotReplaceableFile(path, command); !why.empty()) {
+    throw UsageError(flag, why + "; semap replaces only its own outputs: remove it or choose another file");
+  }
+  WriteTextAtomic(path, text);
+  WriteTextAtomic(FileMarkerPath(path), FileMarkerText(command, text));
 }
 
 void WriteViaTempFile(const std::string& path,

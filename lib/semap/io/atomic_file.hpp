@@ -24,6 +24,19 @@ void WriteTextAtomic(const std::string& path, const std::string& text);
 /// `write(tmp_path)` must create the file; it is then renamed to `path`.
 void WriteViaTempFile(const std::string& path, const std::function<void(const std::string&)>& write);
 
+/// A single output file (semap classify's labels.csv): written atomically,
+/// with a hidden marker beside it (".<name>.semap-output") that names the
+/// command and the size and CRC-32 of what was written. semap replaces such a
+/// file only while the marker vouches for it: same command, file unchanged.
+/// Why `path` may not be replaced by `command` ("" = it may: it does not
+/// exist, or its marker vouches for it).
+std::string WhyNotReplaceableFile(const std::string& path, const std::string& command);
+
+/// Writes `text` to `path` and its marker. Throws UsageError(flag) when
+/// WhyNotReplaceableFile says no, Error on a failed write.
+void WriteOwnedFile(const std::string& path, const std::string& command, const std::string& text,
+                    const std::string& flag = "--out");
+
 /// The marker file of a semap output directory and its format version.
 inline constexpr const char* kOutputMarker = ".semap-output";
 inline constexpr int kOutputMarkerVersion = 1;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <ostream>
 
 #include "semap/base/error.hpp"
 #include "semap/base/text.hpp"
@@ -22,6 +24,23 @@ float Score(const std::string& path, const CsvRecord& record, size_t column, con
 }
 
 }  // namespace
+
+void WriteDetectionsCsv(std::ostream& out, const std::vector<DetectionRow>& rows) {
+  out << "timestamp,label,score,x_min,y_min,x_max,y_max\n";
+  char text[160];
+  for (const DetectionRow& row : rows) {
+    const BoxDetection& d = row.detection;
+    std::snprintf(text, sizeof text, "%.6f,", row.timestamp);
+    out << text << CsvField(d.label);
+    std::snprintf(text, sizeof text, ",%.4f,%.1f,%.1f,%.1f,%.1f", d.score, d.x_min, d.y_min, d.x_max, d.y_max);
+    out << text;
+    for (const ScoredLabel& alternative : d.alternatives) {
+      std::snprintf(text, sizeof text, ",%.4f", alternative.score);
+      out << ',' << CsvField(alternative.label) << text;
+    }
+    out << '\n';
+  }
+}
 
 std::vector<DetectionRow> ReadDetections(const std::string& path, const Intrinsics& intrinsics) {
   std::ifstream in = OpenText(path, "detections file");

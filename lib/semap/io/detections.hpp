@@ -4,6 +4,7 @@
 // top-k alternatives). Rows are grouped per frame by nearest timestamp.
 #pragma once
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,11 @@ struct DetectionRow {
 /// x_min >= x_max or y_min >= y_max, or a box outside [0, width] x [0, height]
 /// of `intrinsics`. An empty file (header only) gives no rows.
 std::vector<DetectionRow> ReadDetections(const std::string& path, const Intrinsics& intrinsics);
+
+/// Writes `rows` as detections.csv (header, then one row per box with its
+/// alternatives; pixels with 1 decimal, scores with 4); ReadDetections
+/// reads it back.
+void WriteDetectionsCsv(std::ostream& out, const std::vector<DetectionRow>& rows);
 
 /// Detections of each frame: result[i] holds the rows whose timestamp is
 /// nearest to frame_timestamps[i] (sorted ascending) within `max_dt_s`.

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <ostream>
 #include <numeric>
 #include <set>
 #include <unordered_map>
@@ -34,6 +36,22 @@ float Probability(const std::string& path, const CsvRecord& record, size_t colum
 }
 
 }  // namespace
+
+void WriteLabelsCsv(std::ostream& out, const LabelTable& table) {
+  out << "timestamp";
+  for (const std::string& name : table.names) out << ',' << CsvField(name);
+  out << '\n';
+  char text[32];
+  for (Eigen::Index r = 0; r < table.probabilities.rows(); ++r) {
+    std::snprintf(text, sizeof text, "%.6f", table.timestamps[static_cast<size_t>(r)]);
+    out << text;
+    for (Eigen::Index c = 0; c < table.probabilities.cols(); ++c) {
+      std::snprintf(text, sizeof text, ",%.6g", table.probabilities(r, c));
+      out << text;
+    }
+    out << '\n';
+  }
+}
 
 LabelTable ReadLabelsCsv(const std::string& path) {
   std::ifstream in = OpenText(path, "labels file");

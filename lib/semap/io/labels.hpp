@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,10 @@ struct LabelTable {
 /// that is not a number, NaN, negative or above 1, a repeated timestamp, or
 /// a file without rows.
 LabelTable ReadLabelsCsv(const std::string& path);
+
+/// Writes `table` as labels.csv (timestamps with 6 decimals, probabilities
+/// with 6 significant digits); ReadLabelsCsv reads it back.
+void WriteLabelsCsv(std::ostream& out, const LabelTable& table);
 
 /// Reorders `table` to one row per frame time: the row nearest in time
 /// within max_dt. Throws InputError naming `path` when a frame has no row, or

@@ -1,0 +1,67 @@
+#include "semap/network/class_names.hpp"
+
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "semap/base/error.hpp"
+#include "semap/base/text.hpp"
+#include "semap/network/bundled.hpp"
+
+namespace semap {
+
+namespace {
+
+std::string Trim(const std::string& text) {
+  const auto first = text.find_first_not_of(" \t\r");
+  if (first == std::string::npos) return "";
+  return text.substr(first, text.find_last_not_of(" \t\r") - first + 1);
+}
+
+}  // namespace
+
+std::vector<std::string> ReadNetworkClasses(const std::string& path) {
+  const std::string* bundled = FindBundled(BundledKind::kClassList, path);
+  if (bundled && !std::filesystem::exists(path)) {
+    std::istringstream in(*bundled);
+    return ParseNetworkClasses(in, "class list " + path);
+  }
+  std::ifstream in = OpenText(path, "classes file");
+  return ParseNetworkClasses(in, path);
+}
+
+std::vector<std::string> ParseNetworkClasses(std::istream& in, const std::string& path) {
+  std::vector<std::string> lines;
+  std::string line;
+  int blank_line = 0;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const std::string name = Trim(line);
+    if (name.empty()) {
+      if (!blank_line) blank_line = n;
+      continue;
+    }
+    if (blank_line) throw InputError(path, blank_line, "blank line in the class list (one class per line)");
+    lines.push_back(name);
+  }
+  if (in.bad()) throw InputError(path, "read failed");
+  if (lines.empty()) throw InputError(path, "has no classes (one class per line)");
+  return lines;
+}
+
+std::vector<std::string> ClassNames(const std::vector<std::string>& classes) {
+  std::vector<std::string> names;
+  names.reserve(classes.size());
+  std::map<std::string, int> count;
+  for (size_t i = 0; i < classes.size(); ++i) {
+    std::string name = Trim(classes[i].substr(0, classes[i].find(',')));
+    if (name.empty()) name = "class " + std::to_string(i);
+    ++count[name];
+    names.push_back(name);
+  }
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (count[names[i]] > 1) names[i] += " " + std::to_string(i);
+  }
+  return names;
+}
+
+}  // namespace semap
