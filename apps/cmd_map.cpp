@@ -4,8 +4,12 @@
 #include <iostream>
 #include <optional>
 
+#include <opencv2/core.hpp>
+
 #include "cli.hpp"
+#include "network_options.hpp"
 #include "semap/base/error.hpp"
+#include "semap/network/sequence_inference.hpp"
 #include "semap/mapping/map_output.hpp"
 #include "semap/mapping/mapping_settings.hpp"
 #include "semap/registration/registration_settings.hpp"
@@ -23,7 +27,11 @@ constexpr const char* kExamples =
     "  semap map data/sample --out out/posts --method posts --poses groundtruth --beams 3\n"
     "  semap map rgbd_dataset_freiburg1_desk --camera fr1 --poses groundtruth --out out/desk\n"
     "  semap map seq --out out/seq --top-n 10 --drop \"web site\" --th1 0.5 --th2 0.3 --crop obb\n"
-    "  semap map seq --out out/seq2 --config out/seq/config.ini --crop-when always\n";
+    "  semap map seq --out out/seq2 --config out/seq/config.ini --crop-when always\n"
+    "  semap map seq --out out/cls --classifier squeezenet.caffemodel --classifier-config deploy.prototxt \\\n"
+    "      --classifier-preset squeezenet1.0 --drop-file irrelevant.txt\n"
+    "  semap map seq --out out/det --detector yolo-fastest-1.1-xl.weights --detector-config yolo-fastest-1.1-xl.cfg \\\n"
+    "      --detector-preset yolo-fastest-1.1-xl\n";
 
 /// Camera: --camera preset, else camera.yaml; single flags override fields.
 /// Sets the options' intrinsics and their source when any flag is given.
@@ -64,6 +72,53 @@ void CameraFromFlags(const po::variables_map& vm, const std::string& sequence_di
   options.intrinsics_source = given.empty() ? source : source + " with " + given;
 }
 
+enum class NetworkChoice { kNone, kClassifier, kDetector };
+
+/// Which network runs inline (--classifier or --detector) and the method it
+/// feeds: --detector selects posts unless --method says otherwise. Throws
+/// UsageError for both networks, a network with a file of its output
+/// (--labels, --detections), or a method that reads the other network's output.
+NetworkChoice ChooseNetwork(const po::variables_map& vm, const ClassifierConfig& classifier,
+                            const DetectorConfig& detector, MapConfig& config) {
+  const bool classify = !classifier.files.model.empty(), detect = !detector.files.model.empty();
+  if (classify && detect) {
+    throw UsageError("--detector", "give one network: --classifier (hysteresis) or --detector (posts)");
+  }
+  if (!classify && !detect) return NetworkChoice::kNone;
+  const std::string flag = classify ? "--classifier" : "--detector";
+  if (classify && vm.count("labels")) throw UsageError("--labels", "cannot be given with --classifier, which makes them");
+  if (detect && vm.count("detections")) {
+    throw UsageError("--detections", "cannot be given with --detector, which makes them");
+  }
+  if (detect && vm["method"].defaulted()) config.method = "posts";
+  const LabelSource needs = FindLabelingMethod(config.method).source;
+  if (classify && needs != LabelSource::kClassifier) {
+    throw UsageError(flag, "feeds label probabilities, but --method " + config.method + " reads detector boxes");
+  }
+  if (detect && needs != LabelSource::kDetector) {
+    throw UsageError(flag, "feeds detector boxes, but --method " + config.method + " reads label probabilities");
+  }
+  if (classify) {
+    RequireClasses(classifier.classes, "classifier-");
+    Validate(classifier, "classifier-");
+  } else {
+    RequireClasses(detector.classes, "detector-");
+    Validate(detector, "detector-");
+  }
+  return classify ? NetworkChoice::kClassifier : NetworkChoice::kDetector;
+}
+
+/// summary.json's "network" block.
+nlohmann::json NetworkJson(const std::string& kind, const NetworkFiles& files, const po::variable_value& preset,
+                           const InferenceTimes& time) {
+  return {{"kind", kind},
+          {"model", files.model},
+          {"config", files.config},
+          {"preset", preset.empty() ? "" : preset.as<std::string>()},
+          {"network_ms", time.network_ms},
+          {"total_ms", time.total_ms}};
+}
+
 }  // namespace
 
 int RunMap(int argc, char** argv) {
@@ -99,13 +154,20 @@ int RunMap(int argc, char** argv) {
   AddSettings(icp_options, registration);
   po::options_description posts_options("Posts (--method posts)");
   AddSettings(posts_options, posts);
-  options.add(icp_options).add(posts_options);
+  ClassifierConfig classifier;
+  DetectorConfig detector;
+  po::options_description classifier_options("Classifier run inline (hysteresis; instead of --labels)");
+  const SettingTable classifier_settings = AddClassifierOptions(classifier_options, classifier, "classifier-", argc, argv);
+  po::options_description detector_options("Detector run inline (posts; instead of --detections)");
+  const SettingTable detector_settings = AddDetectorOptions(detector_options, detector, "detector-", argc, argv);
+  options.add(icp_options).add(posts_options).add(classifier_options).add(detector_options);
   po::positional_options_description positional;
   positional.add("sequence", 1);
   po::variables_map vm;
   const Command command{"map", "semap map SEQ_DIR --out DIR [options]", kExamples};
   if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
 
+  const NetworkChoice network = ChooseNetwork(vm, classifier, detector, config);
   Validate(config);
   if (poses.source == "icp") Validate(poses.registration);
   if (inputs.labels_path.empty()) inputs.labels_path = (fs::path(sequence_dir) / "labels.csv").string();
@@ -118,21 +180,55 @@ int RunMap(int argc, char** argv) {
   if (sequence.intrinsics_defaulted && !vm["quiet"].as<bool>()) {
     PrintNote("intrinsics from " + sequence.intrinsics_source + ": " + Describe(sequence.intrinsics));
   }
-  RequireLabelInput(FindLabelingMethod(config.method).source, inputs);
+  // An inline network is loaded before anything is written.
+  cv::setNumThreads(config.threads);
+  std::optional<Classifier> classifier_net;
+  std::optional<Detector> detector_net;
+  if (network == NetworkChoice::kClassifier) classifier_net.emplace(classifier);
+  if (network == NetworkChoice::kDetector) {
+    detector_net.emplace(detector);
+    inputs.detect = [&](const cv::Mat& color) { return detector_net->Detect(color); };
+  }
+  if (network == NetworkChoice::kNone) RequireLabelInput(FindLabelingMethod(config.method).source, inputs);
 
   OutputRules rules{"map", "--out", {sequence_dir}, {inputs.labels_path, inputs.detections_path}};
+  for (const std::string& file : {config.preselect.keep_file, config.preselect.drop_file, classifier.files.model,
+                                  classifier.files.config, detector.files.model, detector.files.config}) {
+    if (!file.empty()) rules.read.push_back(file);
+  }
   for (const std::string& file : {poses.source, poses.init_poses}) {
     if (fs::exists(file)) rules.read.push_back(file);
   }
   if (vm.count("config")) rules.read.push_back(vm["config"].as<std::string>());
   OutputDir out(out_dir, rules);
   const bool quiet = vm["quiet"].as<bool>();
+  // The classifier runs first: preselection (Sec. III-B) needs every frame's labels.
+  nlohmann::json network_json;
+  if (classifier_net) {
+    Progress classify_progress("classified", static_cast<int>(sequence.frames.size()), quiet);
+    const ClassifiedSequence classified =
+        ClassifySequence(sequence, *classifier_net, [&](int done, int) { classify_progress.Update(done); });
+    classify_progress.Finish();
+    inputs.labels_path = out.Path("labels.csv");
+    WriteFileAtomic(inputs.labels_path, [&](std::ostream& o) { WriteLabelsCsv(o, classified.table); });
+    network_json = NetworkJson("classifier", classifier.files, vm["classifier-preset"], classified.time);
+    network_json["softmax_applied"] = classified.softmax_applied;
+  }
   Progress progress("frames", static_cast<int>(sequence.frames.size()), quiet);
   const MapRun run = MapSequence(sequence, inputs, poses, config, [&](int done, int) { progress.Update(done); });
   progress.Finish();
+  if (detector_net) {
+    network_json = NetworkJson("detector", detector.files, vm["detector-preset"],
+                               {0, run.result.time.network_ms, run.result.total_ms});
+    network_json["output"] = ToString(detector_net->output());
+    network_json["boxes"] = run.result.detections.size();
+  }
 
-  const std::string config_text = ConfigText(vm, settings);
-  WriteMapOutputs(out, run, config, poses, config_text);
+  SettingTable all_settings = settings;
+  if (classifier_net) Append(all_settings, classifier_settings);
+  if (detector_net) Append(all_settings, detector_settings);
+  const std::string config_text = ConfigText(vm, all_settings);
+  WriteMapOutputs(out, run, config, poses, config_text, network_json);
   WriteTextAtomic(out.Path("config.ini"), config_text);
   ThrowIfInterrupted();
   out.Commit();
@@ -148,6 +244,12 @@ int RunMap(int argc, char** argv) {
               << result.frames_skipped_failed << " skipped)";
   }
   std::cout << "; " << names.size() << " labels, " << run.mapper.map().size() << " voxels\n";
+  if (!network_json.is_null()) {
+    const double network_ms = network_json["network_ms"].get<double>();
+    std::printf("  %s %s: %.1f ms/frame in the network (%s)\n", network_json["kind"].get<std::string>().c_str(),
+                config.method == "posts" ? "inline" : "first pass", network_ms / std::max(1, result.frames_total),
+                classifier_net ? "labels.csv written to the output" : "detections.csv written to the output");
+  }
   if (const std::string figures = labeling.Describe(); !figures.empty()) std::cout << "  " << figures << "\n";
   for (size_t l = 0; l < names.size(); ++l) {
     std::cout << "  " << names[l] << ": " << labeling.label_clouds().PointCount(static_cast<int>(l)) << " points\n";

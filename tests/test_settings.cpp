@@ -111,6 +111,8 @@ std::map<std::string, std::string> NonDefaultMapValues(const std::string& seq) {
           {"top-n", "2"},
           {"keep", "a,b"},
           {"drop", "c"},
+          {"keep-file", seq + "/keep.txt"},
+          {"drop-file", seq + "/drop.txt"},
           {"th1", "0.5"},
           {"th2", "0.3"},
           {"crop", "obb"},
@@ -186,6 +188,8 @@ TEST(Settings, EverySettingSurvivesSummaryAndConfigRoundTrip) {
   test::TempDir dir("settings_round_trip");
   const std::string seq = dir / "seq", out = dir / "a", again = dir / "b";
   WriteTinyPostsSequence(seq);
+  test::WriteText(seq + "/keep.txt", "a\n");
+  test::WriteText(seq + "/drop.txt", "c\n");
   MapConfig config;
   PoseConfig poses;
   const SettingTable table = MapSettings(config, poses);

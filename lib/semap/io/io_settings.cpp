@@ -15,6 +15,8 @@ SettingTable Settings(PreselectConfig& c) {
       Integer("top-n", &c.top_n, "", "keep the N labels with the largest summed probability (Sec. III-B)", ">= 1"),
       List("keep", &c.keep, "labels always kept (repeat or comma-separate)"),
       List("drop", &c.drop, "labels removed by hand (repeat or comma-separate)"),
+      Text("keep-file", &c.keep_file, "FILE", "labels always kept, one per line ('#' comments)"),
+      Text("drop-file", &c.drop_file, "FILE", "labels removed by hand, one per line (drops win over keeps)"),
   };
 }
 

@@ -179,6 +179,22 @@ Preselection Preselect(const LabelTable& table, const PreselectConfig& config) {
   for (int i = 0; i < std::min<int>(config.top_n, static_cast<int>(n)); ++i) selected[order[i]] = 1;
   for (const auto& name : config.keep) selected[lookup(name, "--keep")] = 1;
   for (const auto& name : config.drop) selected[lookup(name, "--drop")] = 0;
+  // The hand-made lists of the paper's "remove irrelevant labels" step, as files.
+  for (const auto& [path, keep] : {std::pair{config.keep_file, 1}, std::pair{config.drop_file, 0}}) {
+    if (path.empty()) continue;
+    std::ifstream in = OpenText(path, keep ? "keep file" : "drop file");
+    std::string line;
+    for (int line_no = 1; std::getline(in, line); ++line_no) {
+      const auto first = line.find_first_not_of(" \t\r");
+      if (first == std::string::npos || line[first] == '#') continue;
+      const std::string name = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+      const auto it = column.find(name);
+      if (it == column.end()) throw InputError(path, line_no, "'" + Excerpt(name) + "' is not a label of labels.csv");
+      selected[it->second] = static_cast<char>(keep);
+    }
+  }
+  // Drops win: a label dropped by flag stays dropped when a keep file names it.
+  for (const auto& name : config.drop) selected[lookup(name, "--drop")] = 0;
 
   Preselection result;
   for (int c : order) {

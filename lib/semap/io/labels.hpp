@@ -39,6 +39,8 @@ struct PreselectConfig {
   int top_n = 15;                  ///< labels with the largest summed probability kept
   std::vector<std::string> keep;   ///< labels always kept (added to the top N)
   std::vector<std::string> drop;   ///< labels removed by hand (paper Sec. III-B)
+  std::string keep_file;           ///< more labels to keep: one per line, '#' comments ("" = none)
+  std::string drop_file;           ///< more labels to drop, the same way (drops win over keeps)
 };
 
 /// Throws UsageError naming the flag (top_n < 1).
@@ -57,7 +59,8 @@ struct Preselection {
   Eigen::MatrixXf normalized;         ///< rows x kept labels; each row sums to 1 (or is 0)
 };
 
-/// Throws UsageError("--keep"/"--drop") for a name that is not a label.
+/// Throws UsageError("--keep"/"--drop") for a name that is not a label, and
+/// InputError(file, line) for a line of keep_file/drop_file that is not one.
 Preselection Preselect(const LabelTable& table, const PreselectConfig& config);
 
 /// A safe, readable file name (without extension) for a label: ASCII

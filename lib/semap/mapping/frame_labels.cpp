@@ -20,7 +20,7 @@ void RequireLabelInput(LabelSource source, const MapInputs& inputs) {
   if (source == LabelSource::kClassifier && !std::filesystem::exists(inputs.labels_path)) {
     throw InputError(inputs.labels_path, "missing (labels.csv, or give --labels FILE)");
   }
-  if (source == LabelSource::kDetector && !std::filesystem::exists(inputs.detections_path)) {
+  if (source == LabelSource::kDetector && !inputs.detect && !std::filesystem::exists(inputs.detections_path)) {
     throw InputError(inputs.detections_path, "missing (detections.csv, or give --detections FILE)");
   }
 }
@@ -39,6 +39,8 @@ SequenceLabels ReadSequenceLabels(LabelSource source, const MapInputs& inputs, c
     labels.ranking = std::move(selection.ranking);
     labels.selected = std::move(selection.names);
     labels.probabilities = std::move(selection.normalized);
+  } else if (inputs.detect) {
+    labels.boxes.resize(sequence.frames.size());
   } else {
     labels.boxes = GroupDetectionsByFrame(ReadDetections(inputs.detections_path, sequence.intrinsics),
                                           frame_times, max_dt_s, &labels.unmatched_rows);

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -20,10 +22,14 @@ enum class LabelSource {
   kDetector,    ///< per-frame boxes with a label and score (detections.csv)
 };
 
-/// The input files of a run.
+/// A detector run inline: the boxes of a frame's 8-bit BGR color image.
+using DetectFunction = std::function<std::vector<BoxDetection>(const cv::Mat& color)>;
+
+/// The network outputs of a run: files, or a detector run on each frame.
 struct MapInputs {
   std::string labels_path;      ///< classifier: labels.csv
-  std::string detections_path;  ///< detector: detections.csv
+  std::string detections_path;  ///< detector: detections.csv (unless `detect` is set)
+  DetectFunction detect;        ///< detector inline (semap map --detector); empty: read detections.csv
 };
 
 /// One frame's network output: the renormalized probabilities of the selected
@@ -47,11 +53,13 @@ struct SequenceLabels {
   FrameLabels Of(size_t frame) const;
 };
 
-/// Throws InputError naming the file when the method's input is missing.
+/// Throws InputError naming the file when the method's input is missing
+/// (an inline detector needs no file).
 void RequireLabelInput(LabelSource source, const MapInputs& inputs);
 
 /// Reads and matches the input `source` names to the frames of `sequence`
-/// (within max_dt_s); classifier labels are preselected by `preselect`.
+/// (within max_dt_s); classifier labels are preselected by `preselect`. With
+/// an inline detector, every frame starts without boxes (the pipeline fills them).
 SequenceLabels ReadSequenceLabels(LabelSource source, const MapInputs& inputs, const Sequence& sequence,
                                   const PreselectConfig& preselect, double max_dt_s);
 

@@ -19,7 +19,7 @@ nlohmann::json Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
 }  // namespace
 
 void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& config, const PoseConfig& poses,
-                     const std::string& config_text) {
+                     const std::string& config_text, const nlohmann::json& network) {
   const auto start = std::chrono::steady_clock::now();
   const MapResult& result = run.result;
   const VoxelMap& map = run.mapper.map();
@@ -67,6 +67,9 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
   WriteTumTrajectory(out.Path("poses.txt"), result.poses);
   method.WriteFiles(out);
   if (!result.registration.empty()) WriteRegistrationCsv(out.Path("registration.csv"), result.registration);
+  if (result.detected_inline) {
+    WriteFileAtomic(out.Path("detections.csv"), [&](std::ostream& o) { WriteDetectionsCsv(o, result.detections); });
+  }
 
   const double write_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -92,8 +95,10 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
   summary["time_ms"] = {{"wait_for_decode_and_registration", t.wait_ms}, {"register", t.register_ms},
                         {"cloud", t.cloud_ms},           {"integrate", t.integrate_ms},
                         {"labels", t.labels_ms},         {"finish", t.finish_ms},
+                        {"network_inline", t.network_ms},
                         {"mapping_total", result.total_ms}, {"write_outputs", write_ms}};
   summary["frames_per_s"] = result.total_ms > 0 ? 1000.0 * result.frames_integrated / result.total_ms : 0.0;
+  if (!network.is_null()) summary["network"] = network;
   summary["config"] = MapSettingsJson(config, poses);  // every setting, keyed by flag
   summary["config"]["config_ini"] = config_text;
   WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");

@@ -5,6 +5,7 @@
 // is written atomically into an OutputDir.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "semap/io/atomic_file.hpp"
@@ -13,8 +14,11 @@
 namespace semap {
 
 /// Writes everything but the configuration file. `config_text` is the
-/// configuration as written to config.ini, embedded in summary.json.
+/// configuration as written to config.ini, embedded in summary.json;
+/// `network` (when not null) describes a network run inline and becomes
+/// summary.json's "network" block. An inline detector's boxes are written
+/// as detections.csv.
 void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& config, const PoseConfig& poses,
-                     const std::string& config_text);
+                     const std::string& config_text, const nlohmann::json& network = nullptr);
 
 }  // namespace semap

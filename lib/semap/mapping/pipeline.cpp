@@ -38,6 +38,7 @@ class Stopwatch {
 StageTimes& StageTimes::operator+=(const StageTimes& o) {
   wait_ms += o.wait_ms;
   register_ms += o.register_ms;
+  network_ms += o.network_ms;
   cloud_ms += o.cloud_ms;
   integrate_ms += o.integrate_ms;
   labels_ms += o.labels_ms;
@@ -160,10 +161,17 @@ std::vector<FramePlan> PlanFrames(const Sequence& sequence, const PoseConfig& po
   return plan;
 }
 
+/// A decoded frame, with the boxes of an inline detector.
+struct DecodedFrame {
+  RgbdImage image;
+  std::vector<BoxDetection> boxes;
+  double network_ms = 0;
+};
+
 /// A decoded frame with its resolved pose.
 struct PosedFrame {
   size_t index = 0;
-  RgbdImage image;
+  DecodedFrame decoded;
   Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
   std::optional<FrameRegistration> registration;  ///< when registered with ICP
   bool integrate = true;  ///< false: registration failed and failed frames are skipped
@@ -189,24 +197,35 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
   const std::vector<FramePlan> plan = PlanFrames(sequence, poses, config.max_dt_s, result.frames_without_pose);
   Mapper mapper(sequence.intrinsics, config, method.make({sequence.intrinsics, config, labels}));
 
-  // Decoding and ICP registration run ahead in their own stages (threads),
-  // overlapping the integration of earlier frames; each stage keeps frame
-  // order, so results do not depend on the threads.
+  // Decoding, an inline detector and ICP registration run ahead in their own
+  // stages (threads), overlapping the integration of earlier frames; each
+  // stage keeps frame order, so results do not depend on the threads.
   const int total = static_cast<int>(plan.size());
   AsyncStage<RgbdImage> decode([&, n = 0]() mutable -> std::optional<RgbdImage> {
     if (n == total) return std::nullopt;
     return LoadRgbd(sequence.frames[plan[n++].index], sequence.intrinsics);
   });
+  AsyncStage<DecodedFrame> detect([&]() -> std::optional<DecodedFrame> {
+    std::optional<RgbdImage> image = decode.Next();
+    if (!image) return std::nullopt;
+    DecodedFrame frame{std::move(*image), {}, 0.0};
+    if (inputs.detect) {
+      const auto start = Clock::now();
+      frame.boxes = inputs.detect(frame.image.color);
+      frame.network_ms = MsSince(start);
+    }
+    return frame;
+  });
   std::optional<Tracker> tracker;
   if (poses.source == "icp") tracker.emplace(sequence.intrinsics, poses.registration);
   AsyncStage<PosedFrame> localize([&, n = 0]() mutable -> std::optional<PosedFrame> {
-    std::optional<RgbdImage> image = decode.Next();
-    if (!image) return std::nullopt;
+    std::optional<DecodedFrame> decoded = detect.Next();
+    if (!decoded) return std::nullopt;
     const FramePlan& planned = plan[n++];
-    PosedFrame frame{planned.index, std::move(*image)};
+    PosedFrame frame{planned.index, std::move(*decoded)};
+    const RgbdImage& image = frame.decoded.image;
     if (tracker) {
-      frame.registration = tracker->Track(frame.image.timestamp, frame.image.depth, planned.prior_T_W_C,
-                                          frame.image.color);
+      frame.registration = tracker->Track(image.timestamp, image.depth, planned.prior_T_W_C, image.color);
       frame.T_W_C = frame.registration->T_W_C;
       // A failed registration keeps the motion prior; by default such a
       // frame is not integrated, so that it cannot smear the labels.
@@ -217,20 +236,28 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
     return frame;
   });
 
+  result.detected_inline = static_cast<bool>(inputs.detect);
   for (int n = 0; n < total; ++n) {
     const auto wait_start = Clock::now();
     std::optional<PosedFrame> frame = localize.Next();
     result.time.wait_ms += MsSince(wait_start);
     if (!frame) throw Error("internal: pipeline stopped early");
+    const RgbdImage& image = frame->decoded.image;
     if (frame->registration) {
       result.registration.push_back(*frame->registration);
       result.frames_failed_registration += frame->registration->fallback;
       result.time.register_ms += frame->registration->elapsed_ms;
     }
+    if (inputs.detect) {
+      result.time.network_ms += frame->decoded.network_ms;
+      for (const BoxDetection& box : frame->decoded.boxes) result.detections.push_back({image.timestamp, 0, box});
+    }
     if (frame->integrate) {
-      result.time += mapper.ProcessFrame(frame->image, frame->T_W_C, labels.Of(frame->index)).time;
+      const FrameLabels frame_labels =
+          inputs.detect ? FrameLabels{{}, &frame->decoded.boxes} : labels.Of(frame->index);
+      result.time += mapper.ProcessFrame(image, frame->T_W_C, frame_labels).time;
       ++result.frames_integrated;
-      result.poses.push_back({frame->image.timestamp, frame->T_W_C});
+      result.poses.push_back({image.timestamp, frame->T_W_C});
     } else {
       ++result.frames_skipped_failed;
     }

@@ -54,6 +54,7 @@ struct StageTimes {
   double integrate_ms = 0;  ///< voxel map insertion
   double labels_ms = 0;     ///< the labeling method's frame update
   double finish_ms = 0;     ///< the labeling method's finish (posts: influence labeling)
+  double network_ms = 0;    ///< an inline detector (in its own stage, overlapping the others)
   StageTimes& operator+=(const StageTimes& o);
 };
 
@@ -99,6 +100,8 @@ struct MapResult {
   int frames_failed_registration = 0;      ///< icp: fell back to the prior
   int frames_skipped_failed = 0;           ///< icp: failed and not integrated
   int unmatched_color = 0;                 ///< color images without depth
+  std::vector<DetectionRow> detections;    ///< an inline detector's boxes (for detections.csv)
+  bool detected_inline = false;            ///< the detector ran in this run
   StageTimes time;                         ///< summed over the frames
   double total_ms = 0.0;                   ///< the whole run
 };

@@ -77,14 +77,14 @@ std::array<double, 3> ParseMean(const std::string& text, const std::string& flag
     const size_t comma = std::min(t.find(',', start), t.size());
     double v = 0;
     if (!ParseDouble(Trim(t.substr(start, comma - start)), &v)) {
-      throw UsageError(flag, "must be three numbers b,g,r (or one for all), not '" + text + "'");
+      throw UsageError(flag, "must be three numbers (or one for all three), not '" + text + "'");
     }
     values.push_back(v);
     start = comma + 1;
   }
   if (values.size() == 1) return {values[0], values[0], values[0]};
   if (values.size() != 3) {
-    throw UsageError(flag, "must be three numbers b,g,r (or one for all), not " + std::to_string(values.size()) +
+    throw UsageError(flag, "must be three numbers (or one for all three), not " + std::to_string(values.size()) +
                                " ('" + text + "')");
   }
   return {values[0], values[1], values[2]};
@@ -98,7 +98,7 @@ SettingTable Settings(Preprocess& p, const std::string& prefix) {
                    [&p, mean_flag](const std::string& text) { p.mean = ParseMean(text, mean_flag); }};
   return {
       Choice(prefix + "size", size, "network input WxH [px]"),
-      Choice(prefix + "mean", mean, "per-channel mean b,g,r subtracted after the resize"),
+      Choice(prefix + "mean", mean, "per-channel mean subtracted after the resize, in the network's channel order (after --swap-rb)"),
       Real(prefix + "scale", &p.scale, "", "factor applied after the mean (1/255 = 0.00392156862745098)"),
       Switch(prefix + "swap-rb", &p.swap_rb, "swap red and blue (the network takes RGB)"),
       Switch(prefix + "crop", &p.crop, "resize keeping the aspect ratio and crop the centre"),

@@ -17,7 +17,7 @@ struct Preprocess {
   int width = 224;                     ///< network input width [px]
   int height = 224;                    ///< network input height [px]
   double scale = 1.0;                  ///< multiplies each value after the mean is subtracted
-  std::array<double, 3> mean{0, 0, 0}; ///< subtracted per channel, in the image's order (before the swap)
+  std::array<double, 3> mean{0, 0, 0}; ///< subtracted per channel of the blob (after swap_rb, as blobFromImage)
   bool swap_rb = false;                ///< BGR image to an RGB blob
   bool crop = false;                   ///< resize keeping the aspect ratio, then crop the centre
 };
@@ -35,7 +35,7 @@ cv::Point2f BlobToImage(const cv::Point2f& blob_xy, const cv::Size& image_size, 
 
 /// "WxH" -> (W, H); throws UsageError(flag) unless both are positive integers.
 std::pair<int, int> ParseSize(const std::string& text, const std::string& flag);
-/// "b,g,r" (or one number for all three) -> the mean; throws UsageError(flag).
+/// "m0,m1,m2" (or one number for all three) -> the mean; throws UsageError(flag).
 std::array<double, 3> ParseMean(const std::string& text, const std::string& flag);
 
 /// The settings rows of `p` (size, mean, scale, swap-rb, crop), their flags
