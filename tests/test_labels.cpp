@@ -51,6 +51,38 @@ TEST(Preselect, KeepAndDropLists) {
   EXPECT_THROW(Preselect(Table(), config), UsageError);
 }
 
+// The paper's manual "remove irrelevant labels" step from files: one name per
+// line, '#' comments and blank lines skipped; drops win over keeps.
+TEST(Preselect, KeepAndDropFiles) {
+  test::TempDir dir("preselect_files");
+  const std::string keep = dir / "keep.txt", drop = dir / "drop.txt";
+  test::WriteText(keep, "# labels we care about\n\n  d  \nc\n");
+  test::WriteText(drop, "b\r\nc\n");
+  PreselectConfig config;
+  config.top_n = 2;  // b, a
+  config.keep_file = keep;
+  EXPECT_EQ(Preselect(Table(), config).names, (std::vector<std::string>{"b", "a", "c", "d"}));
+  config.drop_file = drop;
+  EXPECT_EQ(Preselect(Table(), config).names, (std::vector<std::string>{"a", "d"}));
+  // A flag's drop beats a file's keep.
+  config.drop_file.clear();
+  config.drop = {"d"};
+  EXPECT_EQ(Preselect(Table(), config).names, (std::vector<std::string>{"b", "a", "c"}));
+
+  test::WriteText(drop, "b\n# ok\nzebra\n");
+  config.drop_file = drop;
+  try {
+    Preselect(Table(), config);
+    FAIL() << "an unknown label in the drop file was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), drop);
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_NE(std::string(e.what()).find("zebra"), std::string::npos) << e.what();
+  }
+  config.drop_file = dir / "missing.txt";
+  EXPECT_THROW(Preselect(Table(), config), InputError);
+}
+
 TEST(Preselect, ZeroRowStaysZero) {
   LabelTable t = Table();
   t.probabilities.row(1).setZero();

@@ -25,6 +25,24 @@ float Score(const std::string& path, const CsvRecord& record, size_t column, con
 
 }  // namespace
 
+namespace {
+
+/// `value` rounded to `decimals` as printf rounds it (ties to even).
+float RoundTo(float value, double scale) {
+  return static_cast<float>(std::nearbyint(static_cast<double>(value) * scale) / scale);
+}
+
+}  // namespace
+
+BoxDetection RoundedAsInCsv(const BoxDetection& box) {
+  BoxDetection r = box;
+  r.score = RoundTo(box.score, 1e4);
+  r.x_min = RoundTo(box.x_min, 10), r.y_min = RoundTo(box.y_min, 10);
+  r.x_max = RoundTo(box.x_max, 10), r.y_max = RoundTo(box.y_max, 10);
+  for (ScoredLabel& alternative : r.alternatives) alternative.score = RoundTo(alternative.score, 1e4);
+  return r;
+}
+
 void WriteDetectionsCsv(std::ostream& out, const std::vector<DetectionRow>& rows) {
   out << "timestamp,label,score,x_min,y_min,x_max,y_max\n";
   char text[160];

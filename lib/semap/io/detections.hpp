@@ -45,6 +45,11 @@ std::vector<DetectionRow> ReadDetections(const std::string& path, const Intrinsi
 /// reads it back.
 void WriteDetectionsCsv(std::ostream& out, const std::vector<DetectionRow>& rows);
 
+/// `box` as WriteDetectionsCsv writes it and ReadDetections reads it back
+/// (pixels to 0.1, scores to 1e-4): a run that uses its boxes directly then
+/// gives the same result as a run from its detections.csv.
+BoxDetection RoundedAsInCsv(const BoxDetection& box);
+
 /// Detections of each frame: result[i] holds the rows whose timestamp is
 /// nearest to frame_timestamps[i] (sorted ascending) within `max_dt_s`.
 /// Rows matching no frame are counted in `unmatched` (when given).

@@ -211,7 +211,8 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
     DecodedFrame frame{std::move(*image), {}, 0.0};
     if (inputs.detect) {
       const auto start = Clock::now();
-      frame.boxes = inputs.detect(frame.image.color);
+      // Rounded as detections.csv holds them: a run from that file gives this map.
+      for (const BoxDetection& box : inputs.detect(frame.image.color)) frame.boxes.push_back(RoundedAsInCsv(box));
       frame.network_ms = MsSince(start);
     }
     return frame;
