@@ -96,3 +96,88 @@ std::string SharedDir() {
 }
 
 }  // namespace semap::test
+
+// Helpers of the network tests.
+#include <cstdint>
+#include <vector>
+
+namespace semap::test {
+
+namespace {
+
+// Protocol-buffer wire format (developers.google.com/protocol-buffers/docs/encoding),
+// enough for an ONNX ModelProto (onnx/onnx.proto field numbers in the comments).
+std::string Varint(uint64_t value) {
+  std::string bytes;
+  for (; value >= 0x80; value >>= 7) bytes += static_cast<char>((value & 0x7f) | 0x80);
+  return bytes + static_cast<char>(value);
+}
+std::string IntField(int field, int64_t value) { return Varint(static_cast<uint64_t>(field) << 3) + Varint(value); }
+std::string BytesField(int field, const std::string& bytes) {
+  return Varint((static_cast<uint64_t>(field) << 3) | 2) + Varint(bytes.size()) + bytes;
+}
+
+/// NodeProto: input 1, output 2, name 3, op_type 4, attribute 5.
+std::string Node(const std::vector<std::string>& inputs, const std::string& output, const std::string& op,
+                 const std::string& int_attribute = "", int64_t value = 0) {
+  std::string node;
+  for (const std::string& input : inputs) node += BytesField(1, input);
+  node += BytesField(2, output) + BytesField(3, output) + BytesField(4, op);
+  // AttributeProto: name 1, i 3, type 20 (INT = 2).
+  if (!int_attribute.empty()) {
+    node += BytesField(5, BytesField(1, int_attribute) + IntField(3, value) + IntField(20, 2));
+  }
+  return node;
+}
+
+/// ValueInfoProto (name 1, type 2) of a float tensor (TypeProto.tensor_type 1:
+/// elem_type 1 = FLOAT, shape 2): 1x3xHxW (H, W symbolic), or an empty shape
+/// (OpenCV requires one and infers the outputs').
+std::string FloatTensor(const std::string& name, bool image) {
+  std::string shape;  // TensorShapeProto.dim 1: dim_value 1 or dim_param 2
+  if (image) {
+    shape += BytesField(1, IntField(1, 1)) + BytesField(1, IntField(1, 3));
+    shape += BytesField(1, BytesField(2, "h")) + BytesField(1, BytesField(2, "w"));
+  }
+  const std::string tensor_type = IntField(1, 1) + BytesField(2, shape);
+  return BytesField(1, name) + BytesField(2, BytesField(1, tensor_type));
+}
+
+/// ModelProto: ir_version 1, graph 7 (node 1, name 2, input 11, output 12), opset_import 8.
+void WriteOnnx(const std::string& path, const std::vector<std::string>& nodes, const std::string& output) {
+  std::string graph;
+  for (const std::string& node : nodes) graph += BytesField(1, node);
+  graph += BytesField(2, "semap_test") + BytesField(11, FloatTensor("image", true)) +
+           BytesField(12, FloatTensor(output, false));
+  WriteText(path, IntField(1, 7) + BytesField(7, graph) + BytesField(8, IntField(2, 11)));
+}
+
+}  // namespace
+
+std::string SharedModelsDir() {
+  const fs::path dir = fs::path(SEMAP_SHARED_DIR) / "models";
+  const bool complete = fs::is_directory(dir / "squeezenet1.0") && fs::is_directory(dir / "yolo-fastest-1.1") &&
+                        fs::is_directory(dir / "testimages");
+  return complete ? fs::canonical(dir).string() : std::string();
+}
+
+void WriteChannelMeanOnnx(const std::string& path) {
+  WriteOnnx(path, {Node({"image"}, "means", "GlobalAveragePool")}, "means");
+}
+
+void WriteChannelMeanYoloOnnx(const std::string& path) {
+  WriteOnnx(path,
+            {Node({"image"}, "means", "GlobalAveragePool"), Node({"means", "means"}, "twice", "Concat", "axis", 1),
+             Node({"twice"}, "rows", "Flatten", "axis", 1)},
+            "rows");
+}
+
+std::map<std::string, std::string> FileContents(const std::string& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (entry.is_regular_file()) files[entry.path().lexically_relative(dir).string()] = ReadText(entry.path().string());
+  }
+  return files;
+}
+
+}  // namespace semap::test

@@ -35,3 +35,29 @@ int RunSemap(const std::string& args, std::string* out = nullptr, std::string* e
 std::string SharedDir();
 
 }  // namespace semap::test
+
+// Helpers of the network tests (semap classify / detect): real models when
+// ../shared has them, and two tiny real ONNX networks written here whose
+// outputs are computable by hand, so the CLI runs end to end without ../shared.
+#include <map>
+
+namespace semap::test {
+
+/// The shared models directory beside the checkout (squeezenet1.0/,
+/// yolo-fastest-1.1/, testimages/), or "" when absent.
+std::string SharedModelsDir();
+
+/// Writes an ONNX network OpenCV dnn loads: one GlobalAveragePool, input
+/// 1x3xHxW (any size), output 1x3x1x1, the mean of each blob channel. As a
+/// classifier it has 3 classes whose raw scores are the channel means.
+void WriteChannelMeanOnnx(const std::string& path);
+
+/// The channel means as one YOLO row (GlobalAveragePool, Concat with
+/// itself, Flatten): output 1x6, [m0, m1, m2, m0, m1, m2] read as
+/// [cx, cy, w, h, objectness, score of the only class].
+void WriteChannelMeanYoloOnnx(const std::string& path);
+
+/// Every regular file under `dir`: relative path -> content.
+std::map<std::string, std::string> FileContents(const std::string& dir);
+
+}  // namespace semap::test
