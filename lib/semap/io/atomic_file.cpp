@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "semap/base/error.hpp"
+#include "semap/base/text.hpp"
 
 namespace semap {
 
@@ -98,7 +99,9 @@ std::string WhyNotReplaceableFile(const std::string& path, const std::string& co
   if (!fs::exists(status)) return "";
   if (!fs::is_regular_file(status)) return path + " exists and is not a regular file";
   const std::string mine = path + " exists and semap " + command + " did not write it";
-  std::ifstream marker_in(FileMarkerPath(path), std::ios::binary);
+  const std::string marker_path = FileMarkerPath(path);
+  if (!fs::is_regular_file(marker_path, ec) || fs::file_size(marker_path, ec) > 4096 || ec) return mine;
+  std::ifstream marker_in(marker_path, std::ios::binary);
   if (!marker_in) return mine;
   std::stringstream marker;
   marker << marker_in.rdbuf();
@@ -108,8 +111,17 @@ std::string WhyNotReplaceableFile(const std::string& path, const std::string& co
   std::stringstream contents;
   contents << file_in.rdbuf();
   if (!file_in.good() && !file_in.eof()) return mine;
-  if (marker.str() != FileMarkerText(command, contents.str())) return path + " was changed since semap " + command + " wrote it";
-  return "";
+
+  const std::string expected = FileMarkerText(command, contents.str());
+  if (marker.str() == expected) return "";
+  // The marker's second line names the command that wrote the file.
+  const std::string text = marker.str();
+  const auto line = text.find("\ncommand ");
+  const std::string writer = line == std::string::npos ? "" : text.substr(line + 9, text.find('\n', line + 9) - line - 9);
+  if (writer != command) {
+    return path + " was written by semap " + (writer.empty() ? "?" : Excerpt(writer, 40)) + ", not semap " + command;
+  }
+  return path + " was changed since semap " + command + " wrote it";
 }
 
 void WriteOwnedFile(const std::string& path, const std::string& command, const std::string& text,

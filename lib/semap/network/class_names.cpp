@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "semap/base/error.hpp"
@@ -60,6 +61,12 @@ std::vector<std::string> ClassNames(const std::vector<std::string>& classes) {
   }
   for (size_t i = 0; i < names.size(); ++i) {
     if (count[names[i]] > 1) names[i] += " " + std::to_string(i);
+  }
+  // A name made so may equal another class's own name ("a", "a", "a 1"):
+  // later ones take their index again until every name differs.
+  std::set<std::string> used;
+  for (size_t i = 0; i < names.size(); ++i) {
+    while (!used.insert(names[i]).second) names[i] += " " + std::to_string(i);
   }
   return names;
 }

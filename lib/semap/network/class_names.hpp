@@ -2,7 +2,8 @@
 // order ("tench, Tinca tinca"). semap names each class by the text before
 // the first comma ("tench"); a name that occurs more than once is made
 // unique by appending its 0-based class index to every occurrence
-// ("crane 134", "crane 517"), so labels.csv headers stay one name per column.
+// ("crane 134", "crane 517"), so labels.csv headers stay one name per column;
+// should that equal another class's name, the later one takes its index again.
 #pragma once
 
 #include <iosfwd>

@@ -27,7 +27,7 @@ struct DetectorConfig {
   Preprocess preprocess{320, 320, 1.0 / 255, {0, 0, 0}, true, false};
   DetectorOutput output = DetectorOutput::kAuto;  ///< auto: from the output shape
   int class_offset = 0;                ///< network class id of the first classes line (SSD background: 1)
-  double conf = 0.25;                  ///< boxes scoring less are dropped
+  double conf = 0.25;                  ///< boxes are kept when their score is above this
   double nms = 0.45;                   ///< NMS: a box overlapping a better one by more IoU is dropped
   bool nms_per_class = false;          ///< NMS within each class only (default: across classes)
   int top_k = 3;                       ///< classes kept per box: the label and top_k - 1 alternatives
@@ -49,7 +49,7 @@ struct Candidate {
 
 /// Decodes YOLO rows (one per row of `rows`, CV_32F, 5 + classes columns)
 /// of an image of `image_size` fed as `preprocess`: keeps rows whose best
-/// class score is >= conf, with their top_k classes.
+/// class score is above conf, with their top_k classes.
 std::vector<Candidate> DecodeYoloRows(const cv::Mat& rows, const cv::Size& image_size, const Preprocess& preprocess,
                                       float conf, int top_k);
 

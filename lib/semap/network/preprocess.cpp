@@ -42,6 +42,7 @@ void Validate(const Preprocess& p, const std::string& prefix) {
 }
 
 cv::Mat MakeBlob(const std::vector<cv::Mat>& images, const Preprocess& p) {
+  if (images.empty()) throw Error("MakeBlob: no image");
   return cv::dnn::blobFromImages(images, p.scale, cv::Size(p.width, p.height),
                                  cv::Scalar(p.mean[0], p.mean[1], p.mean[2]), p.swap_rb, p.crop, CV_32F);
 }

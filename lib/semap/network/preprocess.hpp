@@ -26,7 +26,7 @@ struct Preprocess {
 void Validate(const Preprocess& preprocess, const std::string& prefix = "");
 
 /// An NCHW float blob of the images, as cv::dnn::blobFromImages(images,
-/// scale, size, mean, swap_rb, crop) builds it.
+/// scale, size, mean, swap_rb, crop) builds it. Throws Error without images.
 cv::Mat MakeBlob(const std::vector<cv::Mat>& images, const Preprocess& preprocess);
 
 /// Where a blob pixel (x, y) [px of the blob] lies in an image of

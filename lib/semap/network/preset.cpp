@@ -51,7 +51,7 @@ Preset LoadPreset(const std::string& name_or_path, const std::string& flag) {
     return ParsePreset(in, preset);
   }
   const bool looks_like_path = name_or_path.find('/') != std::string::npos ||
-                               name_or_path.find('.') != std::string::npos;
+                               (name_or_path.size() > 4 && name_or_path.substr(name_or_path.size() - 4) == ".ini");
   if (!looks_like_path) {
     std::string known;
     for (const std::string& name : BundledNames(BundledKind::kPreset)) known += (known.empty() ? "" : ", ") + name;

@@ -22,7 +22,8 @@ struct Preset {
   std::vector<Line> lines;  ///< every setting but kind, in file order
 };
 
-/// A bundled preset by name, or else a preset file at `name_or_path`.
+/// A bundled preset by name, or else a preset file at `name_or_path` (a
+/// path holding '/' or ending in ".ini").
 /// Throws UsageError(flag) for an unknown name (listing the bundled ones),
 /// InputError(file, line) for a line that is not "key = value" or a
 /// preset without "kind = classifier|detector".
