@@ -38,6 +38,9 @@ seed_text() {
   n=$((n + 1))
 }
 
+for f in data/presets/*.ini; do seed preset "$f"; done
+for f in data/labels/*.txt; do seed network_classes "$f"; done
+
 sequences=(data/sample)
 for d in "$shared"/*/; do [ -d "$d" ] && sequences+=("${d%/}"); done
 for s in "${sequences[@]}"; do
