@@ -43,33 +43,18 @@ std::string TopLabels(const LabelTable& table, int count) {
 
 int RunClassify(int argc, char** argv) {
   ClassifierConfig config;
-  std::string sequence_dir, out_path;
-  int threads = 2;
+  NetworkRun run;
   po::options_description options("semap classify options");
-  options.add_options()
-      ("sequence", po::value(&sequence_dir)->required()->value_name("DIR"), "recorded sequence")
-      ("out,o", po::value(&out_path)->value_name("FILE"), "labels file to write [SEQ/labels.csv]")
-      ("threads", po::value(&threads)->default_value(threads), "threads of the network (OpenCV)");
-  const SettingTable settings = AddClassifierOptions(options, config, "", argc, argv);
   po::positional_options_description positional;
-  positional.add("sequence", 1);
+  AddNetworkRunOptions(options, positional, run, "labels.csv");
+  AddClassifierOptions(options, config, "", argc, argv);
   po::variables_map vm;
   Command command{"classify", "semap classify SEQ_DIR --model FILE [--config FILE] --classes FILE [options]",
                   kExamples};
   command.settings_flag = "settings";
   if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
-  if (config.files.model.empty()) throw UsageError("--model", "is required (the network's weights file)");
-  RequireClasses(config.classes, "");
   Validate(config);
-  if (threads < 1 || threads > 256) throw UsageError("--threads", "must be in [1, 256]");
-  if (out_path.empty()) out_path = (fs::path(sequence_dir) / "labels.csv").string();
-
-  const Sequence sequence = OpenSequence(sequence_dir, {});
-  // Fail before the long run, not after it.
-  if (const std::string why = WhyNotReplaceableFile(out_path, "classify"); !why.empty()) {
-    throw UsageError("--out", why + "; semap replaces only its own outputs: remove it or choose another file");
-  }
-  cv::setNumThreads(threads);
+  const Sequence sequence = StartNetworkRun(run, "classify", "labels.csv", config.files, config.classes);
   Classifier classifier(config);
   const bool quiet = vm["quiet"].as<bool>();
   Progress progress("frames", static_cast<int>(sequence.frames.size()), quiet);
@@ -79,7 +64,7 @@ int RunClassify(int argc, char** argv) {
   std::ostringstream csv;
   WriteLabelsCsv(csv, result.table);
   ThrowIfInterrupted();
-  WriteOwnedFile(out_path, "classify", csv.str());
+  WriteOwnedFile(run.out_path, "classify", csv.str());
 
   const double frames = static_cast<double>(result.table.timestamps.size());
   std::printf("semap classify: %zu frames, %.1f frames/s (network %.1f ms/frame), %zu classes, softmax %s\n",
@@ -87,7 +72,7 @@ int RunClassify(int argc, char** argv) {
               result.time.network_ms / frames, classifier.names().size(),
               result.softmax_applied ? "applied" : "not applied (the output is a distribution)");
   std::printf("  most probable over the sequence: %s\n", TopLabels(result.table, 5).c_str());
-  std::printf("wrote %s\n", out_path.c_str());
+  std::printf("wrote %s\n", run.out_path.c_str());
   return kOk;
 }
 

@@ -43,32 +43,18 @@ std::string CountsByLabel(const std::vector<DetectionRow>& rows) {
 
 int RunDetect(int argc, char** argv) {
   DetectorConfig config;
-  std::string sequence_dir, out_path;
-  int threads = 2;
+  NetworkRun run;
   po::options_description options("semap detect options");
-  options.add_options()
-      ("sequence", po::value(&sequence_dir)->required()->value_name("DIR"), "recorded sequence")
-      ("out,o", po::value(&out_path)->value_name("FILE"), "detections file to write [SEQ/detections.csv]")
-      ("threads", po::value(&threads)->default_value(threads), "threads of the network (OpenCV)");
-  const SettingTable settings = AddDetectorOptions(options, config, "", argc, argv);
   po::positional_options_description positional;
-  positional.add("sequence", 1);
+  AddNetworkRunOptions(options, positional, run, "detections.csv");
+  AddDetectorOptions(options, config, "", argc, argv);
   po::variables_map vm;
   Command command{"detect", "semap detect SEQ_DIR --model FILE [--config FILE] --classes FILE [options]",
                   kExamples};
   command.settings_flag = "settings";
   if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
-  if (config.files.model.empty()) throw UsageError("--model", "is required (the network's weights file)");
-  RequireClasses(config.classes, "");
   Validate(config);
-  if (threads < 1 || threads > 256) throw UsageError("--threads", "must be in [1, 256]");
-  if (out_path.empty()) out_path = (fs::path(sequence_dir) / "detections.csv").string();
-
-  const Sequence sequence = OpenSequence(sequence_dir, {});
-  if (const std::string why = WhyNotReplaceableFile(out_path, "detect"); !why.empty()) {
-    throw UsageError("--out", why + "; semap replaces only its own outputs: remove it or choose another file");
-  }
-  cv::setNumThreads(threads);
+  const Sequence sequence = StartNetworkRun(run, "detect", "detections.csv", config.files, config.classes);
   Detector detector(config);
   const bool quiet = vm["quiet"].as<bool>();
   Progress progress("frames", static_cast<int>(sequence.frames.size()), quiet);
@@ -77,14 +63,14 @@ int RunDetect(int argc, char** argv) {
   std::ostringstream csv;
   WriteDetectionsCsv(csv, result.rows);
   ThrowIfInterrupted();
-  WriteOwnedFile(out_path, "detect", csv.str());
+  WriteOwnedFile(run.out_path, "detect", csv.str());
 
   const double frames = static_cast<double>(sequence.frames.size());
   std::printf("semap detect (%s output): %zu frames, %.1f frames/s (network %.1f ms/frame), %zu boxes\n",
               ToString(detector.output()), sequence.frames.size(), 1000.0 * frames / result.time.total_ms,
               result.time.network_ms / frames, result.rows.size());
   std::printf("  boxes per label: %s\n", CountsByLabel(result.rows).c_str());
-  std::printf("wrote %s\n", out_path.c_str());
+  std::printf("wrote %s\n", run.out_path.c_str());
   return kOk;
 }
 

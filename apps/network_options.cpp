@@ -1,5 +1,10 @@
 #include "network_options.hpp"
 
+#include <filesystem>
+#include <opencv2/core.hpp>
+
+#include "semap/io/atomic_file.hpp"
+
 #include "semap/base/error.hpp"
 #include "semap/network/bundled.hpp"
 #include "semap/network/preset.hpp"
@@ -52,6 +57,29 @@ SettingTable AddClassifierOptions(po::options_description& options, ClassifierCo
 SettingTable AddDetectorOptions(po::options_description& options, DetectorConfig& config, const std::string& prefix,
                                 int argc, char** argv) {
   return AddOptions(options, config, prefix, argc, argv, "detector");
+}
+
+void AddNetworkRunOptions(po::options_description& options, po::positional_options_description& positional,
+                          NetworkRun& run, const std::string& default_file) {
+  options.add_options()
+      ("sequence", po::value(&run.sequence_dir)->required()->value_name("DIR"), "recorded sequence")
+      ("out,o", po::value(&run.out_path)->value_name("FILE"), ("file to write [SEQ/" + default_file + "]").c_str())
+      ("threads", po::value(&run.threads)->default_value(run.threads), "threads of the network (OpenCV)");
+  positional.add("sequence", 1);
+}
+
+Sequence StartNetworkRun(NetworkRun& run, const std::string& command, const std::string& default_file,
+                         const NetworkFiles& files, const std::string& classes) {
+  if (files.model.empty()) throw UsageError("--model", "is required (the network's weights file)");
+  RequireClasses(classes, "");
+  if (run.threads < 1 || run.threads > 256) throw UsageError("--threads", "must be in [1, 256]");
+  if (run.out_path.empty()) run.out_path = (std::filesystem::path(run.sequence_dir) / default_file).string();
+  Sequence sequence = OpenSequence(run.sequence_dir, {});
+  if (const std::string why = WhyNotReplaceableFile(run.out_path, command); !why.empty()) {
+    throw UsageError("--out", why + "; semap replaces only its own outputs: remove it or choose another file");
+  }
+  cv::setNumThreads(run.threads);
+  return sequence;
 }
 
 void RequireClasses(const std::string& classes, const std::string& prefix) {

@@ -10,6 +10,7 @@
 #include "cli.hpp"
 #include "semap/network/classifier.hpp"
 #include "semap/network/detector.hpp"
+#include "semap/io/sequence.hpp"
 
 namespace semap::cli {
 
@@ -22,6 +23,24 @@ SettingTable AddClassifierOptions(po::options_description& options, ClassifierCo
 /// The same for a detector ("" or "detector-").
 SettingTable AddDetectorOptions(po::options_description& options, DetectorConfig& config, const std::string& prefix,
                                 int argc, char** argv);
+
+/// What semap classify and detect share: the sequence, the file they write
+/// and OpenCV's threads.
+struct NetworkRun {
+  std::string sequence_dir;
+  std::string out_path;  ///< "" = SEQ/<default file>
+  int threads = 2;
+};
+
+/// Adds SEQ_DIR (positional), --out and --threads.
+void AddNetworkRunOptions(po::options_description& options, po::positional_options_description& positional,
+                          NetworkRun& run, const std::string& default_file);
+
+/// After Parse: checks --model, the classes and --threads, fills the default
+/// --out, opens the sequence, refuses an --out that is not semap `command`'s
+/// own (before the long run, not after it) and sets OpenCV's threads.
+Sequence StartNetworkRun(NetworkRun& run, const std::string& command, const std::string& default_file,
+                         const NetworkFiles& files, const std::string& classes);
 
 /// Throws UsageError unless the network's classes are given (a file, a
 /// bundled list, or a preset's).

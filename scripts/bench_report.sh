@@ -15,8 +15,9 @@
 #   registration-alone  bench_registration --data ../shared/data
 #   map                 bench_map.sh (spins of 63..1000 frames)
 #   influence           bench_influence --reps 5
+#   network             bench_network --reps 5 (networks alone, inline runs, reproduced tables; 5 min)
 #   grid                semap_tests --gtest_filter='Grid.*'
-# The registration sections need ../shared/data; without it they say
+# The registration and network sections need ../shared/data (and ../shared/models); without it they say
 # "skipped: ../shared/data not available".
 #
 # Environment: SEMAP_BUILD=DIR the build directory to run (default build);
@@ -25,7 +26,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_sections=(accuracy registration registration-all registration-alone map influence grid)
+all_sections=(accuracy registration registration-all registration-alone map influence network grid)
 build=${SEMAP_BUILD:-build}
 work=${WORK_DIR:-/tmp/semap-report}
 report=${REPORT:-scripts/benchmark-report.md}
@@ -58,10 +59,11 @@ needs() {
     registration-alone) echo "$build/tests/bench/bench_registration" ;;
     map) echo "$semap $build/tests/bench/bench_map" ;;
     influence) echo "$build/tests/bench/bench_influence" ;;
+    network) echo "$semap $build/tests/bench/bench_network" ;;
     grid) echo "$build/tests/semap_tests" ;;
   esac
 }
-needs_data() { [[ $1 == registration* ]]; }
+needs_data() { [[ $1 == registration* || $1 == network ]]; }
 have_data() { [ -d "$data" ]; }
 
 missing=0
@@ -199,6 +201,15 @@ section_influence() {
   "$build/tests/bench/bench_influence" --reps 5 | fenced
 }
 
+section_network() {
+  cmd "$build/tests/bench/bench_network" --models ../shared/models --data "$data" --reps 5 --semap "$semap"
+  echo "measured: $(measured_line)"
+  echo
+  if ! have_data || [ ! -d ../shared/models ]; then echo "skipped: $data or ../shared/models not available"; return; fi
+  "$build/tests/bench/bench_network" --models ../shared/models --data "$data" --reps 5 --semap "$semap" \
+    --work "$work/network" | fenced
+}
+
 section_grid() {
   cmd "$build/tests/semap_tests" "--gtest_filter='Grid.*'"
   echo "measured: $(measured_line)"
@@ -262,6 +273,11 @@ benchmark with the command that produced it.
 
 <!-- begin influence: scripts/bench_report.sh rewrites this block -->
 <!-- end influence -->
+
+## Networks run by semap
+
+<!-- begin network: scripts/bench_report.sh rewrites this block -->
+<!-- end network -->
 
 ## 2D grid kernels
 

@@ -7,16 +7,11 @@
 #include <stdexcept>
 
 #include "semap/base/error.hpp"
+#include "semap/base/text.hpp"
 
 namespace semap {
 
 namespace {
-
-std::string Trim(const std::string& text) {
-  const auto first = text.find_first_not_of(" \t");
-  if (first == std::string::npos) return "";
-  return text.substr(first, text.find_last_not_of(" \t") - first + 1);
-}
 
 double Number(const std::string& text, const std::string& bounds) {
   const std::string t = Trim(text);

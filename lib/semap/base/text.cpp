@@ -78,4 +78,10 @@ std::ifstream OpenText(const std::string& path, const std::string& what) {
   return in;
 }
 
+std::string Trim(const std::string& text) {
+  const auto first = text.find_first_not_of(" \t\r");
+  if (first == std::string::npos) return "";
+  return text.substr(first, text.find_last_not_of(" \t\r") - first + 1);
+}
+
 }  // namespace semap

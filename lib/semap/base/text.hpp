@@ -16,6 +16,9 @@ size_t Utf8CharLength(const std::string& text, size_t i);
 /// and more than `max_bytes` bytes are cut with "..." appended.
 std::string Excerpt(const std::string& text, size_t max_bytes = 80);
 
+/// `text` without leading and trailing spaces, tabs and carriage returns.
+std::string Trim(const std::string& text);
+
 /// Skips a UTF-8 byte-order mark at the start of `in`. A UTF-16 or UTF-32
 /// mark is an InputError naming `path`: semap reads UTF-8 (or ASCII) text.
 void SkipByteOrderMark(std::istream& in, const std::string& path);

@@ -11,16 +11,6 @@
 
 namespace semap {
 
-namespace {
-
-std::string Trim(const std::string& text) {
-  const auto first = text.find_first_not_of(" \t\r");
-  if (first == std::string::npos) return "";
-  return text.substr(first, text.find_last_not_of(" \t\r") - first + 1);
-}
-
-}  // namespace
-
 std::vector<std::string> ReadNetworkClasses(const std::string& path) {
   const std::string* bundled = FindBundled(BundledKind::kClassList, path);
   if (bundled && !std::filesystem::exists(path)) {

@@ -5,6 +5,7 @@
 #include <opencv2/dnn.hpp>
 
 #include "semap/base/error.hpp"
+#include "semap/base/text.hpp"
 
 namespace semap {
 
@@ -20,12 +21,6 @@ bool ParseDouble(const std::string& text, double* value) {
   char* end = nullptr;
   *value = std::strtod(text.c_str(), &end);
   return *end == '\0' && std::isfinite(*value);
-}
-
-std::string Trim(const std::string& text) {
-  const auto first = text.find_first_not_of(" \t");
-  if (first == std::string::npos) return "";
-  return text.substr(first, text.find_last_not_of(" \t") - first + 1);
 }
 
 }  // namespace

@@ -11,12 +11,6 @@ namespace semap {
 
 namespace {
 
-std::string Trim(const std::string& text) {
-  const auto first = text.find_first_not_of(" \t\r");
-  if (first == std::string::npos) return "";
-  return text.substr(first, text.find_last_not_of(" \t\r") - first + 1);
-}
-
 Preset ParsePreset(std::istream& in, Preset preset) {
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
