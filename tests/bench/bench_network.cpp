@@ -4,7 +4,9 @@
 // and interleaved, medians: semap classify / detect (the network alone, files
 // written), semap map with the network's CSV (the mapping alone), and semap
 // map --classifier / --detector (the network inline), with the share of the
-// inline run's time spent in the network (summary.json).
+// inline run's time spent in the network (summary.json). Last, on every
+// recording of --data that has labels.csv / detections.csv (made with the
+// same models by OpenCV's Python bindings), how closely semap reproduces them.
 //
 //   bench_network [--models DIR] [--data DIR] [--sequence NAME] [--reps N]
 //                 [--semap PATH] [--work DIR] [--threads N]
@@ -24,6 +26,8 @@
 
 #include "semap/network/classifier.hpp"
 #include "semap/network/detector.hpp"
+#include "semap/io/detections.hpp"
+#include "semap/io/labels.hpp"
 #include "semap/network/sequence_inference.hpp"
 
 namespace {
@@ -83,6 +87,69 @@ double TimeCommand(const std::string& command) {
 nlohmann::json ReadJson(const std::string& path) {
   std::ifstream in(path);
   return nlohmann::json::parse(in);
+}
+
+float Iou(const semap::BoxDetection& a, const semap::BoxDetection& b) {
+  const float w = std::min(a.x_max, b.x_max) - std::max(a.x_min, b.x_min);
+  const float h = std::min(a.y_max, b.y_max) - std::max(a.y_min, b.y_min);
+  if (w <= 0 || h <= 0) return 0;
+  const float inter = w * h;
+  return inter / ((a.x_max - a.x_min) * (a.y_max - a.y_min) + (b.x_max - b.x_min) * (b.y_max - b.y_min) - inter);
+}
+
+/// semap classify / detect against a recording's own labels.csv / detections.csv.
+void Reproduce(const std::string& data, const semap::ClassifierConfig& classifier,
+               const semap::DetectorConfig& detector) {
+  std::printf("\nreproducing each recording's labels.csv and detections.csv (semap classify / detect, same models)\n");
+  std::printf("%-16s %-7s %-14s %-12s %-9s %-9s %-16s %-14s\n", "recording", "frames", "max |dp|", "top-1 agree",
+              "boxes", "ref boxes", "label recall", "box recall");
+  semap::Classifier c(classifier);
+  semap::Detector d(detector);
+  for (const auto& entry : fs::directory_iterator(data)) {
+    const std::string dir = entry.path().string();
+    if (!fs::exists(dir + "/labels.csv") || !fs::exists(dir + "/detections.csv")) continue;
+    const semap::Sequence sequence = semap::OpenSequence(dir);
+    const semap::LabelTable ours = semap::ClassifySequence(sequence, c).table;
+    const semap::LabelTable ref = semap::ReadLabelsCsv(dir + "/labels.csv");
+    double max_diff = 0;
+    int agree = 0, rows = 0;
+    for (Eigen::Index r = 0; r < ours.probabilities.rows(); ++r) {
+      // The reference row of the same frame time.
+      Eigen::Index best = -1;
+      for (size_t q = 0; q < ref.timestamps.size(); ++q) {
+        if (std::abs(ref.timestamps[q] - ours.timestamps[r]) < 1e-4) best = static_cast<Eigen::Index>(q);
+      }
+      if (best < 0 || ref.names != ours.names) continue;
+      ++rows;
+      max_diff = std::max(max_diff, static_cast<double>((ours.probabilities.row(r) - ref.probabilities.row(best))
+                                                            .cwiseAbs().maxCoeff()));
+      Eigen::Index a = 0, b = 0;
+      ours.probabilities.row(r).maxCoeff(&a);
+      ref.probabilities.row(best).maxCoeff(&b);
+      agree += a == b;
+    }
+    const std::vector<semap::DetectionRow> boxes = semap::DetectSequence(sequence, d).rows;
+    const std::vector<semap::DetectionRow> ref_boxes = semap::ReadDetections(dir + "/detections.csv", sequence.intrinsics);
+    std::map<std::string, int> count_ours, count_ref;
+    for (const auto& b : boxes) ++count_ours[b.detection.label];
+    for (const auto& b : ref_boxes) ++count_ref[b.detection.label];
+    int matched_labels = 0;
+    for (const auto& [label, n] : count_ref) matched_labels += std::min(n, count_ours[label]);
+    int matched_boxes = 0;  // reference boxes with a box of ours, same frame and label, IoU >= 0.5
+    for (const auto& r : ref_boxes) {
+      for (const auto& o : boxes) {
+        if (std::abs(o.timestamp - r.timestamp) < 1e-4 && o.detection.label == r.detection.label &&
+            Iou(o.detection, r.detection) >= 0.5f) {
+          ++matched_boxes;
+          break;
+        }
+      }
+    }
+    const double n_ref = std::max<size_t>(1, ref_boxes.size());
+    std::printf("%-16s %-7zu %-14.2g %-12.1f %-9zu %-9zu %-16.3f %-14.3f\n", entry.path().filename().c_str(),
+                sequence.frames.size(), max_diff, rows ? 100.0 * agree / rows : 0.0, boxes.size(), ref_boxes.size(),
+                matched_labels / n_ref, matched_boxes / n_ref);
+  }
 }
 
 }  // namespace
@@ -180,5 +247,7 @@ int main(int argc, char** argv) {
               "every frame); network %.1f ms/frame\n",
               fps["map --classifier"] / fps["classify (network alone)"],
               cls["network"]["network_ms"].get<double>() / frames);
+  cv::setNumThreads(a.threads);
+  Reproduce(a.data, classifier, detector);
   return 0;
 }
