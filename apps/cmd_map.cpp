@@ -119,6 +119,47 @@ nlohmann::json NetworkJson(const std::string& kind, const NetworkFiles& files, c
           {"total_ms", time.total_ms}};
 }
 
+/// Runs the classifier over every frame and writes OUT/labels.csv; returns
+/// summary.json's "network" block.
+nlohmann::json ClassifyFirst(const Sequence& sequence, Classifier& classifier, const po::variables_map& vm,
+                             const OutputDir& out, bool quiet) {
+  Progress progress("classified", static_cast<int>(sequence.frames.size()), quiet);
+  const ClassifiedSequence classified =
+      ClassifySequence(sequence, classifier, [&](int done, int) { progress.Update(done); });
+  progress.Finish();
+  WriteFileAtomic(out.Path("labels.csv"), [&](std::ostream& o) { WriteLabelsCsv(o, classified.table); });
+  nlohmann::json network = NetworkJson("classifier", classifier.config().files, vm["classifier-preset"], classified.time);
+  network["softmax_applied"] = classified.softmax_applied;
+  return network;
+}
+
+/// The lines semap map prints on stdout after a run.
+void PrintSummary(const MapRun& run, const MapConfig& config, const PoseConfig& poses, const nlohmann::json& network,
+                  const std::string& out_dir) {
+  const MapResult& result = run.result;
+  const LabelingMethod& labeling = run.mapper.method();
+  const auto& names = labeling.label_names();
+  std::cout << "semap map (" << config.method << ", poses " << poses.source << "): " << result.frames_integrated
+            << " frames integrated";
+  if (result.frames_without_pose) std::cout << ", " << result.frames_without_pose << " without pose skipped";
+  if (poses.source == "icp") {
+    std::cout << ", " << result.frames_failed_registration << " failed registration ("
+              << result.frames_skipped_failed << " skipped)";
+  }
+  std::cout << "; " << names.size() << " labels, " << run.mapper.map().size() << " voxels\n";
+  if (!network.is_null()) {
+    const double network_ms = network["network_ms"].get<double>();
+    std::printf("  %s %s: %.1f ms/frame in the network (%s)\n", network["kind"].get<std::string>().c_str(),
+                config.method == "posts" ? "inline" : "first pass", network_ms / std::max(1, result.frames_total),
+                network["kind"] == "classifier" ? "labels.csv written to the output" : "detections.csv written to the output");
+  }
+  if (const std::string figures = labeling.Describe(); !figures.empty()) std::cout << "  " << figures << "\n";
+  for (size_t l = 0; l < names.size(); ++l) {
+    std::cout << "  " << names[l] << ": " << labeling.label_clouds().PointCount(static_cast<int>(l)) << " points\n";
+  }
+  std::cout << "outputs in " << out_dir << "/ (map.pcd, map.ply, labels/, summary.json)\n";
+}
+
 }  // namespace
 
 int RunMap(int argc, char** argv) {
@@ -205,14 +246,8 @@ int RunMap(int argc, char** argv) {
   // The classifier runs first: preselection (Sec. III-B) needs every frame's labels.
   nlohmann::json network_json;
   if (classifier_net) {
-    Progress classify_progress("classified", static_cast<int>(sequence.frames.size()), quiet);
-    const ClassifiedSequence classified =
-        ClassifySequence(sequence, *classifier_net, [&](int done, int) { classify_progress.Update(done); });
-    classify_progress.Finish();
+    network_json = ClassifyFirst(sequence, *classifier_net, vm, out, quiet);
     inputs.labels_path = out.Path("labels.csv");
-    WriteFileAtomic(inputs.labels_path, [&](std::ostream& o) { WriteLabelsCsv(o, classified.table); });
-    network_json = NetworkJson("classifier", classifier.files, vm["classifier-preset"], classified.time);
-    network_json["softmax_applied"] = classified.softmax_applied;
   }
   Progress progress("frames", static_cast<int>(sequence.frames.size()), quiet);
   const MapRun run = MapSequence(sequence, inputs, poses, config, [&](int done, int) { progress.Update(done); });
@@ -233,28 +268,7 @@ int RunMap(int argc, char** argv) {
   ThrowIfInterrupted();
   out.Commit();
 
-  const MapResult& result = run.result;
-  const LabelingMethod& labeling = run.mapper.method();
-  const auto& names = labeling.label_names();
-  std::cout << "semap map (" << config.method << ", poses " << poses.source << "): " << result.frames_integrated
-            << " frames integrated";
-  if (result.frames_without_pose) std::cout << ", " << result.frames_without_pose << " without pose skipped";
-  if (poses.source == "icp") {
-    std::cout << ", " << result.frames_failed_registration << " failed registration ("
-              << result.frames_skipped_failed << " skipped)";
-  }
-  std::cout << "; " << names.size() << " labels, " << run.mapper.map().size() << " voxels\n";
-  if (!network_json.is_null()) {
-    const double network_ms = network_json["network_ms"].get<double>();
-    std::printf("  %s %s: %.1f ms/frame in the network (%s)\n", network_json["kind"].get<std::string>().c_str(),
-                config.method == "posts" ? "inline" : "first pass", network_ms / std::max(1, result.frames_total),
-                classifier_net ? "labels.csv written to the output" : "detections.csv written to the output");
-  }
-  if (const std::string figures = labeling.Describe(); !figures.empty()) std::cout << "  " << figures << "\n";
-  for (size_t l = 0; l < names.size(); ++l) {
-    std::cout << "  " << names[l] << ": " << labeling.label_clouds().PointCount(static_cast<int>(l)) << " points\n";
-  }
-  std::cout << "outputs in " << out.final_dir() << "/ (map.pcd, map.ply, labels/, summary.json)\n";
+  PrintSummary(run, config, poses, network_json, out.final_dir());
   return kOk;
 }
 
