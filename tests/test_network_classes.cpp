@@ -97,6 +97,22 @@ TEST(NetworkClassNames, ReadNetworkClassesNamesTheFileItRejects) {
   }
 }
 
+// A file of a million and one lines is no class list: the read stops there.
+TEST(NetworkClassNames, AListOfMoreThanAMillionClassesIsRejectedAtItsLine) {
+  test::TempDir dir("network_classes_huge");
+  const std::string huge = dir / "huge.txt";
+  std::string text;
+  text.reserve(2200000);
+  for (int i = 0; i <= 1000000; ++i) text += "c\n";
+  test::WriteText(huge, text);
+  try {
+    ReadNetworkClasses(huge);
+    FAIL() << "a list of 1000001 classes was read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 1000001) << e.what();
+  }
+}
+
 TEST(NetworkClassNames, BundledListsReadByName) {
   const Names imagenet = ReadNetworkClasses("imagenet-1k");
   ASSERT_EQ(imagenet.size(), 1000u);

@@ -164,3 +164,23 @@ TEST(NetworkPresets, AnUnknownNameIsAUsageErrorListingTheKnownOnes) {
 
 }  // namespace
 }  // namespace semap
+
+namespace semap {
+namespace {
+
+// A preset is a dozen lines: a big file given as one is refused before it is read.
+TEST(NetworkPresets, AFileOver64KBIsNotReadAsAPreset) {
+  test::TempDir dir("network_preset_huge");
+  const std::string big = dir / "big.ini";
+  test::WriteText(big, "kind = detector\n" + std::string(70 * 1024, '#') + "\n");
+  try {
+    LoadPreset(big);
+    FAIL() << "a 70 KB preset was read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), big);
+    EXPECT_NE(std::string(e.what()).find("64 KB"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace semap

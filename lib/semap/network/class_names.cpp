@@ -11,6 +11,12 @@
 
 namespace semap {
 
+namespace {
+
+constexpr size_t kMaxClasses = 1000000;  // ImageNet-21k has 21 841
+
+}  // namespace
+
 std::vector<std::string> ReadNetworkClasses(const std::string& path) {
   const std::string* bundled = FindBundled(BundledKind::kClassList, path);
   if (bundled && !std::filesystem::exists(path)) {
@@ -32,6 +38,9 @@ std::vector<std::string> ParseNetworkClasses(std::istream& in, const std::string
       continue;
     }
     if (blank_line) throw InputError(path, blank_line, "blank line in the class list (one class per line)");
+    if (lines.size() == kMaxClasses) {
+      throw InputError(path, n, "more than " + std::to_string(kMaxClasses) + " classes: not a class list");
+    }
     lines.push_back(name);
   }
   if (in.bad()) throw InputError(path, "read failed");

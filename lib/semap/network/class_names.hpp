@@ -15,8 +15,8 @@ namespace semap {
 /// The lines of a classes file, trimmed; `path` may also name a bundled
 /// list ("imagenet-1k", "coco-80", "voc-20") when no such file exists.
 /// Throws InputError naming the file (and line) when it is missing, not a
-/// regular file, empty, or has a blank line before its last class (trailing
-/// blank lines are ignored).
+/// regular file, empty, has more than 10^6 classes, or has a blank line
+/// before its last class (trailing blank lines are ignored).
 std::vector<std::string> ReadNetworkClasses(const std::string& path);
 
 /// The class list read from `in`; `path` names it in messages.

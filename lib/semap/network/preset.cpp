@@ -1,5 +1,6 @@
 #include "semap/network/preset.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -10,6 +11,8 @@
 namespace semap {
 
 namespace {
+
+constexpr uintmax_t kMaxPresetBytes = 64 * 1024;  // a preset is a dozen lines
 
 Preset ParsePreset(std::istream& in, Preset preset) {
   std::string line;
@@ -53,6 +56,10 @@ Preset LoadPreset(const std::string& name_or_path, const std::string& flag) {
   }
   preset.source = name_or_path;
   std::ifstream in = OpenText(name_or_path, "preset file");
+  std::error_code ec;
+  if (std::filesystem::file_size(name_or_path, ec) > kMaxPresetBytes) {
+    throw InputError(name_or_path, "over " + std::to_string(kMaxPresetBytes / 1024) + " KB: not a preset file");
+  }
   return ParsePreset(in, preset);
 }
 
