@@ -224,7 +224,10 @@ void AddSettings(po::options_description& options, const SettingTable& table) {
             [v](const std::vector<std::string>& items) { *v = SplitList(items); });
       }
       po::value_semantic* operator()(const ChoiceField& c) const {
-        return po::value<std::string>()->value_name("NAME")->default_value(c.get())->notifier(c.set);
+        return po::value<std::string>()
+            ->value_name(row.unit.empty() ? "NAME" : row.unit)
+            ->default_value(c.get())
+            ->notifier(c.set);
       }
     };
     options.add(boost::make_shared<po::option_description>(row.flag.c_str(), std::visit(Semantic{row}, row.field),

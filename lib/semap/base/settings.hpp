@@ -36,7 +36,7 @@ struct Setting {
   using Field = std::variant<double*, int*, bool*, std::string*, std::vector<std::string>*, ChoiceField>;
   std::string flag;     ///< without the dashes: "icp-voxel"
   Field field;          ///< where the value lives (the table does not own it)
-  std::string unit;     ///< numbers: "m", "deg", "px", ... or ""; text: what it names ("FILE")
+  std::string unit;     ///< numbers: "m", "deg", "px", ... or ""; text and choices: the value's form ("FILE", "WxH")
   std::string help;     ///< one line for --help (the unit is appended there)
   Bounds bounds;        ///< numbers only
   bool is_switch = false;  ///< bool: a flag without a value on the command line (--score-weight)

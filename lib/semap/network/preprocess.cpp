@@ -92,9 +92,15 @@ SettingTable Settings(Preprocess& p, const std::string& prefix) {
                    [&p, size_flag](const std::string& text) { std::tie(p.width, p.height) = ParseSize(text, size_flag); }};
   ChoiceField mean{[&p] { return FormatReal(p.mean[0]) + "," + FormatReal(p.mean[1]) + "," + FormatReal(p.mean[2]); },
                    [&p, mean_flag](const std::string& text) { p.mean = ParseMean(text, mean_flag); }};
+  Setting size_row = Choice(prefix + "size", size, "network input width x height in pixels");
+  size_row.unit = "WxH";
+  Setting mean_row = Choice(prefix + "mean", mean,
+                            "per-channel mean subtracted after the resize, in the network's channel order "
+                            "(after --swap-rb); one number for all three");
+  mean_row.unit = "M0,M1,M2";
   return {
-      Choice(prefix + "size", size, "network input WxH [px]"),
-      Choice(prefix + "mean", mean, "per-channel mean subtracted after the resize, in the network's channel order (after --swap-rb)"),
+      size_row,
+      mean_row,
       Real(prefix + "scale", &p.scale, "", "factor applied after the mean (1/255 = 0.00392156862745098)"),
       Switch(prefix + "swap-rb", &p.swap_rb, "swap red and blue (the network takes RGB)"),
       Switch(prefix + "crop", &p.crop, "resize keeping the aspect ratio and crop the centre"),
