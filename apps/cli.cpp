@@ -247,7 +247,10 @@ std::string ConfigText(const po::variables_map& vm, const SettingTable& table) {
   std::ostringstream out;
   out << "# semap configuration; read back with --config FILE\n";
   for (const auto& [key, value] : vm) {
-    if (key == "config" || key == "help" || key == "quiet" || FindSetting(table, key) || value.empty()) continue;
+    if (key == "config" || key == "help" || key == "quiet" || FindSetting(table, key) || value.empty() ||
+        value.defaulted()) {
+      continue;
+    }
     const boost::any& v = value.value();
     if (const auto* s = boost::any_cast<std::string>(&v)) {
       out << key << " = " << *s << "\n";

@@ -108,7 +108,7 @@ void AddSettings(po::options_description& options, const SettingTable& table);
 SettingTable Except(const SettingTable& table, const SettingTable& minus);
 
 /// The run's configuration as a --config file: a comment line, then the
-/// options given in `vm` that are not settings (the inputs: sequence, --out,
+/// options given in `vm` (not defaulted) that are not settings (the inputs: sequence, --out,
 /// --labels, --camera, ...) except --config, --help and --quiet, then every
 /// setting of `table` with its current value (SettingsIni).
 std::string ConfigText(const po::variables_map& vm, const SettingTable& table);

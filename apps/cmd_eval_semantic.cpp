@@ -2,6 +2,7 @@
 // against a synthetic sequence's ground truth.
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -10,7 +11,9 @@
 #include "semap/io/atomic_file.hpp"
 #include "semap/base/error.hpp"
 #include "semap/io/cloud_file.hpp"
+#include "semap/eval/map_alignment.hpp"
 #include "semap/eval/semantic_eval.hpp"
+#include "semap/io/trajectory.hpp"
 
 namespace semap::cli {
 
@@ -19,9 +22,10 @@ int RunEvalSemantic(int argc, char** argv) {
       "eval semantic", "semap eval semantic --pred OUT_DIR --gt SEQ_DIR [options]",
       "  semap synth /tmp/seq && semap map /tmp/seq --out /tmp/map\n"
       "  semap eval semantic --pred /tmp/map --gt /tmp/seq\n"
-      "  semap eval semantic --pred /tmp/map --gt /tmp/seq --tolerance 0.05 --json /tmp/scores.json\n"};
-  std::string pred_dir, gt_dir, json_path;
-  double tolerance_m = 0.03;
+      "  semap eval semantic --pred /tmp/map --gt /tmp/seq --tolerance 0.05 --json /tmp/scores.json\n"
+      "  semap eval semantic --pred /tmp/icp-map --gt /tmp/seq --align none   # score in the map's own frame\n"};
+  std::string pred_dir, gt_dir, json_path, align = "auto";
+  double tolerance_m = 0.03, max_dt_s = 0.02;
   po::options_description options("Semantic evaluation options");
   options.add_options()
       ("pred", po::value(&pred_dir)->required()->value_name("OUT_DIR"),
@@ -30,11 +34,17 @@ int RunEvalSemantic(int argc, char** argv) {
        "sequence with ground truth (gt_labels.pcd + gt_classes.txt, written by semap synth)")
       ("tolerance", Bound(&tolerance_m),
        "voxel size of the comparison; a voxel matches within its 3x3x3 neighbourhood [m]")
+      ("align", Bound(&align),
+       "auto: when the map's poses.txt is in another frame than the sequence's groundtruth.txt (a pose differs by "
+       "more than --tolerance), move the map by their rigid alignment first; none: never")
+      ("max-dt", Bound(&max_dt_s), "pose association window for --align [s]")
       ("json", po::value(&json_path)->value_name("FILE"), "also write the scores as JSON");
   po::positional_options_description positional;
   po::variables_map vm;
   if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
   if (!(tolerance_m > 0.0)) throw UsageError("--tolerance", "must be positive");
+  if (!(max_dt_s > 0.0)) throw UsageError("--max-dt", "must be positive");
+  const AlignMode align_mode = ParseAlignMode(align);
 
   namespace fs = std::filesystem;
   const std::string pred_cloud_path = (fs::path(pred_dir) / "map.pcd").string();
@@ -56,6 +66,23 @@ int RunEvalSemantic(int argc, char** argv) {
     }
   }
 
+  // The map in the ground truth's frame (ICP maps start at the first camera).
+  MapAlignment alignment;
+  const std::string poses_path = (fs::path(pred_dir) / "poses.txt").string();
+  const std::string gt_poses_path = (fs::path(gt_dir) / "groundtruth.txt").string();
+  if (align_mode == AlignMode::kNone) {
+    alignment.reason = "--align none";
+  } else if (!fs::exists(poses_path) || !fs::exists(gt_poses_path)) {
+    alignment.reason = "no " + (fs::exists(poses_path) ? gt_poses_path : poses_path) + " to align by";
+  } else {
+    alignment = AlignMapToGroundtruth(ReadTumTrajectory(poses_path), ReadTumTrajectory(gt_poses_path), align_mode,
+                                      tolerance_m, max_dt_s);
+  }
+  if (alignment.applied) {
+    const Eigen::Isometry3f T = alignment.T_gt_map.cast<float>();
+    for (pcl::PointXYZL& p : pred) p.getVector3fMap() = T * p.getVector3fMap();
+  }
+
   const SemanticScores scores = EvaluateSemantic(pred, pred_classes, gt, gt_classes, tolerance_m);
 
   std::printf("%-20s %10s %10s %9s %9s %9s\n", "class", "predicted", "gt", "precision", "recall", "IoU");
@@ -65,6 +92,15 @@ int RunEvalSemantic(int argc, char** argv) {
   }
   std::printf("mean IoU %.3f over %d classes (tolerance %.3f m)\n", scores.mean_iou, scores.scored_classes,
               scores.tolerance_m);
+  const Eigen::Vector3d t = alignment.T_gt_map.translation();
+  const double angle_deg = Eigen::AngleAxisd(alignment.T_gt_map.rotation()).angle() * 180.0 / M_PI;
+  if (alignment.applied) {
+    std::printf("aligned the map to the ground truth (%s; %d poses): t = (%.3f, %.3f, %.3f) m, rotation %.2f deg, "
+                "ATE %.3f m\n", alignment.reason.c_str(), alignment.associated, t.x(), t.y(), t.z(), angle_deg,
+                alignment.ate_rmse_m);
+  } else {
+    std::printf("not aligned: %s\n", alignment.reason.c_str());
+  }
   for (const std::string& name : scores.unmatched_predicted) {
     std::printf("predicted class '%s' has no ground truth\n", name.c_str());
   }
@@ -78,6 +114,11 @@ int RunEvalSemantic(int argc, char** argv) {
     j["scored_classes"] = scores.scored_classes;
     j["unmatched_predicted"] = scores.unmatched_predicted;
     j["ignored_points"] = scores.ignored_points;
+    const Eigen::Quaterniond q(alignment.T_gt_map.rotation());
+    j["alignment"] = {{"applied", alignment.applied},     {"reason", alignment.reason},
+                      {"associated_poses", alignment.associated},
+                      {"offset_max_m", alignment.offset_max_m}, {"ate_rmse_m", alignment.ate_rmse_m},
+                      {"T_gt_map", {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}}};
     j["classes"] = nlohmann::json::array();
     for (const ClassScore& s : scores.classes) {
       j["classes"].push_back({{"name", s.name},

@@ -84,6 +84,15 @@ NetworkChoice ChooseNetwork(const po::variables_map& vm, const ClassifierConfig&
   if (classify && detect) {
     throw UsageError("--detector", "give one network: --classifier (hysteresis) or --detector (posts)");
   }
+  // A network's own flag without the network would be ignored: say so.
+  for (const auto& [key, value] : vm) {
+    for (const auto& [prefix, given] : {std::pair{std::string("classifier-"), classify},
+                                        std::pair{std::string("detector-"), detect}}) {
+      if (!given && key.rfind(prefix, 0) == 0 && !value.defaulted()) {
+        throw UsageError("--" + key, "needs --" + prefix.substr(0, prefix.size() - 1) + " MODEL");
+      }
+    }
+  }
   if (!classify && !detect) return NetworkChoice::kNone;
   const std::string flag = classify ? "--classifier" : "--detector";
   if (classify && vm.count("labels")) throw UsageError("--labels", "cannot be given with --classifier, which makes them");
@@ -210,7 +219,7 @@ int RunMap(int argc, char** argv) {
 
   const NetworkChoice network = ChooseNetwork(vm, classifier, detector, config);
   Validate(config);
-  if (poses.source == "icp") Validate(poses.registration);
+  Validate(poses);
   if (inputs.labels_path.empty()) inputs.labels_path = (fs::path(sequence_dir) / "labels.csv").string();
   if (inputs.detections_path.empty()) inputs.detections_path = (fs::path(sequence_dir) / "detections.csv").string();
 

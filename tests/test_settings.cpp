@@ -131,6 +131,7 @@ std::map<std::string, std::string> NonDefaultMapValues(const std::string& seq) {
           {"post-index", "kdtree"},
           {"poses", "groundtruth"},
           {"init-poses", seq + "/groundtruth.txt"},
+          {"initial-pose", "groundtruth"},
           {"on-icp-failure", "integrate"},
           {"icp", "gicp"},
           {"icp-voxel", "0.03"},

@@ -73,6 +73,9 @@ SettingTable Settings(PoseConfig& c) {
            "or a TUM trajectory FILE"),
       Text("init-poses", &c.init_poses, "FILE",
            "TUM trajectory used as the motion prior (external odometry) instead of constant velocity"),
+      Text("initial-pose", &c.initial_pose, "POSE",
+           "icp: the first camera's pose, which fixes the map's frame: identity, groundtruth, or "
+           "\"tx ty tz qx qy qz qw\""),
       Choice("on-icp-failure",
              ChoiceField{[integrate] { return std::string(*integrate ? "integrate" : "skip"); },
                          [integrate](const std::string& text) {

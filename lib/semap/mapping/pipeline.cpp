@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstdio>
 #include <optional>
+#include <sstream>
+#include <cmath>
 
 #include "semap/base/error.hpp"
 #include "semap/mapping/mapping_settings.hpp"
@@ -54,6 +56,38 @@ void Validate(const MapConfig& config) {
   Validate(config.preselect);
   Validate(config.hysteresis);
   Validate(config.posts);
+}
+
+void Validate(const PoseConfig& poses) {
+  if (poses.source != "icp") return;
+  Validate(poses.registration);
+  if (poses.initial_pose != "identity" && poses.initial_pose != "groundtruth") ParsePoseText(poses.initial_pose);
+}
+
+Eigen::Isometry3d ParsePoseText(const std::string& text) {
+  std::istringstream in(text);
+  double v[7];
+  int n = 0;
+  std::string word;
+  while (in >> word) {
+    char* end = nullptr;
+    const double value = std::strtod(word.c_str(), &end);
+    if (n == 7 || *end != '\0' || !std::isfinite(value)) {
+      throw UsageError("--initial-pose", "must be identity, groundtruth or seven numbers \"tx ty tz qx qy qz qw\", not '" +
+                                             text + "'");
+    }
+    v[n++] = value;
+  }
+  if (n != 7) {
+    throw UsageError("--initial-pose", "must be identity, groundtruth or seven numbers \"tx ty tz qx qy qz qw\", not '" +
+                                           text + "'");
+  }
+  Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (std::abs(q.norm() - 1.0) > 1e-3) throw UsageError("--initial-pose", "the quaternion must have norm 1");
+  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+  T_W_C.linear() = q.normalized().toRotationMatrix();
+  T_W_C.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return T_W_C;
 }
 
 Mapper::Mapper(const Intrinsics& intrinsics, const MapConfig& config, std::unique_ptr<LabelingMethod> method)
@@ -161,6 +195,27 @@ std::vector<FramePlan> PlanFrames(const Sequence& sequence, const PoseConfig& po
   return plan;
 }
 
+/// The registration settings with the first camera's pose of --initial-pose.
+RegistrationConfig WithInitialPose(const PoseConfig& poses, const Sequence& sequence,
+                                   const std::vector<FramePlan>& plan, double max_dt_s) {
+  RegistrationConfig config = poses.registration;
+  if (poses.initial_pose == "identity") return config;
+  if (poses.initial_pose != "groundtruth") {
+    config.initial_T_W_C = ParsePoseText(poses.initial_pose);
+    return config;
+  }
+  const std::string path = sequence.dir + "/groundtruth.txt";
+  if (!sequence.groundtruth || sequence.groundtruth->empty()) {
+    throw InputError(path, "missing or empty (needed by --initial-pose groundtruth)");
+  }
+  const double t = sequence.frames[plan.front().index].timestamp;
+  config.initial_T_W_C = InterpolatePose(*sequence.groundtruth, t, max_dt_s);
+  if (!config.initial_T_W_C) {
+    throw InputError(path, "has no pose at the first frame's time (needed by --initial-pose groundtruth)");
+  }
+  return config;
+}
+
 /// A decoded frame, with the boxes of an inline detector.
 struct DecodedFrame {
   RgbdImage image;
@@ -182,7 +237,7 @@ struct PosedFrame {
 MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const PoseConfig& poses,
                    const MapConfig& config, const std::function<void(int, int)>& progress) {
   Validate(config);
-  if (poses.source == "icp") Validate(poses.registration);
+  Validate(poses);
   const LabelingMethodInfo& method = FindLabelingMethod(config.method);
   const auto run_start = Clock::now();
   MapResult result;
@@ -218,7 +273,7 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
     return frame;
   });
   std::optional<Tracker> tracker;
-  if (poses.source == "icp") tracker.emplace(sequence.intrinsics, poses.registration);
+  if (poses.source == "icp") tracker.emplace(sequence.intrinsics, WithInitialPose(poses, sequence, plan, config.max_dt_s));
   AsyncStage<PosedFrame> localize([&, n = 0]() mutable -> std::optional<PosedFrame> {
     std::optional<DecodedFrame> decoded = detect.Next();
     if (!decoded) return std::nullopt;

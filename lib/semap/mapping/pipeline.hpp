@@ -38,13 +38,26 @@ struct MapConfig {
 /// Throws UsageError naming the flag.
 void Validate(const MapConfig& config);
 
+/// "tx ty tz qx qy qz qw" as T_W_C; throws UsageError("--initial-pose") on
+/// text that is not seven finite numbers with a quaternion of norm 1 ± 1e-3
+/// (it is normalized).
+Eigen::Isometry3d ParsePoseText(const std::string& text);
+
 /// Where the camera poses come from.
 struct PoseConfig {
   std::string source = "icp";     ///< "icp", "groundtruth", or a TUM trajectory file
   std::string init_poses;         ///< icp: TUM trajectory used as the motion prior ("" = constant velocity)
+  /// icp: the first camera's pose, which fixes the map's world frame:
+  /// "identity", "groundtruth" (the sequence's pose at the first frame) or
+  /// "tx ty tz qx qy qz qw" (camera to world, m and a unit quaternion)
+  std::string initial_pose = "identity";
   bool integrate_failed = false;  ///< icp: integrate frames whose registration failed
   RegistrationConfig registration;
 };
+
+/// Throws UsageError naming the flag (icp: the registration settings and
+/// --initial-pose).
+void Validate(const PoseConfig& poses);
 
 /// Wall time of each stage [ms], per frame or summed over a run.
 struct StageTimes {
