@@ -63,7 +63,8 @@ TEST(MapAlignment, PoseTextIsSevenNumbersWithAUnitQuaternion) {
   const Eigen::Isometry3d T = ParsePoseText("1 2 3 0 0 0.7071068 0.7071068");
   EXPECT_TRUE(T.translation().isApprox(Eigen::Vector3d(1, 2, 3)));
   EXPECT_TRUE((T.rotation() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-6));
-  for (const char* bad : {"1 2 3", "1 2 3 0 0 0 2", "1 2 3 0 0 0 1 5", "a b c d e f g", "1 2 3 0 0 0 nan"}) {
+  for (const char* bad : {"1 2 3", "1 2 3 0 0 0 2", "1 2 3 0 0 0 1 5", "a b c d e f g", "1 2 3 0 0 0 nan",
+                          "1e5 0 0 0 0 0 1"}) {
     EXPECT_THROW(ParsePoseText(bad), UsageError) << bad;
   }
 }

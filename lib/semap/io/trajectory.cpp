@@ -23,6 +23,19 @@ std::string ImplausiblePosition(const Eigen::Vector3d& t_W_C) {
   return "";
 }
 
+std::string PoseFromValues(const double (&v)[7], Eigen::Isometry3d& T_W_C) {
+  Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  const double norm = q.norm();
+  if (norm < 1e-6) return "quaternion has zero length";
+  if (std::abs(norm - 1.0) > 1e-2) return "quaternion is not unit length (norm " + std::to_string(norm) + ")";
+  const Eigen::Vector3d t_W_C(v[0], v[1], v[2]);
+  if (std::string implausible = ImplausiblePosition(t_W_C); !implausible.empty()) return implausible;
+  T_W_C = Eigen::Isometry3d::Identity();
+  T_W_C.linear() = q.normalized().toRotationMatrix();
+  T_W_C.translation() = t_W_C;
+  return "";
+}
+
 Trajectory ReadTumTrajectory(const std::string& path) {
   std::ifstream in = OpenText(path, "trajectory");
   Trajectory trajectory;
@@ -46,19 +59,12 @@ Trajectory ReadTumTrajectory(const std::string& path) {
     }
     std::string extra;
     if (words >> extra) throw InputError(path, line_no, "more than 8 values on the line");
-    Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
-    const double norm = q.norm();
-    if (norm < 1e-6) throw InputError(path, line_no, "quaternion has zero length");
-    if (std::abs(norm - 1.0) > 1e-2) {
-      throw InputError(path, line_no, "quaternion is not unit length (norm " + std::to_string(norm) + ")");
-    }
-    q.normalize();
-    const std::string implausible = ImplausiblePosition(Eigen::Vector3d(v[1], v[2], v[3]));
-    if (!implausible.empty()) throw InputError(path, line_no, implausible);
     StampedPose pose;
     pose.timestamp = v[0];
-    pose.T_W_C.linear() = q.toRotationMatrix();
-    pose.T_W_C.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+    const double values[7] = {v[1], v[2], v[3], v[4], v[5], v[6], v[7]};
+    if (const std::string why = PoseFromValues(values, pose.T_W_C); !why.empty()) {
+      throw InputError(path, line_no, why);
+    }
     trajectory.push_back(pose);
   }
   std::stable_sort(trajectory.begin(), trajectory.end(),

@@ -30,6 +30,12 @@ std::string ImplausiblePosition(const Eigen::Vector3d& t_W_C);
 /// zero quaternion or a repeated time.
 Trajectory ReadTumTrajectory(const std::string& path);
 
+/// T_W_C from the seven values "tx ty tz qx qy qz qw" of a TUM line (the
+/// quaternion is normalized). Returns "" or why they are not a pose: a
+/// quaternion of zero length or norm off 1 by more than 1e-2, or an
+/// implausible position (see ImplausiblePosition).
+std::string PoseFromValues(const double (&values)[7], Eigen::Isometry3d& T_W_C);
+
 /// Writes a TUM trajectory atomically (9 significant digits).
 void WriteTumTrajectory(const std::string& path, const Trajectory& trajectory);
 

@@ -65,28 +65,20 @@ void Validate(const PoseConfig& poses) {
 }
 
 Eigen::Isometry3d ParsePoseText(const std::string& text) {
+  const UsageError not_seven("--initial-pose", "must be identity, groundtruth or seven numbers "
+                                               "\"tx ty tz qx qy qz qw\", not '" + text + "'");
   std::istringstream in(text);
   double v[7];
   int n = 0;
-  std::string word;
-  while (in >> word) {
+  for (std::string word; in >> word; ++n) {
     char* end = nullptr;
     const double value = std::strtod(word.c_str(), &end);
-    if (n == 7 || *end != '\0' || !std::isfinite(value)) {
-      throw UsageError("--initial-pose", "must be identity, groundtruth or seven numbers \"tx ty tz qx qy qz qw\", not '" +
-                                             text + "'");
-    }
-    v[n++] = value;
+    if (n == 7 || *end != '\0' || !std::isfinite(value)) throw not_seven;
+    v[n] = value;
   }
-  if (n != 7) {
-    throw UsageError("--initial-pose", "must be identity, groundtruth or seven numbers \"tx ty tz qx qy qz qw\", not '" +
-                                           text + "'");
-  }
-  Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-  if (std::abs(q.norm() - 1.0) > 1e-3) throw UsageError("--initial-pose", "the quaternion must have norm 1");
-  Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
-  T_W_C.linear() = q.normalized().toRotationMatrix();
-  T_W_C.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  if (n != 7) throw not_seven;
+  Eigen::Isometry3d T_W_C;
+  if (const std::string why = PoseFromValues(v, T_W_C); !why.empty()) throw UsageError("--initial-pose", why);
   return T_W_C;
 }
 

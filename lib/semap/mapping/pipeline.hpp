@@ -39,8 +39,7 @@ struct MapConfig {
 void Validate(const MapConfig& config);
 
 /// "tx ty tz qx qy qz qw" as T_W_C; throws UsageError("--initial-pose") on
-/// text that is not seven finite numbers with a quaternion of norm 1 ± 1e-3
-/// (it is normalized).
+/// text that is not seven finite numbers, or not a pose (PoseFromValues).
 Eigen::Isometry3d ParsePoseText(const std::string& text);
 
 /// Where the camera poses come from.
