@@ -33,7 +33,8 @@ int RunSynth(int argc, char** argv) {
       "  semap synth /tmp/office                      # 360 degree spin, 63 frames, 640x480\n"
       "  semap synth /tmp/walk --trajectory walk      # 300-frame hand-held walk\n"
       "  semap synth data/sample --size 192x144 --gt-voxel 0.05 --seed 1   # the bundled sample\n"
-      "  semap synth /tmp/kitchen --scene kitchen --frames 30\n"};
+      "  semap synth /tmp/kitchen --scene kitchen --frames 30\n"
+      "  semap synth /tmp/walk5 --trajectory walk --frames 90 --rate 5   # 5 Hz: 6 cm, 4 deg per frame\n"};
   SynthConfig config;
   std::string out_dir, size = "640x480";
   po::options_description options("Synth options");
@@ -45,6 +46,8 @@ int RunSynth(int argc, char** argv) {
       ("frames", po::value(&config.frames)->default_value(0),
        "number of frames (0 = trajectory default: spin 63, walk 300)")
       ("size", Bound(&size), "image size WIDTHxHEIGHT [px]")
+      ("rate", Bound(&config.rate_hz),
+       "frame rate [Hz]: the walk moves farther per frame at a lower rate; the spin keeps its steps")
       ("seed", Bound(&config.seed), "random seed")
       ("gt-voxel", Bound(&config.gt_voxel_m),
        "ground-truth surface voxel size [m]");
@@ -72,6 +75,7 @@ int RunSynth(int argc, char** argv) {
   summary["frames"] = report.frames;
   summary["size"] = {report.width, report.height};
   summary["seed"] = config.seed;
+  summary["rate_hz"] = config.rate_hz;
   summary["gt_voxel_m"] = config.gt_voxel_m;
   summary["gt_points"] = report.gt_points;
   summary["detections"] = report.detections;

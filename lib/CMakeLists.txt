@@ -4,7 +4,7 @@
 #
 #   base          errors, text and file checks, chunked arrays, async stages
 #   io            camera, sequences, trajectories, labels, detections, PCD/PLY, atomic outputs
-#   registration  depth filtering, projective ICP, local model, the frame tracker
+#   registration  depth filtering, projective ICP, features, local model, pose graph, the frame tracker
 #   mapping       voxel map, labeling methods (hysteresis, posts), the pipeline, result files
 #   grid          the 2D occupancy-grid variant of posts
 #   network       classifiers and detectors run with OpenCV dnn, model presets
@@ -44,7 +44,8 @@ target_include_directories(semap_io SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(semap_io PUBLIC ${PCL_DEFINITIONS})
 semap_subsystem(registration
   PUBLIC semap::io
-  PRIVATE opencv_imgproc pcl_kdtree pcl_search pcl_registration pcl_features pcl_filters)
+  PRIVATE opencv_imgproc opencv_features2d opencv_calib3d Ceres::ceres
+          pcl_kdtree pcl_search pcl_registration pcl_features pcl_filters)
 semap_subsystem(mapping
   PUBLIC semap::registration nlohmann_json::nlohmann_json
   PRIVATE pcl_kdtree)

@@ -8,7 +8,7 @@ packages=(
   build-essential cmake pkg-config ccache
   libpcl-dev libeigen3-dev libopencv-dev libflann-dev
   libboost-program-options-dev nlohmann-json3-dev zlib1g-dev
-  libgtest-dev libbenchmark-dev
+  libgtest-dev libbenchmark-dev libceres-dev
 )
 
 missing=()

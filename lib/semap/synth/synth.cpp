@@ -57,7 +57,7 @@ void Validate(const SynthConfig& c) {
   if (c.width < 16 || c.height < 12 || c.width > 4096 || c.height > 4096) {
     throw UsageError("--size", "image size must be between 16x12 and 4096x4096");
   }
-  if (!(c.rate_hz > 0.0)) throw UsageError("rate_hz", "must be positive");
+  if (!(c.rate_hz >= 0.1 && c.rate_hz <= 1000.0)) throw UsageError("--rate", "must be in [0.1, 1000] Hz");
   if (!(c.max_depth_lag_s >= 0.0 && c.max_depth_lag_s < 0.5 / c.rate_hz)) {
     throw UsageError("max_depth_lag_s", "must be >= 0 and below half a frame period");
   }
