@@ -156,6 +156,16 @@ void PrintSummary(const MapRun& run, const MapConfig& config, const PoseConfig& 
               << result.frames_skipped_failed << " skipped)";
   }
   std::cout << "; " << names.size() << " labels, " << run.mapper.map().size() << " voxels\n";
+  if (poses.source == "icp") {
+    const LoopClosureReport& l = result.loop_closure;
+    const bool checked = !result.photometric_reason.empty();
+    std::printf("  registration: photometric term %s%s%s%s; %d loop edges", result.photometric.c_str(),
+                checked ? " (" : "", result.photometric_reason.c_str(), checked ? ")" : "", l.loops);
+    if (l.optimized) {
+      std::printf(", poses optimized (largest move %.3f m), map rebuilt from them", l.max_correction_m);
+    }
+    std::printf("\n");
+  }
   if (!network.is_null()) {
     const double network_ms = network["network_ms"].get<double>();
     std::printf("  %s %s: %.1f ms/frame in the network (%s)\n", network["kind"].get<std::string>().c_str(),

@@ -221,6 +221,7 @@ TEST(Tracker, TexturelessPlaneIsFlaggedAsDegenerate) {
 TEST(Tracker, PhotometricTermRecoversMotionAlongATexturedWall) {
   const Intrinsics k;
   RegistrationConfig config;
+  config.photometric = PhotometricMode::kOn;
   config.photometric_scale_m = 0.1;
   const auto pose = [](int i) { return CameraPose({0.015 * i, -0.005 * i, 0.005 * i}, 0.004 * i); };
   const testing::SyntheticScene wall = testing::Wall();

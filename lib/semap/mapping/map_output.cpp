@@ -90,12 +90,26 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
                        {"height", k.height}, {"depth_scale", k.depth_scale}, {"source", result.intrinsics_source}};
   summary["poses"] = {{"source", poses.source}, {"init_poses", poses.init_poses},
                       {"on_icp_failure", poses.integrate_failed ? "integrate" : "skip"}};
-  if (poses.source == "icp") summary["poses"]["icp"] = ToString(poses.registration.method);
+  if (poses.source == "icp") {
+    summary["poses"]["icp"] = ToString(poses.registration.method);
+    summary["poses"]["photometric"] = {{"mode", ToString(poses.registration.photometric)},
+                                       {"used", result.photometric == "on"},
+                                       {"check", result.photometric_reason}};
+    const LoopClosureReport& l = result.loop_closure;
+    summary["poses"]["loop_closure"] = {{"enabled", poses.registration.loop.enabled},
+                                        {"loops", l.loops},
+                                        {"optimized", l.optimized},
+                                        {"converged", l.converged},
+                                        {"iterations", l.iterations},
+                                        {"max_correction_m", l.max_correction_m},
+                                        {"map_rebuilt", result.reintegrated}};
+  }
   const StageTimes& t = result.time;
   summary["time_ms"] = {{"wait_for_decode_and_registration", t.wait_ms}, {"register", t.register_ms},
                         {"cloud", t.cloud_ms},           {"integrate", t.integrate_ms},
                         {"labels", t.labels_ms},         {"finish", t.finish_ms},
                         {"network_inline", t.network_ms},
+                        {"loop_closure", result.loop_closure.elapsed_ms}, {"rebuild_map", result.reintegrate_ms},
                         {"mapping_total", result.total_ms}, {"write_outputs", write_ms}};
   summary["frames_per_s"] = result.total_ms > 0 ? 1000.0 * result.frames_integrated / result.total_ms : 0.0;
   if (!network.is_null()) summary["network"] = network;

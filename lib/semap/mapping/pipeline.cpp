@@ -10,6 +10,9 @@
 #include "semap/base/error.hpp"
 #include "semap/mapping/mapping_settings.hpp"
 #include "semap/base/async_stage.hpp"
+#include "semap/registration/color_registration.hpp"
+#include "semap/registration/depth_filter.hpp"
+#include "semap/registration/loop_closure.hpp"
 
 namespace semap {
 
@@ -208,6 +211,27 @@ RegistrationConfig WithInitialPose(const PoseConfig& poses, const Sequence& sequ
   return config;
 }
 
+/// --photometric auto decided on up to five frames spread over the sequence
+/// (the colour check of color_registration.hpp); on and off stay.
+RegistrationConfig WithPhotometric(RegistrationConfig config, const Sequence& sequence,
+                                   const std::vector<FramePlan>& plan, MapResult& result) {
+  if (config.photometric == PhotometricMode::kAuto) {
+    std::vector<cv::Mat> depth_m, color;
+    constexpr size_t kFrames = 5;
+    for (size_t i = 0; i < kFrames && i < plan.size(); ++i) {
+      const RgbdImage image = LoadRgbd(sequence.frames[plan[i * plan.size() / kFrames].index], sequence.intrinsics);
+      depth_m.push_back(DepthToMetres(image.depth, sequence.intrinsics.depth_scale, config.min_depth_m,
+                                      config.max_depth_m));
+      color.push_back(image.color);
+    }
+    const ColorRegistrationCheck check = CheckColorRegistration(depth_m, color);
+    config.photometric = check.registered ? PhotometricMode::kOn : PhotometricMode::kOff;
+    result.photometric_reason = check.reason;
+  }
+  result.photometric = config.photometric == PhotometricMode::kOn && config.photometric_scale_m > 0 ? "on" : "off";
+  return config;
+}
+
 /// A decoded frame, with the boxes of an inline detector.
 struct DecodedFrame {
   RgbdImage image;
@@ -223,6 +247,35 @@ struct PosedFrame {
   std::optional<FrameRegistration> registration;  ///< when registered with ICP
   bool integrate = true;  ///< false: registration failed and failed frames are skipped
 };
+
+/// The second pass of loop closure: the integrated frames decoded again and
+/// integrated at their optimized poses (rows of result.registration) into a
+/// new mapper; result.poses holds those poses afterwards.
+Mapper Reintegrate(const Sequence& sequence, const std::vector<FramePlan>& plan, const std::vector<bool>& integrated,
+                   const std::vector<std::vector<BoxDetection>>& boxes_of, const SequenceLabels& labels,
+                   MapResult& result, const MapInputs& inputs, const MapConfig& config,
+                   const std::function<void(int, int)>& progress) {
+  const LabelingMethodInfo& method = FindLabelingMethod(config.method);
+  Mapper mapper(sequence.intrinsics, config, method.make({sequence.intrinsics, config, labels}));
+  const int total = static_cast<int>(plan.size());
+  AsyncStage<RgbdImage> decode([&, n = 0]() mutable -> std::optional<RgbdImage> {
+    while (n < total && !integrated[n]) ++n;
+    if (n == total) return std::nullopt;
+    return LoadRgbd(sequence.frames[plan[n++].index], sequence.intrinsics);
+  });
+  result.poses.clear();
+  for (int n = 0; n < total; ++n) {
+    if (!integrated[n]) continue;
+    std::optional<RgbdImage> image = decode.Next();
+    if (!image) throw Error("internal: second pass stopped early");
+    const Eigen::Isometry3d& T_W_C = result.registration[n].T_W_C;
+    const FrameLabels frame_labels = inputs.detect ? FrameLabels{{}, &boxes_of[n]} : labels.Of(plan[n].index);
+    mapper.ProcessFrame(*image, T_W_C, frame_labels);
+    result.poses.push_back({image->timestamp, T_W_C});
+    if (progress) progress(n + 1, total);
+  }
+  return mapper;
+}
 
 }  // namespace
 
@@ -265,7 +318,10 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
     return frame;
   });
   std::optional<Tracker> tracker;
-  if (poses.source == "icp") tracker.emplace(sequence.intrinsics, WithInitialPose(poses, sequence, plan, config.max_dt_s));
+  if (poses.source == "icp") {
+    tracker.emplace(sequence.intrinsics,
+                    WithPhotometric(WithInitialPose(poses, sequence, plan, config.max_dt_s), sequence, plan, result));
+  }
   AsyncStage<PosedFrame> localize([&, n = 0]() mutable -> std::optional<PosedFrame> {
     std::optional<DecodedFrame> decoded = detect.Next();
     if (!decoded) return std::nullopt;
@@ -285,6 +341,8 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
   });
 
   result.detected_inline = static_cast<bool>(inputs.detect);
+  std::vector<bool> integrated(plan.size(), false);                 // for a second pass
+  std::vector<std::vector<BoxDetection>> boxes_of(plan.size());     // ... with an inline detector
   for (int n = 0; n < total; ++n) {
     const auto wait_start = Clock::now();
     std::optional<PosedFrame> frame = localize.Next();
@@ -306,12 +364,25 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
       result.time += mapper.ProcessFrame(image, frame->T_W_C, frame_labels).time;
       ++result.frames_integrated;
       result.poses.push_back({image.timestamp, frame->T_W_C});
+      integrated[n] = true;
     } else {
       ++result.frames_skipped_failed;
     }
+    if (inputs.detect) boxes_of[n] = std::move(frame->decoded.boxes);
     if (progress) progress(n + 1, total);
   }
   CheckSomethingWasMapped(sequence, config, result, mapper.map());
+  // Loop closure: the pose graph over the whole run; when it moved the
+  // poses, the map is built again from them.
+  if (tracker && poses.registration.loop.enabled) {
+    result.loop_closure = CloseLoops(result.registration, tracker->loops(), poses.registration.loop);
+    if (result.loop_closure.optimized) {
+      const auto start = Clock::now();
+      mapper = Reintegrate(sequence, plan, integrated, boxes_of, labels, result, inputs, config, progress);
+      result.reintegrated = true;
+      result.reintegrate_ms = MsSince(start);
+    }
+  }
   const auto finish_start = Clock::now();
   mapper.Finish();
   result.time.finish_ms = MsSince(finish_start);

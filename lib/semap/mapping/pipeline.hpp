@@ -112,6 +112,11 @@ struct MapResult {
   int frames_failed_registration = 0;      ///< icp: fell back to the prior
   int frames_skipped_failed = 0;           ///< icp: failed and not integrated
   int unmatched_color = 0;                 ///< color images without depth
+  std::string photometric;                 ///< icp: "on" or "off", resolved from --photometric
+  std::string photometric_reason;          ///< icp, --photometric auto: the colour check's verdict
+  LoopClosureReport loop_closure;          ///< icp: the pose graph (loops found, corrections)
+  bool reintegrated = false;               ///< loops moved the poses: the map was built again from them
+  double reintegrate_ms = 0;               ///< that second pass [ms]
   std::vector<DetectionRow> detections;    ///< an inline detector's boxes (for detections.csv)
   bool detected_inline = false;            ///< the detector ran in this run
   StageTimes time;                         ///< summed over the frames
@@ -125,7 +130,10 @@ struct MapRun {
 };
 
 /// Runs the pipeline over `sequence`. `progress` (may be empty) is called
-/// after each frame with (done, total).
+/// after each frame with (done, total). With ICP and loop closure, a run
+/// whose loops moved the poses integrates the frames again at the optimized
+/// poses (a second pass, reported with total = frames again), so every
+/// output comes from the final poses.
 MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const PoseConfig& poses,
                    const MapConfig& config, const std::function<void(int, int)>& progress = {});
 

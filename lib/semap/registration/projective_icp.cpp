@@ -337,6 +337,52 @@ double Conditioning(const NormalEquations& eq) {
   return ev(5) > 0 ? std::max(0.0, ev(0)) / ev(5) : 0.0;
 }
 
+// The Gauss-Newton step of one linearisation, degeneracy-aware (Zhang, Kaess
+// & Singh, ICRA 2016, Sec. IV): in the geometric system scaled as in
+// Conditioning, eigen-directions with lambda < min_eigen_ratio * lambda_max are
+// not constrained by geometry (a wall leaves its in-plane translations and
+// the turn about its normal free). They get no update from geometry: the
+// step keeps the initial guess there (from features or the motion prior), or
+// takes them from the summed system when a photometric term is present.
+// Well-conditioned systems take the plain damped step. *degenerate: the
+// number of such directions.
+Eigen::Matrix<double, 6, 1> SolveStep(const NormalEquations& geometric, const Eigen::Matrix<double, 6, 6>& A_total,
+                                      const Eigen::Matrix<double, 6, 1>& b_total, bool photometric,
+                                      const ProjectiveIcpConfig& config, int* degenerate) {
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  const auto damped_solve = [&](Matrix6 A, const Vector6& b) -> Vector6 {
+    A.diagonal().array() += config.damping * A.trace() / 6.0;
+    return A.ldlt().solve(-b);
+  };
+  *degenerate = 0;
+  if (config.min_eigen_ratio <= 0 || geometric.inliers < 6) return damped_solve(A_total, b_total);
+  const double L = std::max(geometric.sum_range / geometric.inliers, 1e-3);
+  Vector6 s;
+  s << 1 / L, 1 / L, 1 / L, 1, 1, 1;
+  const Matrix6 As = s.asDiagonal() * geometric.A * s.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Matrix6> eig(As);
+  const Vector6& lambda = eig.eigenvalues();  // ascending
+  const double limit = config.min_eigen_ratio * lambda(5);
+  for (int i = 0; i < 6; ++i) *degenerate += lambda(i) < limit;
+  if (*degenerate == 0 || !(lambda(5) > 0)) return damped_solve(A_total, b_total);
+  // In scaled variables y = S^-1 xi: (S A S) y = -S b.
+  const Vector6 bs = s.cwiseProduct(geometric.b);
+  const double damping = config.damping * As.trace() / 6.0;
+  Vector6 y = Vector6::Zero();
+  Matrix6 P_free = Matrix6::Identity();  // projector onto the degenerate directions
+  for (int i = *degenerate; i < 6; ++i) {
+    const Vector6 v = eig.eigenvectors().col(i);
+    y -= v * (v.dot(bs) / (lambda(i) + damping));
+    P_free -= v * v.transpose();
+  }
+  if (photometric) {
+    const Vector6 y_total = damped_solve(s.asDiagonal() * A_total * s.asDiagonal(), s.cwiseProduct(b_total));
+    y += P_free * y_total;
+  }
+  return s.cwiseProduct(y);
+}
+
 // Level l exists in `levels` and has the size of `like`.
 template <class Levels>
 bool HasLevelLike(const Levels& levels, int l, const PointMap& like) {
@@ -358,6 +404,7 @@ void Validate(const ProjectiveIcpConfig& c) {
   if (!(c.noise_exponent >= 0 && c.noise_exponent <= 4)) throw UsageError("--noise-exponent", "must be in [0, 4]");
   if (!(c.min_update_m >= 0) || !(c.min_update_rad >= 0)) throw UsageError("--min-update", "must be >= 0");
   if (!(c.damping >= 0)) throw UsageError("--damping", "must be >= 0");
+  if (!(c.min_eigen_ratio >= 0 && c.min_eigen_ratio < 1)) throw UsageError("--min-conditioning", "must be in [0, 1)");
   if (!(c.photometric_scale_m >= 0) || !std::isfinite(c.photometric_scale_m)) {
     throw UsageError("--photometric-scale", "must be >= 0 m");
   }
@@ -418,9 +465,10 @@ ProjectiveIcpResult AlignProjective(const PointPyramid& source_C, const PointPyr
       const Linearization lin = linearize(level, T);
       if (level == 0) finest = lin, have_finest = true;
       if (lin.geometric.inliers < kMinInliers) break;
-      Eigen::Matrix<double, 6, 6> A = lin.A;
-      A.diagonal().array() += config.damping * A.trace() / 6.0;
-      const Eigen::Matrix<double, 6, 1> xi = A.ldlt().solve(-lin.b);
+      int degenerate = 0;
+      const Eigen::Matrix<double, 6, 1> xi = SolveStep(lin.geometric, lin.A, lin.b, photometric[level], config,
+                                                       &degenerate);
+      if (level == 0) result.degenerate_directions = degenerate;
       if (!xi.allFinite()) break;
       T = ApplyIncrement(xi, T);
       ++result.iterations;

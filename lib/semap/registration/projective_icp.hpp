@@ -43,6 +43,11 @@ struct ProjectiveIcpConfig {
   double min_update_m = 5e-5;           ///< a level stops when the update is below this... [m]
   double min_update_rad = 5e-5;         ///< ... and this [rad]
   double damping = 1e-6;                ///< Levenberg damping, relative to trace(J^T J)/6 [-]
+  /// Degeneracy-aware step: eigen-directions of the (scaled) geometric system
+  /// with lambda below this share of lambda_max get no update from geometry
+  /// (they keep the initial guess, or follow the photometric term); 0 = the
+  /// plain step in every direction [-]
+  double min_eigen_ratio = 2e-3;
 };
 
 /// Throws UsageError naming the field.
@@ -62,6 +67,9 @@ struct ProjectiveIcpResult {
   /// by the mean inlier range (dimensionless, 0 = degenerate: a plane has 3
   /// unconstrained directions).
   double conditioning = 0;
+  /// Directions the degeneracy-aware step left to the initial guess or the
+  /// photometric term at the finest level's last step (0..6)
+  int degenerate_directions = 0;
 };
 
 /// Registers source_C (camera frame) to target_W (world-frame points and

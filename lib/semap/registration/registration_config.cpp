@@ -20,6 +20,17 @@ constexpr MethodName kMethods[] = {{IcpMethod::kPointToPoint, "point-to-point"},
 
 }  // namespace
 
+PhotometricMode ParsePhotometricMode(const std::string& name) {
+  if (name == "auto") return PhotometricMode::kAuto;
+  if (name == "on") return PhotometricMode::kOn;
+  if (name == "off") return PhotometricMode::kOff;
+  throw UsageError("--photometric", "unknown mode '" + name + "' (expected auto, on or off)");
+}
+
+const char* ToString(PhotometricMode mode) {
+  return mode == PhotometricMode::kAuto ? "auto" : mode == PhotometricMode::kOn ? "on" : "off";
+}
+
 IcpMethod ParseIcpMethod(const std::string& name) {
   for (const auto& m : kMethods) {
     if (name == m.name) return m.method;
@@ -47,6 +58,9 @@ void Validate(const RegistrationConfig& c) {
   if (!(c.max_depth_m > c.min_depth_m)) {
     throw UsageError("--icp-max-depth", "must be finite and greater than --icp-min-depth");
   }
+  Validate(c.feature);
+  Validate(c.keyframes);
+  Validate(c.loop);
 }
 
 }  // namespace semap

@@ -8,10 +8,19 @@
 #include <vector>
 
 #include "semap/registration/depth_filter.hpp"
+#include "semap/registration/features.hpp"
+#include "semap/registration/keyframes.hpp"
+#include "semap/registration/loop_closure.hpp"
 
 namespace semap {
 
 enum class IcpMethod { kPointToPoint, kPointToPlane, kGicp, kProjective };
+
+/// The photometric term: "auto" (on when colour is registered to depth,
+/// color_registration.hpp), "on", "off". Throws UsageError("--photometric").
+enum class PhotometricMode { kAuto, kOn, kOff };
+PhotometricMode ParsePhotometricMode(const std::string& name);
+const char* ToString(PhotometricMode mode);
 
 /// "point-to-point", "point-to-plane", "gicp", "projective"; throws
 /// UsageError("--icp", ...) listing the accepted names otherwise.
@@ -33,11 +42,12 @@ struct RegistrationConfig {
   /// Projective: depth noise grows as (z / 1 m)^this; residuals are weighted
   /// by its inverse square; 0 = unweighted [-] (--noise-exponent)
   double noise_exponent = 2.0;
-  /// Projective: weight of the photometric term against the previous
-  /// registered frame's image, when frames have colour: an intensity
-  /// difference of 1 counts as a residual of this length; 0 = depth only
-  /// [m] (--photometric-scale)
-  double photometric_scale_m = 0.0;
+  /// Projective: a photometric term against the previous registered frame's
+  /// image where colour is registered to depth (--photometric)
+  PhotometricMode photometric = PhotometricMode::kAuto;
+  /// ... its weight: an intensity difference of 1 counts as a residual of
+  /// this length; 0 = depth only [m] (--photometric-scale)
+  double photometric_scale_m = 0.1;
   /// The finest pyramid level has the depth resolution halved this many
   /// times (2: 160x120 of 640x480); the PCL methods take their cloud from
   /// that level too. -1: as often as the level stays at least 160 px wide
@@ -57,6 +67,18 @@ struct RegistrationConfig {
   double max_prior_deviation_m = 0.3;  ///< result may differ from the prior by at most [m] (--max-prior-deviation)
   double max_prior_deviation_deg = 30; ///< ... and [deg] (--max-prior-deviation-deg)
   int reseed_after_failures = 5;       ///< restart the local model after so many failures in a row [frames]
+  /// Feature front end (ORB + RANSAC, needs colour): an initial guess of the
+  /// dense alignment when the motion prior is doubtful or the dense step
+  /// fails, relocalization against keyframes after a failure, and the
+  /// keyframes' loop detection (--features)
+  bool features = true;
+  FeatureConfig feature;               ///< its keypoints, matching and RANSAC
+  /// The motion prior is doubtful when the dense step moves the camera this
+  /// far from it: the features' guess is tried as well [m] (--doubtful-prior)
+  double doubtful_prior_m = 0.03;
+  double doubtful_prior_deg = 2.0;     ///< ... or turns it this far [deg] (--doubtful-prior-deg)
+  KeyframeConfig keyframes;            ///< when a frame becomes a keyframe
+  LoopClosureConfig loop;              ///< loop detection and the pose graph
   /// Pose of the first frame (default: identity, or the prior if one is given).
   std::optional<Eigen::Isometry3d> initial_T_W_C;
 };

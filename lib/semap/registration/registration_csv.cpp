@@ -11,7 +11,8 @@ namespace semap {
 void WriteRegistrationCsv(const std::string& path, const std::vector<FrameRegistration>& rows) {
   WriteFileAtomic(path, [&](std::ostream& out) {
     out << "timestamp,tx,ty,tz,qx,qy,qz,qw,converged,fallback,iterations,inlier_ratio,rmse_m,"
-           "conditioning,elapsed_ms,valid_depth_pixels,failure\n";
+           "conditioning,elapsed_ms,valid_depth_pixels,failure,init,feature_inliers,degenerate_directions,"
+           "keyframe,reseeded,loops,optimized\n";
     char buf[512];
     for (const auto& r : rows) {
       const Eigen::Quaterniond q(r.T_W_C.rotation());
@@ -24,7 +25,17 @@ void WriteRegistrationCsv(const std::string& path, const std::vector<FrameRegist
                     r.timestamp, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w(), r.converged ? 1 : 0,
                     r.fallback ? 1 : 0, r.iterations, r.inlier_ratio, r.rmse_m, r.conditioning, r.elapsed_ms,
                     r.valid_depth_pixels);
-      out << buf << failure << "\n";
+      // Loop edges closed at this frame: the timestamps of their keyframes, ';'-separated.
+      std::string loops;
+      for (int frame : r.loops) {
+        char stamp[32];
+        std::snprintf(stamp, sizeof stamp, "%s%.6f", loops.empty() ? "" : ";",
+                      frame >= 0 && frame < static_cast<int>(rows.size()) ? rows[frame].timestamp : -1.0);
+        loops += stamp;
+      }
+      out << buf << failure << "," << r.init << "," << r.feature_inliers << "," << r.degenerate_directions << ","
+          << (r.keyframe ? 1 : 0) << "," << (r.reseeded ? 1 : 0) << "," << loops << "," << (r.optimized ? 1 : 0)
+          << "\n";
     }
   });
 }

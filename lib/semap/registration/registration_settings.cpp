@@ -34,9 +34,11 @@ SettingTable Settings(RegistrationConfig& c) {
       Real("noise-exponent", &c.noise_exponent, "",
            "projective: depth noise grows as z^this; residuals are weighted by its inverse square; 0 = unweighted",
            "[0, 4]"),
+      Choice("photometric", &c.photometric, ParsePhotometricMode, ToString,
+             "projective: a photometric term against the previous frame's image: auto (on where colour is "
+             "registered to depth, checked on the sequence), on, off"),
       Real("photometric-scale", &c.photometric_scale_m, "m",
-           "projective: weight of the photometric term against the previous frame's image: an intensity step "
-           "of 1 counts as this residual; 0 = depth only",
+           "weight of the photometric term: an intensity step of 1 counts as this residual; 0 = depth only",
            ">= 0"),
       Real("max-normal-angle", &c.max_normal_angle_deg, "deg", "max angle between associated normals (projective)",
            "(0, 180]"),
@@ -52,6 +54,29 @@ SettingTable Settings(RegistrationConfig& c) {
       Real("max-prior-deviation-deg", &c.max_prior_deviation_deg, "deg", "... or turns farther from it", "> 0"),
       Integer("reseed-after-failures", &c.reseed_after_failures, "frames",
               "restart the local model after this many failed frames in a row", ">= 1"),
+      Boolean("features", &c.features,
+              "ORB features + RANSAC: the initial guess when the motion prior is doubtful or the dense step fails, "
+              "relocalization, loop detection (true/false; needs colour)"),
+      Integer("feature-count", &c.feature.max_features, "", "ORB keypoints per frame", "[10, 100000]"),
+      Integer("feature-min-inliers", &c.feature.min_inliers, "", "RANSAC inliers a feature guess needs", ">= 3"),
+      Real("feature-inlier", &c.feature.inlier_m, "m", "RANSAC inlier distance at 1 m depth (grows as z^2)",
+           "(0, 1)"),
+      Real("doubtful-prior", &c.doubtful_prior_m, "m",
+           "the features' guess is tried when the dense step moves this far from the motion prior", "> 0"),
+      Real("doubtful-prior-deg", &c.doubtful_prior_deg, "deg", "... or turns this far from it", "> 0"),
+      Real("keyframe-distance", &c.keyframes.distance_m, "m", "a frame this far from the last keyframe becomes one",
+           "> 0"),
+      Real("keyframe-angle", &c.keyframes.angle_deg, "deg", "... or turned this far from it", "(0, 180]"),
+      Boolean("loop-closure", &c.loop.enabled,
+              "loop edges between keyframes and a pose graph over the whole run; the map is built from the "
+              "optimized poses (on/off)"),
+      Real("loop-radius", &c.loop.search_radius_m, "m", "keyframes this close are loop candidates", "> 0"),
+      Real("loop-angle", &c.loop.max_angle_deg, "deg", "... if their optical axes are within this angle", "(0, 180]"),
+      Integer("loop-gap", &c.loop.min_gap_keyframes, "", "the newest keyframes this many are not loop candidates",
+              ">= 1"),
+      Integer("loop-min-inliers", &c.loop.min_inliers, "", "RANSAC inliers a loop edge needs", ">= 6"),
+      Real("loop-max-correction", &c.loop.max_correction_m, "m",
+           "a loop edge may move the camera at most this far from its odometry", "> 0"),
   });
   return table;
 }

@@ -14,9 +14,13 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "semap/io/camera.hpp"
 #include "semap/registration/registration_config.hpp"
+#include "semap/registration/color_registration.hpp"
+#include "semap/registration/keyframes.hpp"
+#include "semap/registration/loop_closure.hpp"
 #include "semap/registration/registration_csv.hpp"  // WriteRegistrationCsv of Track's rows
 
 namespace semap {
@@ -40,6 +44,18 @@ struct FrameRegistration {
   int model_voxels = 0;      ///< active voxels of the local model after the update
   int valid_depth_pixels = 0;
   std::string failure;       ///< "" if ok, otherwise why the frame fell back
+  /// Where the dense alignment started: "first" (the first frame), "prior"
+  /// (the external prior), "constant velocity", "features" (the feature
+  /// front end's motion from the last frame or a keyframe), "relocalized"
+  /// (features against keyframes after a failure)
+  std::string init;
+  int feature_inliers = 0;   ///< RANSAC inliers of the feature guess (0 = none used)
+  int degenerate_directions = 0;  ///< directions geometry left to the initial guess or colour (0..6)
+  double features_ms = 0;    ///<   the feature front end (extraction, matching, RANSAC) [ms]
+  bool reseeded = false;     ///< the local model restarted at this frame
+  bool keyframe = false;     ///< the frame became a keyframe
+  std::vector<int> loops;    ///< frames (indices in the run) of the loop edges closed at this frame
+  bool optimized = false;    ///< the pose comes from the loop-closure pose graph
 };
 
 /// Frame-to-model odometry. Not thread-safe; call Track once per frame in order.
@@ -63,6 +79,15 @@ class Tracker {
                           const cv::Mat& color = cv::Mat());
 
   const RegistrationConfig& config() const;
+  /// The loop edges found so far (keyframe to frame), for CloseLoops.
+  const std::vector<LoopEdge>& loops() const;
+  /// Keyframes so far.
+  size_t KeyframeCount() const;
+  /// --photometric auto: the colour check of the first frame with depth and
+  /// colour (none before it, or with on/off).
+  const std::optional<ColorRegistrationCheck>& photometric_check() const;
+  /// The photometric term is in use.
+  bool photometric() const;
   /// Voxels of the local model currently active.
   size_t ModelSize() const;
 
