@@ -13,6 +13,8 @@
 #   registration        bench_registration.sh (PCL methods on princeton-box; 44 s)
 #   registration-all    bench_registration.sh --all (every method everywhere; 45 min)
 #   registration-alone  bench_registration --data ../shared/data
+#   robust              bench_robust.sh (5 Hz synthetic spins and walks + the recordings, each part on/off,
+#                       PCL GICP, Open3D odometry; about 40 min, Open3D most of it)
 #   map                 bench_map.sh (spins of 63..1000 frames)
 #   influence           bench_influence --reps 5
 #   network             bench_network --reps 5 (networks alone, inline runs, reproduced tables; 5 min)
@@ -26,7 +28,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_sections=(accuracy registration registration-all registration-alone map influence network grid)
+all_sections=(accuracy registration registration-all registration-alone robust map influence network grid)
 build=${SEMAP_BUILD:-build}
 work=${WORK_DIR:-/tmp/semap-report}
 report=${REPORT:-scripts/benchmark-report.md}
@@ -57,6 +59,7 @@ needs() {
   case $1 in
     accuracy|registration|registration-all) echo "$semap" ;;
     registration-alone) echo "$build/tests/bench/bench_registration" ;;
+    robust) echo "$semap" ;;
     map) echo "$semap $build/tests/bench/bench_map" ;;
     influence) echo "$build/tests/bench/bench_influence" ;;
     network) echo "$semap $build/tests/bench/bench_network" ;;
@@ -173,6 +176,14 @@ section_registration-alone() {
   "$build/tests/bench/bench_registration" --data "$data" | md_lines
 }
 
+section_robust() {
+  cmd scripts/bench_robust.sh "$work/robust"
+  echo "measured: $(measured_line)"
+  echo
+  # The synthetic sequences need no data; the recordings are left out without it.
+  scripts/bench_robust.sh "$work/robust" | md_lines
+}
+
 section_map() {
   local w=$work/map
   cmd scripts/bench_map.sh "$w"
@@ -263,6 +274,11 @@ benchmark with the command that produced it.
 
 <!-- begin registration-alone: scripts/bench_report.sh rewrites this block -->
 <!-- end registration-alone -->
+
+### Robust registration: features, colour, loop closure
+
+<!-- begin robust: scripts/bench_report.sh rewrites this block -->
+<!-- end robust -->
 
 ## Mapping throughput and memory
 

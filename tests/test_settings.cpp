@@ -152,6 +152,7 @@ std::map<std::string, std::string> NonDefaultMapValues(const std::string& seq) {
           {"photometric-scale", "0.2"},
           {"photometric", "off"},
           {"features", "false"},
+          {"degeneracy-aware", "false"},
           {"feature-count", "300"},
           {"feature-min-inliers", "15"},
           {"feature-inlier", "0.02"},

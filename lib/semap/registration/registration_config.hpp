@@ -64,6 +64,10 @@ struct RegistrationConfig {
   double min_inlier_ratio = 0.3;       ///< associated / valid source points [-] (--min-inlier-ratio)
   double max_rmse_m = 0.02;            ///< point-to-plane RMSE of the inliers [m] (--max-rmse)
   double min_conditioning = 2e-3;      ///< lambda_min/lambda_max of the 6x6 normal equations [-] (--min-conditioning)
+  /// Projective: directions of the geometric system below min_conditioning
+  /// (relative eigenvalue) get no update from geometry; they keep the guess
+  /// (features, prior) or follow the photometric term (--degeneracy-aware)
+  bool degeneracy_aware = true;
   double max_prior_deviation_m = 0.3;  ///< result may differ from the prior by at most [m] (--max-prior-deviation)
   double max_prior_deviation_deg = 30; ///< ... and [deg] (--max-prior-deviation-deg)
   int reseed_after_failures = 5;       ///< restart the local model after so many failures in a row [frames]

@@ -54,6 +54,9 @@ SettingTable Settings(RegistrationConfig& c) {
       Real("max-prior-deviation-deg", &c.max_prior_deviation_deg, "deg", "... or turns farther from it", "> 0"),
       Integer("reseed-after-failures", &c.reseed_after_failures, "frames",
               "restart the local model after this many failed frames in a row", ">= 1"),
+      Boolean("degeneracy-aware", &c.degeneracy_aware,
+              "projective: directions geometry leaves unconstrained (relative eigenvalue below --min-conditioning) "
+              "keep the initial guess or follow the photometric term (true/false)"),
       Boolean("features", &c.features,
               "ORB features + RANSAC: the initial guess when the motion prior is doubtful or the dense step fails, "
               "relocalization, loop detection (true/false; needs colour)"),

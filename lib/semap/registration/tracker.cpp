@@ -172,6 +172,7 @@ struct Tracker::State {
     icp.max_normal_angle_deg = c.max_normal_angle_deg;
     icp.huber_m = c.huber_m;
     icp.noise_exponent = c.noise_exponent;
+    icp.min_eigen_ratio = c.degeneracy_aware ? c.min_conditioning : 0.0;
     SetPhotometric(c.photometric == PhotometricMode::kOn);
   }
 
