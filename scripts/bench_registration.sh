@@ -31,12 +31,12 @@ for seq in "${seqs[@]}"; do
     start=$(date +%s.%N)
     $semap map "$seq" --icp "$method" --out "$out" -q > /dev/null
     wall=$(python3 -c "print($(date +%s.%N) - $start)")
-    $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out/ate.json" > /dev/null
+    $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out.ate.json" > /dev/null
     python3 - "$name" "$method" "$out" "$wall" <<'PY'
 import csv, json, sys
 name, method, out, wall = sys.argv[1:]
 s = json.load(open(f"{out}/summary.json"))
-e = json.load(open(f"{out}/ate.json"))
+e = json.load(open(f"{out}.ate.json"))
 rows = list(csv.DictReader(open(f"{out}/registration.csv")))
 ms = sum(float(r["elapsed_ms"]) for r in rows) / max(1, len(rows))
 f = s["frames"]

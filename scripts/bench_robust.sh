@@ -68,12 +68,12 @@ for seq in "${seqs[@]}"; do
     # shellcheck disable=SC2086
     $semap map "$seq" --method posts $flags --out "$out" -q > /dev/null
     wall=$($py -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)")
-    $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out/ate.json" > /dev/null
+    $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out.ate.json" > /dev/null
     read -r ate failed frames ms fps loops < <($py - "$out" "$wall" <<'PY'
 import csv, json, sys
 out, wall = sys.argv[1], float(sys.argv[2])
 s = json.load(open(f"{out}/summary.json"))
-e = json.load(open(f"{out}/ate.json"))
+e = json.load(open(f"{out}.ate.json"))
 rows = list(csv.DictReader(open(f"{out}/registration.csv")))
 ms = sum(float(r["elapsed_ms"]) for r in rows) / max(1, len(rows))
 f = s["frames"]
@@ -90,12 +90,12 @@ PY
     start=$(date +%s.%N)
     $py scripts/open3d_odometry.py "$seq" --out "$out/poses.txt" --json "$out/open3d.json" > /dev/null
     wall=$($py -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)")
-    $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out/ate.json" > /dev/null
+    $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out.ate.json" > /dev/null
     read -r ate failed frames ms fps < <($py - "$out" "$wall" <<'PY'
 import json, sys
 out, wall = sys.argv[1], float(sys.argv[2])
 o = json.load(open(f"{out}/open3d.json"))
-e = json.load(open(f"{out}/ate.json"))
+e = json.load(open(f"{out}.ate.json"))
 print(e["ate"]["rmse_m"], o["failed"], o["frames"], o["ms_per_frame_median"], f"{o['frames'] / wall:.2f}")
 PY
 )
