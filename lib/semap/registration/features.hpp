@@ -27,6 +27,10 @@ struct FeatureConfig {
   int ransac_iterations = 300;    ///< RANSAC hypotheses [-]
   int min_inliers = 20;           ///< fewer inliers: no estimate [-]
   double min_inlier_ratio = 0.25; ///< inliers / matches below this: no estimate [-]
+  /// A keypoint whose depth within 1/160 of the image width (4 px at 640x480)
+  /// differs from its own by more than this share sits near a depth edge and
+  /// is dropped: silhouette corners are no fixed point of the world [-]
+  double max_depth_spread = 0.03;
 };
 
 /// Throws UsageError naming the flag of the first invalid field.
@@ -65,7 +69,9 @@ struct RigidEstimate {
 RigidEstimate EstimateRigidRansac(const std::vector<Eigen::Vector3f>& points_A,
                                   const std::vector<Eigen::Vector3f>& points_B, const FeatureConfig& config = {});
 
-/// Matches B's features to A's and estimates T_A_B.
+/// Matches B's features to A's and estimates T_A_B (RANSAC on the 3D
+/// matches). A guess for the dense alignment: about 1 cm and 0.5 degrees at
+/// 2-3 m (see tests/test_features.cpp).
 RigidEstimate EstimateMotion(const FrameFeatures& a, const FrameFeatures& b, const FeatureConfig& config = {});
 
 }  // namespace semap
