@@ -44,20 +44,6 @@ bool WellSpread(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen:
   return (b - a).cross(c - a).norm() > 2e-4f;
 }
 
-// A depth edge or a hole next to the pixel: a keypoint there takes the
-// depth of either side.
-bool OnDepthEdge(const cv::Mat& depth_m, int u, int v, float z, float max_spread, int radius) {
-  for (int dv = -radius; dv <= radius; ++dv) {
-    for (int du = -radius; du <= radius; ++du) {
-      const int uu = u + du, vv = v + dv;
-      if (uu < 0 || vv < 0 || uu >= depth_m.cols || vv >= depth_m.rows) continue;
-      const float d = depth_m.at<float>(vv, uu);
-      if (!(d > 0) || std::abs(d - z) > max_spread * z) return true;
-    }
-  }
-  return false;
-}
-
 }  // namespace
 
 void Validate(const FeatureConfig& c) {
@@ -69,7 +55,6 @@ void Validate(const FeatureConfig& c) {
     throw UsageError("--ransac-iterations", "must be in [1, 100000]");
   }
   if (c.min_inliers < 3) throw UsageError("--feature-min-inliers", "must be at least 3");
-  if (!(c.max_depth_spread > 0 && c.max_depth_spread <= 1)) throw UsageError("feature depth spread", "must be in (0, 1]");
   if (!(c.min_inlier_ratio >= 0 && c.min_inlier_ratio <= 1)) {
     throw UsageError("feature min inlier ratio", "must be in [0, 1]");
   }
@@ -87,17 +72,13 @@ FrameFeatures ExtractFeatures(const cv::Mat& image, const cv::Mat& depth_m, cons
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
   orb->detectAndCompute(grey, cv::noArray(), keypoints, descriptors);
-  // Silhouette corners are no fixed point of the world: a keypoint within
-  // 1/160 of the image width of a depth edge (4 px at 640x480) is dropped.
-  const int edge_radius_px = std::max(1, grey.cols / 160);
-  const int edge_radius = half ? std::max(1, edge_radius_px / 2) : edge_radius_px;
   std::vector<int> kept;
   for (size_t i = 0; i < keypoints.size(); ++i) {
     const cv::Point2f& p = keypoints[i].pt;
     const int u = std::clamp(static_cast<int>(half ? p.x / 2 : p.x + 0.5f), 0, depth_m.cols - 1);
     const int v = std::clamp(static_cast<int>(half ? p.y / 2 : p.y + 0.5f), 0, depth_m.rows - 1);
     const float z = depth_m.at<float>(v, u);
-    if (!(z > 0) || OnDepthEdge(depth_m, u, v, z, static_cast<float>(config.max_depth_spread), edge_radius)) continue;
+    if (!(z > 0)) continue;
     f.pixels.push_back(p);
     f.points_C.emplace_back(static_cast<float>((p.x - k.cx) / k.fx * z), static_cast<float>((p.y - k.cy) / k.fy * z),
                             z);

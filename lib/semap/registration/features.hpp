@@ -27,10 +27,6 @@ struct FeatureConfig {
   int ransac_iterations = 300;    ///< RANSAC hypotheses [-]
   int min_inliers = 20;           ///< fewer inliers: no estimate [-]
   double min_inlier_ratio = 0.25; ///< inliers / matches below this: no estimate [-]
-  /// A keypoint whose depth within 1/160 of the image width (4 px at 640x480)
-  /// differs from its own by more than this share sits near a depth edge and
-  /// is dropped: silhouette corners are no fixed point of the world [-]
-  double max_depth_spread = 0.03;
 };
 
 /// Throws UsageError naming the flag of the first invalid field.
@@ -70,8 +66,9 @@ RigidEstimate EstimateRigidRansac(const std::vector<Eigen::Vector3f>& points_A,
                                   const std::vector<Eigen::Vector3f>& points_B, const FeatureConfig& config = {});
 
 /// Matches B's features to A's and estimates T_A_B (RANSAC on the 3D
-/// matches). A guess for the dense alignment: about 1 cm and 0.5 degrees at
-/// 2-3 m (see tests/test_features.cpp).
+/// matches). A guess for the dense alignment: 1-3.5 cm and up to 0.7
+/// degrees at 2-3 m (keypoints at contours take the depth of either side;
+/// see tests/test_features.cpp).
 RigidEstimate EstimateMotion(const FrameFeatures& a, const FrameFeatures& b, const FeatureConfig& config = {});
 
 }  // namespace semap
