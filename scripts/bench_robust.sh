@@ -84,12 +84,17 @@ PY
     row "$name" "$label" "$ate" "$failed" "$frames" "$ms" "$fps" "$loops"
   done
   if [ $open3d = 1 ]; then
+    # Open3D does not change between runs of this script: its result is kept
+    # (delete the directory to measure it again).
     out="$work/out-$name-open3d"
-    mkdir -p "$out"
-    echo "    $py scripts/open3d_odometry.py $seq --out $out/poses.txt --json $out/open3d.json" >&2
-    start=$(date +%s.%N)
-    $py scripts/open3d_odometry.py "$seq" --out "$out/poses.txt" --json "$out/open3d.json" > /dev/null
-    wall=$($py -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)")
+    if [ ! -f "$out/wall_s" ]; then
+      mkdir -p "$out"
+      echo "    $py scripts/open3d_odometry.py $seq --out $out/poses.txt --json $out/open3d.json" >&2
+      start=$(date +%s.%N)
+      $py scripts/open3d_odometry.py "$seq" --out "$out/poses.txt" --json "$out/open3d.json" > /dev/null
+      $py -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)" > "$out/wall_s"
+    fi
+    wall=$(cat "$out/wall_s")
     $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out.ate.json" > /dev/null
     read -r ate failed frames ms fps < <($py - "$out" "$wall" <<'PY'
 import json, sys
@@ -101,4 +106,21 @@ PY
 )
     row "$name" "Open3D hybrid odometry (frame to frame)" "$ate" "$failed" "$frames" "$ms" "$fps" "-"
   fi
+done
+
+# The posts map on semap's own poses against the same map on ground-truth
+# poses: eval semantic aligns the first by the trajectories (--align auto).
+echo
+echo "| sequence | posts map on | mean IoU |"
+echo "|---|---|---|"
+for seq in "${seqs[@]}"; do
+  name=$(basename "$seq")
+  [[ $name == walk-* || $name == spin-* ]] || continue
+  gt_out="$work/out-$name-groundtruth-poses"
+  $semap map "$seq" --method posts --poses groundtruth --out "$gt_out" -q > /dev/null
+  for pair in "semap's ICP poses (default)|$work/out-$name-$(echo "semap (default)" | tr -c 'a-z0-9' '-')" \
+              "ground-truth poses|$gt_out"; do
+    iou=$($semap eval semantic --pred "${pair#*|}" --gt "$seq" | sed -n 's/^mean IoU \([0-9.]*\).*/\1/p')
+    echo "| $name | ${pair%%|*} | $iou |"
+  done
 done
