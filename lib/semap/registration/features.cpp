@@ -113,7 +113,8 @@ RigidEstimate EstimateRigidRansac(const std::vector<Eigen::Vector3f>& A, const s
     const double w = static_cast<double>(best.size()) / n;
     const double p_fail = 1.0 - w * w * w;
     if (p_fail <= 1e-9) break;
-    needed = std::min(config.ransac_iterations, static_cast<int>(std::ceil(std::log(1e-3) / std::log(p_fail))));
+    // In double before the cast: a tiny inlier share asks for more than an int holds.
+    needed = static_cast<int>(std::min<double>(config.ransac_iterations, std::ceil(std::log(1e-3) / std::log(p_fail))));
   }
   if (best.size() < 3) return result;
   // Refit on the inliers, twice (the inlier set grows with a better fit).
