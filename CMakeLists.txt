@@ -28,7 +28,7 @@ if(SEMAP_SANITIZE)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn features2d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn features2d video)
 # Ceres: the pose graph of loop closure (registration/pose_graph).
 find_package(Ceres 2 REQUIRED)
 find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search octree registration features filters)

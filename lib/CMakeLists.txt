@@ -44,7 +44,7 @@ target_include_directories(semap_io SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(semap_io PUBLIC ${PCL_DEFINITIONS})
 semap_subsystem(registration
   PUBLIC semap::io
-  PRIVATE opencv_imgproc opencv_features2d Ceres::ceres
+  PRIVATE opencv_imgproc opencv_features2d opencv_video Ceres::ceres
           pcl_kdtree pcl_search pcl_registration pcl_features pcl_filters)
 semap_subsystem(mapping
   PUBLIC semap::registration nlohmann_json::nlohmann_json

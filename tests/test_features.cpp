@@ -1,5 +1,6 @@
-// The feature front end of registration (features.hpp): ORB + RANSAC on
-// rendered colour + depth views 10, 20 and 30 degrees apart, RANSAC on
+// The feature front end of registration (features.hpp): ORB, RANSAC and
+// the sub-pixel refinement on rendered colour + depth views 10, 20 and 30
+// degrees apart, RANSAC on
 // hand-made point sets with a known motion and gross outliers, the lifting
 // of keypoints with full and half resolution depth, and empty input.
 #include <gtest/gtest.h>
@@ -54,30 +55,37 @@ SynthScene PosterRoom() {
 }
 
 /// Two noise-free colour + depth views (640x480) turned by 10, 20 and 30
-/// degrees about the vertical and 7 cm apart. Scenes: the synthetic office
-/// from its spin centre facing the bookcase and sofa wall (2.6-3.1 m away,
-/// the best-matched heading of the spin), and the poster room 1.5 m from its
-/// textured walls. The registration uses the features' motion as the guess
-/// of the dense alignment: guess + dense step must be within 5 mm and 0.3
-/// degrees of the truth (with the photometric term, as the tracker runs it on
-/// registered colour). The guess alone is 1-3.5 cm / up to 0.7 degrees off
-/// on the office at 2.6-3.1 m (keypoints at contours take the depth of either
-/// side, and are no fixed world point); it must stay within 5 cm / 1.5
-/// degrees, inside the dense step's basin. (Dropping keypoints within 4 px of
-/// a depth edge brought it to 0.6-1.2 cm, but cost the textureless 5 Hz
-/// spins their loop edges: kitchen spin ATE 0.17 -> 3.06 cm.)
-TEST(Features, PairsTenToThirtyDegreesApartGiveTheMotionWithin5MmAnd03DegAfterTheDenseStep) {
+/// degrees about the vertical and 7 cm apart; the default configuration
+/// (its depth noise model is that of a real sensor, so the noise-free depth
+/// gets no more weight than real depth would).
+///
+/// The poster room, 1.3-1.5 m from its textured walls (a wall-on view, a
+/// corner, another wall): the features' estimate (RANSAC, then the sub-pixel
+/// refinement) must be within 5 mm and 0.3 degrees of the truth (measured
+/// 0.4-3.8 mm, 0.01-0.14 degrees). RANSAC alone is up to 11 mm and 0.45
+/// degrees off at the corner: ORB keypoints are as exact as their pyramid
+/// level.
+///
+/// The synthetic office from its spin centre facing the bookcase and sofa
+/// wall, 2.6-3.1 m away, its wood textures striped: there the estimate must
+/// be within 1 cm / 0.3 degrees (measured 8.8-9.5 mm, 0.15-0.21 degrees;
+/// RANSAC alone 10-35 mm, 0.2-0.66 degrees:
+/// before a far flat wall a sideways step and a turn look alike, and depth
+/// noise at 3 m is 9 times that at 1 m), and the dense step from it, as the
+/// tracker runs it on registered colour, within 5 mm / 0.3 degrees.
+TEST(Features, PairsTenToThirtyDegreesApartGiveTheMotionWithin5MmAnd03Deg) {
   struct Case {
     std::string name;
     SynthScene scene;
     Eigen::Vector3d position_W;
     double yaw_deg, pitch_deg;
+    double max_translation_m;  ///< of the features' estimate
   };
   const SynthScene office = MakeScene("office");
-  const Case cases[] = {{"office, spin centre facing west", office, office.spin_center_W, 180, -5},
-                        {"poster room, west wall", PosterRoom(), {1.5, 2.0, 1.3}, 180, -5},
-                        {"poster room, north-west corner", PosterRoom(), {1.3, 2.7, 1.3}, 135, -5},
-                        {"poster room, north wall", PosterRoom(), {2.0, 2.5, 1.3}, 90, 0}};
+  const Case cases[] = {{"office, spin centre facing west", office, office.spin_center_W, 180, -5, 0.01},
+                        {"poster room, west wall", PosterRoom(), {1.5, 2.0, 1.3}, 180, -5, 0.005},
+                        {"poster room, north-west corner", PosterRoom(), {1.3, 2.7, 1.3}, 135, -5, 0.005},
+                        {"poster room, north wall", PosterRoom(), {2.0, 2.5, 1.3}, 90, 0, 0.005}};
   const Intrinsics k = SynthIntrinsics(640, 480);
   const Eigen::Vector3d step_W(0.05, -0.04, 0.03);  // 7.1 cm
   for (const Case& c : cases) {
@@ -92,10 +100,12 @@ TEST(Features, PairsTenToThirtyDegreesApartGiveTheMotionWithin5MmAnd03DegAfterTh
       const RenderedView b = RenderView(c.scene, k, T_W_B);
       const RigidEstimate e = EstimateMotion(features_a, ExtractFeatures(b.color, b.depth_m, k));
       const std::string what = c.name + ", " + std::to_string(static_cast<int>(angle_deg)) + " deg: " +
-                               std::to_string(e.inliers) + " of " + std::to_string(e.matches) + " matches";
+                               std::to_string(e.inliers) + " of " + std::to_string(e.matches) + " matches, " +
+                               std::to_string(e.refined) + " tracks";
       EXPECT_TRUE(e.ok) << what;
-      EXPECT_LE(TranslationError(e.T_A_B, T_A_B), 0.05) << what;
-      EXPECT_LE(RotationErrorDeg(e.T_A_B, T_A_B), 1.5) << what;
+      EXPECT_GE(e.refined, 20) << what;
+      EXPECT_LE(TranslationError(e.T_A_B, T_A_B), c.max_translation_m) << what;
+      EXPECT_LE(RotationErrorDeg(e.T_A_B, T_A_B), 0.3) << what;
       // The dense step from the guess as the tracker runs it on registered
       // colour: B's points against A's (A as the world), with the
       // photometric term against A's image (a flat wall leaves directions to it).
@@ -113,6 +123,30 @@ TEST(Features, PairsTenToThirtyDegreesApartGiveTheMotionWithin5MmAnd03DegAfterTh
       EXPECT_LE(RotationErrorDeg(r.T_W_C, T_A_B), 0.3) << what;
     }
   }
+}
+
+/// Without the images (a keyframe drops them) the estimate is RANSAC's,
+/// unrefined; with them the refinement improves on it: the corner of the
+/// poster room 10 degrees apart (RANSAC 7.1 mm off, refined 0.4 mm).
+TEST(Features, TheRefinementNeedsTheImagesAndImprovesOnRansac) {
+  const Intrinsics k = SynthIntrinsics(640, 480);
+  const SynthScene room = PosterRoom();
+  const Eigen::Isometry3d T_W_A = LookPose({1.3, 2.7, 1.3}, 135 * kDeg, -5 * kDeg);
+  const Eigen::Isometry3d T_W_B = LookPose(Eigen::Vector3d(1.35, 2.66, 1.33), 145 * kDeg, -5 * kDeg);
+  const RenderedView a = RenderView(room, k, T_W_A), b = RenderView(room, k, T_W_B);
+  const FrameFeatures fa = ExtractFeatures(a.color, a.depth_m, k), fb = ExtractFeatures(b.color, b.depth_m, k);
+  ASSERT_FALSE(fa.grey.empty());
+  FrameFeatures fb_bare = fb;
+  fb_bare.grey.release();
+  const RigidEstimate refined = EstimateMotion(fa, fb), bare = EstimateMotion(fa, fb_bare);
+  ASSERT_TRUE(refined.ok);
+  ASSERT_TRUE(bare.ok);
+  EXPECT_EQ(bare.refined, 0);
+  EXPECT_GT(refined.refined, 0);
+  EXPECT_EQ(bare.inliers, refined.inliers);  // the RANSAC verdict is the same
+  const Eigen::Isometry3d T_A_B = T_W_A.inverse() * T_W_B;
+  EXPECT_LT(TranslationError(refined.T_A_B, T_A_B), 0.5 * TranslationError(bare.T_A_B, T_A_B));
+  EXPECT_LT(TranslationError(refined.T_A_B, T_A_B), 0.002);
 }
 
 /// T_A_B of the hand-made tests: 25 degrees about (1, 2, 3), 23 cm away.

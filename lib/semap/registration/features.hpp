@@ -27,17 +27,27 @@ struct FeatureConfig {
   int ransac_iterations = 300;    ///< RANSAC hypotheses [-]
   int min_inliers = 20;           ///< fewer inliers: no estimate [-]
   double min_inlier_ratio = 0.25; ///< inliers / matches below this: no estimate [-]
+  /// Depth noise sigma at 1 m, growing as z^2, of the refinement's depth
+  /// term (filtered structured-light depth; Nguyen et al. 2012 give 1.9 mm
+  /// raw) [m]. The depth term fixes what bearings alone leave nearly free:
+  /// before a flat wall a sideways step looks like a turn.
+  double depth_sigma_m = 0.0015;
 };
 
 /// Throws UsageError naming the flag of the first invalid field.
 void Validate(const FeatureConfig& config);
 
 /// Keypoints with a valid depth: pixel, 3D point in the camera frame C,
-/// ORB descriptor (one row each of `descriptors`, CV_8U).
+/// ORB descriptor (one row each of `descriptors`, CV_8U); and the grey image
+/// and depth they are on, for the sub-pixel refinement of EstimateMotion (a keyframe
+/// drops it to save memory: its estimates are not refined).
 struct FrameFeatures {
   std::vector<cv::Point2f> pixels;       ///< [px] of the grey image
   std::vector<Eigen::Vector3f> points_C; ///< [m]
   cv::Mat descriptors;
+  cv::Mat grey;                          ///< CV_8UC1, shares the caller's buffer when it was grey
+  cv::Mat depth_m;                       ///< the caller's depth (shared buffer)
+  Intrinsics intrinsics;
 
   size_t size() const { return points_C.size(); }
   bool empty() const { return points_C.empty(); }
@@ -56,7 +66,8 @@ struct RigidEstimate {
   Eigen::Isometry3d T_A_B = Eigen::Isometry3d::Identity();
   int matches = 0;        ///< matches that passed the ratio and mutual tests
   int inliers = 0;        ///< RANSAC inliers of the final estimate
-  double rmse_m = 0;      ///< 3D RMSE of the inliers [m]
+  double rmse_m = 0;      ///< 3D RMSE of the RANSAC inliers [m]
+  int refined = 0;        ///< tracks in the sub-pixel refinement (EstimateMotion; 0: not refined) [-]
 };
 
 /// RANSAC over 3-point samples and Umeyama's least-squares fit (no scale),
@@ -65,10 +76,16 @@ struct RigidEstimate {
 RigidEstimate EstimateRigidRansac(const std::vector<Eigen::Vector3f>& points_A,
                                   const std::vector<Eigen::Vector3f>& points_B, const FeatureConfig& config = {});
 
-/// Matches B's features to A's and estimates T_A_B (RANSAC on the 3D
-/// matches). A guess for the dense alignment: 1-3.5 cm and up to 0.7
-/// degrees at 2-3 m (keypoints at contours take the depth of either side;
-/// see tests/test_features.cpp).
+/// Matches B's features to A's and estimates T_A_B: RANSAC on the 3D
+/// matches, then, when both keep their grey image, a sub-pixel refinement.
+/// ORB keypoints are only as exact as their pyramid level (about 1 px), which
+/// leaves the RANSAC estimate 1-3.5 cm and up to 0.7 degrees off at 2-3 m.
+/// The refinement tracks each inlier's A pixel into B with pyramidal
+/// Lucas-Kanade (OpenCV), starting from its matched B keypoint, keeps the
+/// tracks that come back to their start (forward-backward check), and
+/// minimizes the reprojection error of A's 3D points at the tracked B pixels
+/// (Ceres, Huber loss): within 5 mm / 0.3 degrees on the pairs of
+/// tests/test_features.cpp.
 RigidEstimate EstimateMotion(const FrameFeatures& a, const FrameFeatures& b, const FeatureConfig& config = {});
 
 }  // namespace semap

@@ -36,6 +36,9 @@ bool KeyframeMap::IsDue(const Eigen::Isometry3d& T_W_C) const {
 
 void KeyframeMap::Add(int frame, const Eigen::Isometry3d& T_W_C, FrameFeatures features, PointPyramid points_K) {
   if (keyframes_.size() >= static_cast<size_t>(config_.max_keyframes)) return;
+  // Its images would cost 1.5 MB at 640x480; the dense step refines keyframe estimates.
+  features.grey.release();
+  features.depth_m.release();
   keyframes_.push_back({frame, T_W_C, std::move(features), std::move(points_K)});
 }
 
