@@ -3,7 +3,7 @@
 # as "semap/<subsystem>/<concept>.hpp"). Targets link in one direction only:
 #
 #   base          errors, text and file checks, chunked arrays, async stages
-#   io            camera, sequences, trajectories, labels, detections, PCD/PLY, atomic outputs
+#   io            camera, sequences, trajectories, labels, detections, PCD/PLY, object records, atomic outputs
 #   registration  depth filtering, projective ICP, features, local model, pose graph, the frame tracker
 #   mapping       voxel map, labeling methods (hysteresis, posts), the pipeline, result files
 #   grid          the 2D occupancy-grid variant of posts
@@ -37,7 +37,7 @@ semap_subsystem(base PUBLIC Threads::Threads)
 target_compile_definitions(semap_base PUBLIC SEMAP_VERSION="${PROJECT_VERSION}")
 semap_subsystem(io
   PUBLIC semap::base Eigen3::Eigen opencv_core pcl_common
-  PRIVATE opencv_imgcodecs ZLIB::ZLIB)
+  PRIVATE opencv_imgcodecs ZLIB::ZLIB nlohmann_json::nlohmann_json)
 # pcl_common's interface does not carry PCL's include dirs on Debian; add them
 # to the target (not globally).
 target_include_directories(semap_io SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
