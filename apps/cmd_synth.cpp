@@ -34,13 +34,16 @@ int RunSynth(int argc, char** argv) {
       "  semap synth /tmp/walk --trajectory walk      # 300-frame hand-held walk\n"
       "  semap synth data/sample --size 192x144 --gt-voxel 0.05 --seed 1   # the bundled sample\n"
       "  semap synth /tmp/kitchen --scene kitchen --frames 30\n"
-      "  semap synth /tmp/walk5 --trajectory walk --frames 90 --rate 5   # 5 Hz: 6 cm, 4 deg per frame\n"};
+      "  semap synth /tmp/walk5 --trajectory walk --frames 90 --rate 5   # 5 Hz: 6 cm, 4 deg per frame\n"
+      "  semap synth /tmp/classroom --scene classroom --trajectory walk --frames 90 --rate 5\n"};
   SynthConfig config;
   std::string out_dir, size = "640x480";
   po::options_description options("Synth options");
   options.add_options()
       ("out", po::value(&out_dir)->required()->value_name("OUT_DIR"), "output sequence directory")
-      ("scene", Bound(&config.scene), "scene: office | kitchen")
+      ("scene", Bound(&config.scene),
+       "scene: office | kitchen | open-office | classroom (the last two: several desks, chairs, monitors, "
+       "trash cans, bookcases)")
       ("trajectory", Bound(&config.trajectory),
        "camera path: spin (360 degree turn on the spot) | walk (hand-held 6-DoF loop)")
       ("frames", po::value(&config.frames)->default_value(0),
@@ -78,6 +81,7 @@ int RunSynth(int argc, char** argv) {
   summary["rate_hz"] = config.rate_hz;
   summary["gt_voxel_m"] = config.gt_voxel_m;
   summary["gt_points"] = report.gt_points;
+  summary["gt_objects"] = report.gt_objects;
   summary["detections"] = report.detections;
   summary["classes"] = report.classes;
   summary["time_ms"] = {{"render_per_frame", report.render_ms / report.frames},
@@ -88,9 +92,10 @@ int RunSynth(int argc, char** argv) {
   WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
   ThrowIfInterrupted();
   out.Commit();
-  std::printf("synthetic sequence: %s (%d frames %dx%d, %zu ground-truth points, render %.1f ms/frame)\n",
+  std::printf("synthetic sequence: %s (%d frames %dx%d, %zu ground-truth points, %zu object instances seen, "
+              "render %.1f ms/frame)\n",
               out.final_dir().c_str(), report.frames, report.width, report.height, report.gt_points,
-              report.render_ms / report.frames);
+              report.gt_objects, report.render_ms / report.frames);
   return kOk;
 }
 

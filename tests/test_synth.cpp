@@ -212,7 +212,11 @@ TEST(SynthScene, NamedScenesHaveTheObjectClasses) {
   for (const std::string& name : SceneNames()) {
     const SynthScene scene = MakeScene(name);
     EXPECT_EQ(scene.classes[0], "background");
-    for (const char* c : {"desk", "monitor", "microwave", "file cabinet", "refrigerator", "door", "chair"}) {
+    for (const char* c : {"desk", "monitor", "file cabinet", "door", "chair", "trash can", "bookcase"}) {
+      EXPECT_NE(std::find(scene.classes.begin(), scene.classes.end(), c), scene.classes.end()) << name << c;
+    }
+    if (name == "classroom") continue;  // no kitchen things in the classroom
+    for (const char* c : {"microwave", "refrigerator"}) {
       EXPECT_NE(std::find(scene.classes.begin(), scene.classes.end(), c), scene.classes.end()) << name << c;
     }
     for (const Shape& s : scene.shapes) {

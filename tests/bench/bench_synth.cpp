@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     const cv::Mat depth = SimulateDepth(view, DepthSensorModel{}, k.depth_scale, rng);
     sensor_ms += ms_since(t);
     t = std::chrono::steady_clock::now();
-    surface.Add(view, LabelImage(scene, view), depth, k, pose.T_W_C);
+    surface.Add(view, LabelImage(scene, view), ObjectImage(scene, view), depth, k, pose.T_W_C);
     truth_ms += ms_since(t);
   }
   std::printf("command: %s %d %d %d %d\n", argv[0], width, height, frames, threads);

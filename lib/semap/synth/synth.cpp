@@ -117,7 +117,7 @@ SynthFrame SimulateFrame(const SynthContext& c, int index, const StampedPose& po
 
   t = std::chrono::steady_clock::now();
   const cv::Mat objects = ObjectImage(c.scene, view);
-  surface.Add(view, LabelImage(c.scene, view), frame.depth, c.intrinsics, pose.T_W_C);
+  surface.Add(view, LabelImage(c.scene, view), objects, frame.depth, c.intrinsics, pose.T_W_C);
   std::mt19937_64 classifier_rng = SynthStream(c.config.seed, index, 3);
   frame.probabilities =
       SimulateClassifier(c.scene, MeasureVisibility(c.scene, objects), c.bias, c.classifier, classifier_rng);
@@ -218,8 +218,11 @@ SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config
   for (const std::string& name : c.scene.classes) classes_txt += name + '\n';
   WriteTextAtomic((out / "gt_classes.txt").string(), classes_txt);
   SavePcd((out / "gt_labels.pcd").string(), surface.cloud());
+  const GroundTruthObjects objects = ObservedObjects(c.scene, surface);
+  WriteGroundTruthObjectsJson((out / "gt_objects.json").string(), objects);
   report.write_ms += Ms(t);
   report.gt_points = surface.cloud().size();
+  report.gt_objects = objects.objects.size();
   report.total_ms = Ms(start);
   return report;
 }

@@ -2,8 +2,9 @@
 // trajectory into the TUM RGB-D layout semap reads (rgb/, depth/, rgb.txt,
 // depth.txt, groundtruth.txt, camera.yaml), plus the outputs of a simulated
 // image classifier (labels.csv), a simulated object detector
-// (detections.csv) and the labeled ground-truth surface (gt_labels.pcd +
-// gt_classes.txt, line 0 = background). Deterministic for a given seed. The
+// (detections.csv), the labeled ground-truth surface (gt_labels.pcd +
+// gt_classes.txt, line 0 = background) and its object instances
+// (gt_objects.json). Deterministic for a given seed. The
 // simulated networks: synth_network.hpp; the ground truth: synth_ground_truth.hpp.
 #pragma once
 
@@ -48,6 +49,7 @@ struct SynthReport {
   int frames = 0;
   int width = 0, height = 0;
   size_t gt_points = 0;
+  size_t gt_objects = 0;  ///< observed object instances (gt_objects.json)
   size_t detections = 0;
   double render_ms = 0.0;  ///< total ray casting time [ms]
   double sensor_ms = 0.0;  ///< total depth simulation time [ms]

@@ -46,8 +46,8 @@ GroundTruthSurface::Block* GroundTruthSurface::FindOrAddBlock(uint64_t block_key
   }
 }
 
-void GroundTruthSurface::Add(const RenderedView& view, const cv::Mat& labels, const cv::Mat& sensor_depth,
-                             const Intrinsics& k, const Eigen::Isometry3d& T_W_C) {
+void GroundTruthSurface::Add(const RenderedView& view, const cv::Mat& labels, const cv::Mat& objects,
+                             const cv::Mat& sensor_depth, const Intrinsics& k, const Eigen::Isometry3d& T_W_C) {
   const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
   const Eigen::Vector3f t = T_W_C.translation().cast<float>();
   const double inv = 1.0 / voxel_m_;
@@ -56,6 +56,7 @@ void GroundTruthSurface::Add(const RenderedView& view, const cv::Mat& labels, co
     const float* z_row = view.depth_m.ptr<float>(v);
     const uint16_t* d_row = sensor_depth.ptr<uint16_t>(v);
     const int* l_row = labels.ptr<int>(v);
+    const int* o_row = objects.ptr<int>(v);
     uint64_t previous_key = 0;  // neighbouring pixels often share a voxel
     uint64_t* above = row_keys_.data();
     for (int u = 0; u < view.depth_m.cols; ++u) {
@@ -81,8 +82,40 @@ void GroundTruthSurface::Add(const RenderedView& view, const cv::Mat& labels, co
       p.x = p_W.x(), p.y = p_W.y(), p.z = p_W.z();
       p.label = static_cast<uint32_t>(l_row[u]);
       cloud_.push_back(p);
+      objects_.push_back(o_row[u]);
     }
   }
+}
+
+GroundTruthObjects ObservedObjects(const SynthScene& scene, const GroundTruthSurface& surface) {
+  const size_t n = scene.objects.size();
+  std::vector<Eigen::Vector3d> sum(n, Eigen::Vector3d::Zero());
+  std::vector<Eigen::AlignedBox3d> box(n);
+  std::vector<size_t> count(n, 0);
+  const auto& cloud = surface.cloud();
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const int o = surface.objects()[i];
+    if (o < 0 || o >= static_cast<int>(n)) continue;
+    const Eigen::Vector3d p = cloud[i].getVector3fMap().cast<double>();
+    sum[o] += p;
+    box[o].extend(p);
+    ++count[o];
+  }
+  GroundTruthObjects out;
+  out.voxel_m = surface.voxel_m();
+  for (size_t o = 0; o < n; ++o) {
+    if (count[o] == 0) continue;
+    GroundTruthObject g;
+    g.id = static_cast<int>(o) + 1;
+    g.label = scene.classes[scene.objects[o].label];
+    g.name = scene.objects[o].name;
+    g.centroid_W = sum[o] / static_cast<double>(count[o]);
+    g.aabb_min_W = box[o].min();
+    g.aabb_max_W = box[o].max();
+    g.voxels = count[o];
+    out.objects.push_back(g);
+  }
+  return out;
 }
 
 }  // namespace semap

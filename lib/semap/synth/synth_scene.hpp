@@ -49,9 +49,13 @@ struct SynthScene {
   std::vector<Shape> shapes;
   Eigen::Vector3d spin_center_W = Eigen::Vector3d::Zero();  ///< where the camera turns [m]
   double start_yaw_rad = 0.0;  ///< initial viewing direction, from world x towards y [rad]
+  double walk_scale = 1.0;     ///< the walk's loop is this much wider and slower (same speed), for big rooms
 };
 
-/// Names accepted by MakeScene: "office" (default) and "kitchen".
+/// Names accepted by MakeScene: "office" (default) and "kitchen", one or
+/// two instances per class; "open-office" and "classroom", several desks,
+/// chairs, monitors, trash cans and bookcases each (for instance tests:
+/// tune on one, hold the other out).
 std::vector<std::string> SceneNames();
 
 /// Builds a named scene. Throws UsageError("--scene") for an unknown name.
@@ -72,10 +76,10 @@ int DefaultFrames(const std::string& trajectory);
 ///  - "spin": a 360 degree in-place turn about the vertical through
 ///    spin_center_W (1.3 m high) in `frames` steps, with a small hand-held
 ///    wobble (pitch about -5 degrees, roll and sway of a few degrees / cm).
-///  - "walk": a smooth 6-DoF loop around the room centre (Lissajous path,
-///    speed <= 0.45 m/s, turn rate <= 30 deg/s, small roll, looking about
-///    12 degrees down so the floor stays in view), so frame-to-frame ICP can
-///    track it.
+///  - "walk": a smooth 6-DoF loop around the room centre (Lissajous path
+///    1.8 x 1.2 m times scene.walk_scale, speed <= 0.45 m/s, turn rate <= 30
+///    deg/s, small roll, looking about 12 degrees down so the floor stays in
+///    view), so frame-to-frame ICP can track it.
 /// Throws UsageError("--trajectory") for an unknown name, UsageError("--frames")
 /// when frames < 1.
 Trajectory MakeTrajectory(const SynthScene& scene, const std::string& kind, int frames,
