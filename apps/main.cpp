@@ -19,6 +19,7 @@ constexpr const char* kUsage =
     "  map SEQ_DIR --out DIR     build per-label clouds and a labeled map of a sequence\n"
     "  synth OUT_DIR             render a synthetic labeled sequence with ground truth\n"
     "  eval semantic|trajectory  score a map against ground truth, or a trajectory\n"
+    "  eval objects              score a map's object instances against ground truth\n"
     "  grid MAP_DIR              project a map to a 2D occupancy grid (ROS map_server)\n"
     "\n"
     "  semap <command> --help    options and examples of a command\n"

@@ -8,7 +8,7 @@
 #   mapping       voxel map, labeling methods (hysteresis, posts), the pipeline, result files
 #   grid          the 2D occupancy-grid variant of posts
 #   network       classifiers and detectors run with OpenCV dnn, model presets
-#   eval          semantic and trajectory evaluation
+#   eval          semantic, trajectory and object-instance evaluation
 #   synth         synthetic scenes, rendering and recordings (tests and benchmarks)
 #
 #   base <- io <- registration <- mapping <- grid;  io <- network;  io <- eval;  io <- synth
