@@ -10,8 +10,9 @@
 #   network       classifiers and detectors run with OpenCV dnn, model presets
 #   eval          semantic, trajectory and object-instance evaluation
 #   synth         synthetic scenes, rendering and recordings (tests and benchmarks)
+#   plots         pictures: profile.png, topdown.png, point-cloud views, legends and scale bars
 #
-#   base <- io <- registration <- mapping <- grid;  io <- network;  io <- eval;  io <- synth
+#   base <- io <- registration <- mapping <- grid;  io <- plots <- mapping;  io <- network;  io <- eval;  io <- synth
 
 # -fno-trapping-math: semap never reads floating-point exception flags, and
 # without it GCC will not vectorise loops with float compares and selects
@@ -46,8 +47,11 @@ semap_subsystem(registration
   PUBLIC semap::io
   PRIVATE opencv_imgproc opencv_features2d opencv_video Ceres::ceres
           pcl_kdtree pcl_search pcl_registration pcl_features pcl_filters)
+semap_subsystem(plots
+  PUBLIC semap::io
+  PRIVATE opencv_imgcodecs opencv_imgproc)
 semap_subsystem(mapping
-  PUBLIC semap::registration nlohmann_json::nlohmann_json
+  PUBLIC semap::registration semap::plots nlohmann_json::nlohmann_json
   PRIVATE pcl_kdtree)
 semap_subsystem(grid
   PUBLIC semap::mapping

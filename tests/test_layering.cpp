@@ -1,7 +1,7 @@
 // The library's layering: every #include "semap/<subsystem>/..." in
 // lib/semap/<subsystem>/ names the subsystem itself or one below it, as
 // lib/CMakeLists.txt links them (base <- io <- registration <- mapping <-
-// grid; io <- network; io <- eval; io <- synth). A lower subsystem including a higher one
+// grid; io <- plots <- mapping; io <- network; io <- eval; io <- synth). A lower subsystem including a higher one
 // fails here before it can become a link cycle.
 #include <gtest/gtest.h>
 
@@ -22,8 +22,9 @@ const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
       {"base", {"base"}},
       {"io", {"base", "io"}},
       {"registration", {"base", "io", "registration"}},
-      {"mapping", {"base", "io", "registration", "mapping"}},
-      {"grid", {"base", "io", "registration", "mapping", "grid"}},
+      {"plots", {"base", "io", "plots"}},
+      {"mapping", {"base", "io", "registration", "plots", "mapping"}},
+      {"grid", {"base", "io", "registration", "plots", "mapping", "grid"}},
       {"network", {"base", "io", "network"}},
       {"eval", {"base", "io", "eval"}},
       {"synth", {"base", "io", "synth"}},

@@ -1,0 +1,179 @@
+#include "semap/plots/topdown_plot.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "semap/base/error.hpp"
+#include "semap/plots/canvas.hpp"
+
+namespace semap {
+namespace {
+
+constexpr int kMargin = 16, kBelow = 44, kLegendGap = 16;
+const cv::Scalar kPathInk(0, 0, 0);
+
+/// (right, forward) coordinates of a world point [m].
+Eigen::Vector2d Plane(const ViewAxes& axes, const Eigen::Vector3f& p_W) {
+  return {axes.right_W.dot(p_W), axes.forward_W.dot(p_W)};
+}
+
+std::vector<LegendEntry> Legend(const TopdownData& data) {
+  std::vector<int> present;
+  bool unlabeled = false;
+  for (int l : data.labels) {
+    if (l < 0) unlabeled = true;
+    else if (std::find(present.begin(), present.end(), l) == present.end()) present.push_back(l);
+  }
+  std::sort(present.begin(), present.end());
+  std::vector<LegendEntry> entries;
+  for (int l : present) {
+    const std::string name = l < static_cast<int>(data.label_names.size()) ? data.label_names[l] : std::to_string(l);
+    entries.push_back({name, LabelColorBgr(l)});
+  }
+  if (unlabeled) entries.push_back({"unlabeled", UnlabeledColorBgr()});
+  if (!data.trajectory_W.empty()) entries.push_back({"camera path", kPathInk, LegendMark::kLine});
+  if (!data.boxes.empty()) entries.push_back({"object box (id)", cv::Scalar(80, 80, 80), LegendMark::kOutline});
+  return entries;
+}
+
+/// The 8 corners of a box.
+std::array<Eigen::Vector3f, 8> Corners(const ObjectBox2D& box) {
+  std::array<Eigen::Vector3f, 8> c;
+  for (int k = 0; k < 8; ++k) {
+    c[k] = {(k & 1) ? box.max_W.x() : box.min_W.x(), (k & 2) ? box.max_W.y() : box.min_W.y(),
+            (k & 4) ? box.max_W.z() : box.min_W.z()};
+  }
+  return c;
+}
+
+}  // namespace
+
+void Validate(const TopdownConfig& config) {
+  if (config.long_side_px < 800) throw UsageError("long_side_px", "must be >= 800");
+  if (config.point_radius_px < 0 || config.point_radius_px > 10) {
+    throw UsageError("point_radius_px", "must be in [0, 10]");
+  }
+}
+
+cv::Point2d TopdownLayout::ToPixel(const Eigen::Vector3f& p_W) const {
+  const Eigen::Vector2d q = Plane(axes, p_W) - min_m;
+  return {map_px.x + q.x() * px_per_m, map_px.y + map_px.height - q.y() * px_per_m};
+}
+
+TopdownLayout LayoutTopdown(const TopdownData& data, const TopdownConfig& config) {
+  Validate(config);
+  TopdownLayout layout;
+  layout.axes = ViewAxesOf(data.up);
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  auto extend = [&](const Eigen::Vector3f& p) {
+    const Eigen::Vector2d q = Plane(layout.axes, p);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  };
+  for (const auto& p : data.points_W) extend(p);
+  for (const auto& p : data.trajectory_W) extend(p);
+  for (const auto& b : data.boxes)
+    for (const auto& c : Corners(b)) extend(c);
+  if (!(lo.x() <= hi.x())) lo = hi = Eigen::Vector2d::Zero();
+  // 5 % margin, at least 1 m across.
+  Eigen::Vector2d span = (hi - lo) * 1.1;
+  span = span.cwiseMax(Eigen::Vector2d::Constant(1.0));
+  const Eigen::Vector2d centre = (lo + hi) / 2;
+  layout.min_m = centre - span / 2;
+
+  const cv::Size legend = LegendSize(Legend(data));
+  const int top = TitleHeight() + 4;
+  const int side = legend.width > 0 ? legend.width + kLegendGap : 0;
+  const int long_px = config.long_side_px;
+  // The scale that fits both sides: the binding one fills the long side.
+  const int avail_w = long_px - 2 * kMargin - side, avail_h = long_px - top - kBelow;
+  layout.px_per_m = std::min(avail_w / span.x(), avail_h / span.y());
+  const int map_w = std::clamp(static_cast<int>(std::lround(span.x() * layout.px_per_m)), 1, avail_w);
+  const int map_h = std::clamp(static_cast<int>(std::lround(span.y() * layout.px_per_m)), 1, avail_h);
+  layout.map_px = cv::Rect(kMargin, top, map_w, map_h);
+  const int width = std::max(layout.map_px.x + layout.map_px.width + kMargin + side, 360);
+  const int height = std::max(top + layout.map_px.height + kBelow, top + legend.height + kMargin);
+  layout.size_px = {width, height};
+  layout.legend_px = cv::Rect(cv::Point(layout.map_px.x + layout.map_px.width + kLegendGap, top), legend);
+  return layout;
+}
+
+cv::Mat DrawTopdown(const TopdownData& data, const TopdownConfig& config) {
+  if (data.labels.size() != data.points_W.size()) {
+    throw Error("top-down view: " + std::to_string(data.labels.size()) + " labels for " +
+                std::to_string(data.points_W.size()) + " points");
+  }
+  const TopdownLayout layout = LayoutTopdown(data, config);
+  cv::Mat image = WhiteCanvas(layout.size_px);
+  DrawTitle(image, data.title, TitleHeight() - 4);
+  const cv::Rect& area = layout.map_px;
+  cv::rectangle(image, cv::Rect(area.x - 1, area.y - 1, area.width + 2, area.height + 2), cv::Scalar(200, 200, 200), 1);
+
+  // Points: the highest one of each pixel wins (a height buffer over the area).
+  cv::Mat top_m(area.size(), CV_32FC1, cv::Scalar(-std::numeric_limits<float>::infinity()));
+  cv::Mat map = image(area);
+  // A point covers at least its voxel's square.
+  const int r = std::max(config.point_radius_px, static_cast<int>(std::ceil(data.voxel_m * layout.px_per_m / 2 - 0.5)));
+  for (size_t i = 0; i < data.points_W.size(); ++i) {
+    const cv::Point2d px = layout.ToPixel(data.points_W[i]);
+    const int u = static_cast<int>(std::floor(px.x)) - area.x, v = static_cast<int>(std::floor(px.y)) - area.y;
+    const float h = layout.axes.up_W.dot(data.points_W[i]);
+    const cv::Scalar c = data.labels[i] >= 0 ? LabelColorBgr(data.labels[i]) : UnlabeledColorBgr();
+    const cv::Vec3b color(static_cast<uchar>(c[0]), static_cast<uchar>(c[1]), static_cast<uchar>(c[2]));
+    for (int y = std::max(0, v - r); y <= std::min(area.height - 1, v + r); ++y) {
+      float* top_row = top_m.ptr<float>(y);
+      cv::Vec3b* row = map.ptr<cv::Vec3b>(y);
+      for (int x = std::max(0, u - r); x <= std::min(area.width - 1, u + r); ++x) {
+        if (h > top_row[x]) {
+          top_row[x] = h;
+          row[x] = color;
+        }
+      }
+    }
+  }
+
+  // Object boxes with their ids.
+  for (const ObjectBox2D& box : data.boxes) {
+    cv::Point2d lo(1e18, 1e18), hi(-1e18, -1e18);
+    for (const auto& c : Corners(box)) {
+      const cv::Point2d p = layout.ToPixel(c);
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+    }
+    const cv::Point a(cvRound(lo.x), cvRound(lo.y)), b(cvRound(hi.x), cvRound(hi.y));
+    cv::rectangle(image, a - cv::Point(1, 1), b + cv::Point(1, 1), cv::Scalar(60, 60, 60), 1);
+    cv::rectangle(image, a, b, LabelColorBgr(box.label), 2);
+    const std::string id = "#" + std::to_string(box.id);
+    int base = 0;
+    const cv::Size s = cv::getTextSize(id, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base);
+    const cv::Rect tag(a.x, std::max(0, a.y - s.height - 6), s.width + 6, s.height + 6);
+    cv::rectangle(image, tag, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::putText(image, id, {tag.x + 3, tag.y + s.height + 2}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+  }
+
+  // The camera trajectory.
+  if (!data.trajectory_W.empty()) {
+    std::vector<cv::Point> path;
+    for (const auto& p : data.trajectory_W) {
+      const cv::Point2d q = layout.ToPixel(p);
+      path.emplace_back(cvRound(q.x), cvRound(q.y));
+    }
+    cv::polylines(image, path, false, kPathInk, 2, cv::LINE_8);
+    cv::circle(image, path.front(), 6, kPathInk, 2, cv::LINE_AA);
+    cv::circle(image, path.back(), 4, kPathInk, cv::FILLED, cv::LINE_AA);
+  }
+
+  DrawScaleBar(image, layout.px_per_m, {area.x + 8, area.y + area.height + 26}, std::max(40, area.width / 4));
+  DrawLegend(image, Legend(data), layout.legend_px.tl());
+  return image;
+}
+
+void SaveTopdownPng(const std::string& path, const TopdownData& data, const TopdownConfig& config) {
+  WritePngAtomic(path, DrawTopdown(data, config));
+}
+
+}  // namespace semap
