@@ -91,6 +91,7 @@ int RunMap(int argc, char** argv);
 int RunSynth(int argc, char** argv);
 int RunEval(int argc, char** argv);
 int RunGrid(int argc, char** argv);
+int RunRender(int argc, char** argv);
 int RunClassify(int argc, char** argv);
 int RunDetect(int argc, char** argv);
 

@@ -21,6 +21,7 @@ constexpr const char* kUsage =
     "  eval semantic|trajectory  score a map against ground truth, or a trajectory\n"
     "  eval objects              score a map's object instances against ground truth\n"
     "  grid MAP_DIR              project a map to a 2D occupancy grid (ROS map_server)\n"
+    "  render MAP_DIR --out F    draw the labeled map from the top, front or in perspective (PNG)\n"
     "\n"
     "  semap <command> --help    options and examples of a command\n"
     "  semap --version\n";
@@ -50,6 +51,7 @@ int main(int argc, char** argv) {
     if (command == "synth") return RunSynth(argc - 1, argv + 1);
     if (command == "eval") return RunEval(argc - 1, argv + 1);
     if (command == "grid") return RunGrid(argc - 1, argv + 1);
+    if (command == "render") return RunRender(argc - 1, argv + 1);
     PrintError("unknown command '" + command + "'");
     std::cerr << kUsage;
     return kUsageError;

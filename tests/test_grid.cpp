@@ -227,10 +227,21 @@ TEST(Grid, LabelsOccupiedCellsByPostInfluenceAndWritesImages) {
   SaveLabelPng((dir / "labels.png").string(), grid, labeling, {"chair", "table", "door"});
   const cv::Mat png = cv::imread((dir / "labels.png").string(), cv::IMREAD_COLOR);
   ASSERT_FALSE(png.empty());
-  EXPECT_GT(png.cols, 10);  // the legend
+  // Cells are k x k squares (k = 80: 10 cells up to 800 px), the legend to the right.
+  const int k = LabelPngCellPx(10, 4);
+  EXPECT_EQ(k, 80);
+  EXPECT_EQ(png.rows, 4 * k);
+  EXPECT_GT(png.cols, 10 * k);
   const Eigen::Vector3i door = ClassColorBgr(2);
-  EXPECT_EQ(png.at<cv::Vec3b>(2, 0), cv::Vec3b(door[0], door[1], door[2]));
-  EXPECT_EQ(png.at<cv::Vec3b>(2, 4), cv::Vec3b(0, 0, 0));  // occupied, unlabeled
+  // Every pixel of cell (row 2, column 0) and none of its neighbour's.
+  for (const cv::Point& p : {cv::Point(0, 2 * k), cv::Point(k - 1, 3 * k - 1), cv::Point(k / 2, 2 * k + k / 2)}) {
+    EXPECT_EQ(png.at<cv::Vec3b>(p), cv::Vec3b(door[0], door[1], door[2])) << p;
+  }
+  EXPECT_EQ(png.at<cv::Vec3b>(2 * k + k / 2, 4 * k + k / 2), cv::Vec3b(0, 0, 0));  // occupied, unlabeled
+  EXPECT_EQ(png.at<cv::Vec3b>(2 * k, 4 * k - 1), cv::Vec3b(door[0], door[1], door[2]));  // cell 3, label 2
+  EXPECT_EQ(png.at<cv::Vec3b>(3 * k + 1, 1), cv::Vec3b(255, 255, 255));  // row 0 free
+  EXPECT_EQ(LabelPngCellPx(1000, 20), 1);
+  EXPECT_EQ(LabelPngCellPx(3, 399), 3);
 }
 
 // labels.pgm stores class index + 1: 8 bits hold 255 classes (the last one

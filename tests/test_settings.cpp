@@ -105,6 +105,7 @@ std::map<std::string, std::string> NonDefaultMapValues(const std::string& seq) {
           {"voxel", "0.0312345678901234"},
           {"max-dt", "0.025"},
           {"threads", "1"},
+          {"no-plots", "true"},
           {"stride", "2"},
           {"min-depth", "0.2"},
           {"max-depth", "7.5"},

@@ -13,6 +13,7 @@
 #include "semap/base/text.hpp"
 #include "semap/io/atomic_file.hpp"
 #include "semap/io/palette.hpp"
+#include "semap/plots/canvas.hpp"
 
 namespace semap {
 namespace {
@@ -139,6 +140,12 @@ Eigen::Vector3i ClassColorBgr(int index) {
   return {rgb[2], rgb[1], rgb[0]};
 }
 
+int LabelPngCellPx(int width_cells, int height_cells) {
+  constexpr int kMinLongSidePx = 800;
+  const int long_side = std::max({width_cells, height_cells, 1});
+  return (kMinLongSidePx + long_side - 1) / long_side;
+}
+
 void SaveLabelPng(const std::string& path, const OccupancyGrid& grid, const GridLabeling& labeling,
                   const std::vector<std::string>& class_names) {
   std::vector<int> present;
@@ -146,19 +153,11 @@ void SaveLabelPng(const std::string& path, const OccupancyGrid& grid, const Grid
     if (l >= 0 && std::find(present.begin(), present.end(), l) == present.end()) present.push_back(l);
   }
   std::sort(present.begin(), present.end());
-  const int font = cv::FONT_HERSHEY_SIMPLEX;
-  const double scale = 0.4;
-  constexpr int kRow = 18, kSwatch = 12, kMargin = 6;
-  int text_w = 0;
-  for (int l : present) {
-    int base = 0;
-    const std::string name = LegendText(l, class_names);
-    text_w = std::max(text_w, cv::getTextSize(name, font, scale, 1, &base).width);
-  }
-  const int legend_w = present.empty() ? 0 : kMargin * 3 + kSwatch + text_w;
-  const int legend_h = static_cast<int>(present.size()) * kRow + 2 * kMargin;
-  cv::Mat image(std::max(grid.height, present.empty() ? 1 : legend_h), std::max(1, grid.width + legend_w), CV_8UC3,
-                cv::Scalar(255, 255, 255));
+  std::vector<LegendEntry> legend;
+  for (int l : present) legend.push_back({LegendText(l, class_names), LabelColorBgr(l)});
+  constexpr int kMargin = 8;
+  const cv::Size legend_px = LegendSize(legend);
+  cv::Mat cells(std::max(1, grid.height), std::max(1, grid.width), CV_8UC3, cv::Scalar(255, 255, 255));
   for (int y = 0; y < grid.height; ++y)
     for (int x = 0; x < grid.width; ++x) {
       const size_t i = static_cast<size_t>(y) * grid.width + x;
@@ -170,18 +169,16 @@ void SaveLabelPng(const std::string& path, const OccupancyGrid& grid, const Grid
         const Eigen::Vector3i c = ClassColorBgr(labeling.labels[i]);
         color = cv::Vec3b(c[0], c[1], c[2]);
       }
-      image.at<cv::Vec3b>(ImageRow(grid, y), x) = color;
+      cells.at<cv::Vec3b>(ImageRow(grid, y), x) = color;
     }
-  for (size_t k = 0; k < present.size(); ++k) {
-    const int l = present[k];
-    const int x0 = grid.width + kMargin, y0 = kMargin + static_cast<int>(k) * kRow;
-    const Eigen::Vector3i c = ClassColorBgr(l);
-    cv::rectangle(image, cv::Rect(x0, y0, kSwatch, kSwatch), cv::Scalar(c[0], c[1], c[2]), cv::FILLED);
-    const std::string name = LegendText(l, class_names);
-    cv::putText(image, name, cv::Point(x0 + kSwatch + kMargin, y0 + kSwatch - 2), font, scale, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
-  }
-  WriteImageAtomic(path, ".png", image);
+  const int k = LabelPngCellPx(grid.width, grid.height);
+  cv::Mat scaled;
+  cv::resize(cells, scaled, cv::Size(cells.cols * k, cells.rows * k), 0, 0, cv::INTER_NEAREST);
+  const int legend_w = legend.empty() ? 0 : legend_px.width + 2 * kMargin;
+  cv::Mat image = WhiteCanvas({scaled.cols + legend_w, std::max(scaled.rows, legend_px.height + 2 * kMargin)});
+  scaled.copyTo(image(cv::Rect(0, 0, scaled.cols, scaled.rows)));
+  DrawLegend(image, legend, {scaled.cols + kMargin, kMargin});
+  WritePngAtomic(path, image);
 }
 
 void SaveLabelPgm(const std::string& path, const OccupancyGrid& grid, const GridLabeling& labeling,

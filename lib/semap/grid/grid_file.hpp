@@ -22,9 +22,10 @@ void SaveMapServer(const std::string& pgm_path, const std::string& yaml_path, co
 OccupancyGrid LoadMapServer(const std::string& yaml_path);
 
 /// Colored PNG: free white, unknown grey, occupied unlabeled black, labeled
-/// cells in the class color, with a legend of the classes present on the
-/// right, each shown with its labels.pgm value ("1 chair"). Row 0 is the
-/// highest y, as in grid.pgm.
+/// cells in the class color, each cell a square of LabelPngCellPx pixels
+/// (nearest neighbour), with a legend of the classes present on the right
+/// (plots/canvas.hpp's style), each shown with its labels.pgm value
+/// ("1 chair"). Row 0 is the highest y, as in grid.pgm.
 void SaveLabelPng(const std::string& path, const OccupancyGrid& grid, const GridLabeling& labeling,
                   const std::vector<std::string>& class_names);
 
@@ -34,6 +35,10 @@ void SaveLabelPng(const std::string& path, const OccupancyGrid& grid, const Grid
 /// orientation as grid.pgm.
 void SaveLabelPgm(const std::string& path, const OccupancyGrid& grid, const GridLabeling& labeling,
                   size_t num_classes);
+
+/// Pixels per cell edge of labels.png: the smallest integer that makes the
+/// grid's long side at least 800 px (1 for a grid that large already).
+int LabelPngCellPx(int width_cells, int height_cells);
 
 /// Color of class `index`: the palette of map.ply (PaletteColor), BGR order.
 Eigen::Vector3i ClassColorBgr(int index);

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "semap/base/settings.hpp"
 #include "semap/io/csv.hpp"
 #include "semap/mapping/pipeline.hpp"
 
@@ -66,6 +67,25 @@ void HysteresisMethod::WriteFiles(const OutputDir& out) const {
       os << "\n";
     }
   });
+}
+
+ProfileData HysteresisMethod::Profile() const {
+  ProfileData data;
+  data.title = "Label probability per frame (hysteresis, Th1 " + FormatReal(config_.th1) + ", Th2 " +
+               FormatReal(config_.th2) + ")";
+  data.value_name = "probability";
+  data.y_max = 1.0;
+  data.levels = {{"Th1 " + FormatReal(config_.th1), config_.th1}, {"Th2 " + FormatReal(config_.th2), config_.th2}};
+  for (size_t f = 0; f < profile_.size(); ++f) data.frames_x.push_back(static_cast<double>(f));
+  for (int l = 0; l < static_cast<int>(names_.size()); ++l) {
+    ProfileSeries series{names_[l], l, {}, {}};
+    for (const ProfileRow& row : profile_) {
+      series.values.push_back(row.probabilities[l]);
+      series.open.push_back(row.open[l]);
+    }
+    data.series.push_back(std::move(series));
+  }
+  return data;
 }
 
 void HysteresisMethod::Summarize(nlohmann::json& summary, nlohmann::json& labels) const {

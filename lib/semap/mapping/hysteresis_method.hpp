@@ -2,7 +2,8 @@
 // at Th1 and stays open while the label's probability exceeds Th2 (Algorithm
 // 1); frames inside a cycle add their voxels to the label's cloud, and a
 // label leaving the view has its cloud cropped by the frame's bounding box
-// (Sec. III-C). Writes labels_selected.csv (Table I) and profile.csv (Fig. 3).
+// (Sec. III-C). Writes labels_selected.csv (Table I) and profile.csv (Fig. 3),
+// whose series Profile() hands to profile.png.
 #pragma once
 
 #include "semap/mapping/hysteresis.hpp"
@@ -36,6 +37,7 @@ class HysteresisMethod final : public LabelingMethod {
   void WriteFiles(const OutputDir& out) const override;
   void Summarize(nlohmann::json& summary, nlohmann::json& labels) const override;
   std::string Describe() const override { return ""; }
+  ProfileData Profile() const override;
 
   const std::vector<LabelStats>& label_stats() const { return stats_; }
   /// Whether each label's cycle is open after the last frame.

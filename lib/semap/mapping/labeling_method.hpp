@@ -18,6 +18,7 @@
 #include "semap/mapping/frame_labels.hpp"
 #include "semap/mapping/label_clouds.hpp"
 #include "semap/mapping/voxel_map.hpp"
+#include "semap/plots/profile_plot.hpp"
 
 namespace semap {
 
@@ -51,6 +52,9 @@ class LabelingMethod {
   virtual void Summarize(nlohmann::json& summary, nlohmann::json& labels) const = 0;
   /// One line of figures for the CLI to print ("" for none).
   virtual std::string Describe() const = 0;
+  /// The method's per-frame figures for profile.png (hysteresis: each label's
+  /// probability, Th1/Th2 and its open cycles; posts: detections per label).
+  virtual ProfileData Profile() const { return {}; }
 };
 
 /// What a method is built from: the camera, the configuration and the

@@ -8,6 +8,7 @@
 #include "semap/io/cloud_file.hpp"
 #include "semap/io/csv.hpp"
 #include "semap/io/palette.hpp"
+#include "semap/mapping/map_plots.hpp"
 #include "semap/mapping/mapping_settings.hpp"
 
 namespace semap {
@@ -70,6 +71,7 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
   if (result.detected_inline) {
     WriteFileAtomic(out.Path("detections.csv"), [&](std::ostream& o) { WriteDetectionsCsv(o, result.detections); });
   }
+  if (!config.no_plots) WriteMapPlots(out, run, poses);
 
   const double write_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

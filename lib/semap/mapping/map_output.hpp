@@ -1,8 +1,9 @@
 // The files of a `semap map` result: per-label clouds, the merged labeled
 // map, cloud.pcd (the whole registered map), classes.txt, poses.txt,
 // summary.json, registration.csv (ICP) and the labeling method's own files
-// (labels_selected.csv and profile.csv, posts.pcd and posts.csv). Every file
-// is written atomically into an OutputDir.
+// (labels_selected.csv and profile.csv, posts.pcd and posts.csv), and unless
+// --no-plots profile.png and topdown.png (map_plots.hpp). Every file is
+// written atomically into an OutputDir.
 #pragma once
 
 #include <nlohmann/json.hpp>

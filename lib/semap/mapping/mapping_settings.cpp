@@ -57,6 +57,7 @@ SettingTable Settings(MapConfig& c) {
               "worker threads of influence labeling (decoding and registration always run in their own stages); "
               "results do not depend on it",
               "[1, 256]"),
+      Switch("no-plots", &c.no_plots, "do not draw profile.png and topdown.png"),
   };
   Append(table, Settings(c.cloud));
   Append(table, Settings(c.preselect));

@@ -33,6 +33,7 @@ struct MapConfig {
   PreselectConfig preselect;      ///< hysteresis: label preselection (Sec. III-B)
   HysteresisConfig hysteresis;    ///< hysteresis: Th1/Th2 and cropping (Algorithm 1)
   PostsConfig posts;              ///< posts: beams, merging, decay, influence
+  bool no_plots = false;          ///< skip profile.png and topdown.png
 };
 
 /// Throws UsageError naming the flag.

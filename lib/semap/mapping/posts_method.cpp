@@ -1,5 +1,6 @@
 #include "semap/mapping/posts_method.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "semap/mapping/pipeline.hpp"
@@ -11,6 +12,7 @@ PostsMethod::PostsMethod(const Intrinsics& intrinsics, const PostsConfig& config
     : intrinsics_(intrinsics), config_(config), posts_(config, voxel_m), unmatched_rows_(unmatched_rows) {}
 
 void PostsMethod::AddFrame(const IntegratedFrame& frame, const FrameLabels& labels, const VoxelMap& map) {
+  CountDetections(labels.boxes);
   if (!labels.boxes) return;
   total_ += posts_.AddFrame(map, frame.image, frame.T_W_C, intrinsics_, *labels.boxes);
 }
@@ -29,6 +31,37 @@ void PostsMethod::Finish(const VoxelMap& map) {
   for (size_t l = 0; l < members.size(); ++l) clouds_.Add(static_cast<int>(l), members[l], map);
   points_labeled_ = labeling.labeled;
   points_unlabeled_ = map.size() - labeling.labeled;
+}
+
+void PostsMethod::CountDetections(const std::vector<BoxDetection>* boxes) {
+  ++frames_;
+  for (auto& counts : detections_per_frame_) counts.resize(frames_, 0);
+  if (!boxes) return;
+  for (const BoxDetection& box : *boxes) {
+    auto it = std::find(detected_labels_.begin(), detected_labels_.end(), box.label);
+    if (it == detected_labels_.end()) {
+      it = detected_labels_.insert(detected_labels_.end(), box.label);
+      detections_per_frame_.emplace_back(frames_, 0);
+    }
+    ++detections_per_frame_[it - detected_labels_.begin()][frames_ - 1];
+  }
+}
+
+ProfileData PostsMethod::Profile() const {
+  ProfileData data;
+  data.title = "Detections per label and frame (posts)";
+  data.value_name = "detections";
+  for (size_t f = 0; f < frames_; ++f) data.frames_x.push_back(static_cast<double>(f));
+  // Map labels keep their map.ply colour; labels without a post follow them.
+  int next_color = static_cast<int>(names_.size());
+  for (size_t k = 0; k < detected_labels_.size(); ++k) {
+    const auto it = std::find(names_.begin(), names_.end(), detected_labels_[k]);
+    const int color = it != names_.end() ? static_cast<int>(it - names_.begin()) : next_color++;
+    ProfileSeries series{detected_labels_[k], color, {}, {}};
+    series.values.assign(detections_per_frame_[k].begin(), detections_per_frame_[k].end());
+    data.series.push_back(std::move(series));
+  }
+  return data;
 }
 
 void PostsMethod::WriteFiles(const OutputDir& out) const {

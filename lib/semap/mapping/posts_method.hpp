@@ -1,7 +1,8 @@
 // The posts method: each detector box casts beams into the map, the first
 // surface a beam hits becomes a labeled post (posts paper Sec. IV-B), and
 // after the last frame every map voxel takes the label whose posts influence
-// it most (Sec. IV-C). Writes posts.pcd and posts.csv.
+// it most (Sec. IV-C). Writes posts.pcd and posts.csv; Profile() gives the
+// detections per label and frame.
 #pragma once
 
 #include "semap/mapping/labeling_method.hpp"
@@ -21,6 +22,7 @@ class PostsMethod final : public LabelingMethod {
   void WriteFiles(const OutputDir& out) const override;
   void Summarize(nlohmann::json& summary, nlohmann::json& labels) const override;
   std::string Describe() const override;
+  ProfileData Profile() const override;
 
   const PostMap& posts() const { return posts_; }
   const PostsReport& total() const { return total_; }
@@ -36,6 +38,11 @@ class PostsMethod final : public LabelingMethod {
   std::vector<std::string> names_;
   LabelClouds clouds_{0};
   size_t points_labeled_ = 0, points_unlabeled_ = 0;
+  // Boxes per frame of each detected label (profile.png), labels in the order first seen.
+  std::vector<std::string> detected_labels_;
+  std::vector<std::vector<int>> detections_per_frame_;
+  size_t frames_ = 0;
+  void CountDetections(const std::vector<BoxDetection>* boxes);
 };
 
 std::unique_ptr<LabelingMethod> MakePostsMethod(const MethodContext& context);

@@ -1,0 +1,39 @@
+#include "semap/mapping/map_plots.hpp"
+
+#include "semap/plots/profile_plot.hpp"
+
+namespace semap {
+
+TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::vector<ObjectBox2D>& boxes) {
+  const VoxelMap& map = run.mapper.map();
+  const LabelingMethod& method = run.mapper.method();
+  const LabelClouds& clouds = method.label_clouds();
+  TopdownData data;
+  data.up = WorldUpOfRun(poses.source, poses.initial_pose);
+  data.title = "Labeled map from above (looking down " + std::string(data.up == WorldUp::kPlusZ ? "-z" : "+y") +
+               "; " + std::to_string(map.size()) + " voxels)";
+  data.label_names = method.label_names();
+  data.voxel_m = map.voxel_m();
+  data.points_W.resize(map.size());
+  data.labels.assign(map.size(), -1);
+  for (uint32_t v = 0; v < map.size(); ++v) {
+    data.points_W[v] = map.Position(v);
+    // A voxel in several clouds (hysteresis) shows the smallest, most specific one.
+    for (int l = 0; l < clouds.num_labels(); ++l) {
+      if (clouds.Contains(v, l) && (data.labels[v] < 0 || clouds.PointCount(l) < clouds.PointCount(data.labels[v]))) {
+        data.labels[v] = l;
+      }
+    }
+  }
+  for (const StampedPose& pose : run.result.poses) data.trajectory_W.push_back(pose.T_W_C.translation().cast<float>());
+  data.boxes = boxes;
+  return data;
+}
+
+void WriteMapPlots(const OutputDir& out, const MapRun& run, const PoseConfig& poses,
+                   const std::vector<ObjectBox2D>& boxes) {
+  SaveProfilePng(out.Path("profile.png"), run.mapper.method().Profile());
+  SaveTopdownPng(out.Path("topdown.png"), TopdownOfRun(run, poses, boxes));
+}
+
+}  // namespace semap

@@ -1,0 +1,24 @@
+// The pictures of a `semap map` result: profile.png (the labeling method's
+// per-frame figures, plots/profile_plot.hpp) and topdown.png (the labeled
+// map from above with the camera path, plots/topdown_plot.hpp). Up is +z,
+// or -y for ICP with --initial-pose identity (plots/world_view.hpp).
+#pragma once
+
+#include <vector>
+
+#include "semap/io/atomic_file.hpp"
+#include "semap/mapping/pipeline.hpp"
+#include "semap/plots/topdown_plot.hpp"
+
+namespace semap {
+
+/// The top-down view's input: every map voxel, labeled with the smallest
+/// label cloud that holds it (hysteresis clouds overlap; -1 for none), the
+/// integrated cameras' positions and `boxes` (object boxes; may be empty).
+TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::vector<ObjectBox2D>& boxes = {});
+
+/// Writes profile.png and topdown.png into `out`, atomically.
+void WriteMapPlots(const OutputDir& out, const MapRun& run, const PoseConfig& poses,
+                   const std::vector<ObjectBox2D>& boxes = {});
+
+}  // namespace semap
