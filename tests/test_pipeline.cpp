@@ -203,6 +203,7 @@ class SeenMethod final : public LabelingMethod {
   void Finish(const VoxelMap&) override { finished_ = true; }
   const std::vector<std::string>& label_names() const override { return names_; }
   const LabelClouds& label_clouds() const override { return clouds_; }
+  void ReplaceLabelClouds(LabelClouds clouds) override { clouds_ = std::move(clouds); }
   void WriteFiles(const OutputDir& out) const override { WriteTextAtomic(out.Path("seen.txt"), "seen\n"); }
   void Summarize(nlohmann::json& summary, nlohmann::json& labels) const override {
     summary["seen"] = {{"frames", frames_}, {"finished", finished_}};

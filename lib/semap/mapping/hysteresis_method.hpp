@@ -34,6 +34,7 @@ class HysteresisMethod final : public LabelingMethod {
   void Finish(const VoxelMap&) override {}
   const std::vector<std::string>& label_names() const override { return names_; }
   const LabelClouds& label_clouds() const override { return clouds_; }
+  void ReplaceLabelClouds(LabelClouds clouds) override { clouds_ = std::move(clouds); }
   void WriteFiles(const OutputDir& out) const override;
   void Summarize(nlohmann::json& summary, nlohmann::json& labels) const override;
   std::string Describe() const override { return ""; }

@@ -75,6 +75,21 @@ bool LabelClouds::Contains(uint32_t voxel, int label) const {
   return i < bits_.size() && (bits_[i] >> (label % 64)) & 1;
 }
 
+std::vector<std::vector<uint32_t>> LabelClouds::Members() const {
+  std::vector<std::vector<uint32_t>> members(num_labels_);
+  for (int l = 0; l < num_labels_; ++l) members[l].reserve(counts_[l]);
+  if (words_ == 0) return members;
+  const size_t voxels = bits_.size() / words_;
+  for (size_t v = 0; v < voxels; ++v) {
+    for (int w = 0; w < words_; ++w) {
+      for (uint64_t bits = bits_[v * words_ + w]; bits != 0; bits &= bits - 1) {
+        members[w * 64 + __builtin_ctzll(bits)].push_back(static_cast<uint32_t>(v));
+      }
+    }
+  }
+  return members;
+}
+
 ColorCloud LabelClouds::Extract(int label, const VoxelMap& map) const {
   ColorCloud cloud;
   cloud.reserve(counts_[label]);

@@ -46,6 +46,10 @@ class LabelClouds {
   bool Contains(uint32_t voxel, int label) const;
   size_t PointCount(int label) const { return counts_[label]; }
 
+  /// Every label's member voxels (indices of the map, increasing), in one
+  /// pass over the bits.
+  std::vector<std::vector<uint32_t>> Members() const;
+
   /// The label's cloud: mean position and color of each member voxel.
   ColorCloud Extract(int label, const VoxelMap& map) const;
 

@@ -32,6 +32,17 @@ struct IntegratedFrame {
   const std::vector<uint32_t>& touched;    ///< map voxels the frame touched
 };
 
+/// A labeled point that supports a method's labels (a post of the posts
+/// method): the objects step grows objects from them and keeps the labels of
+/// removed planes only where they lie.
+struct SupportPoint {
+  Eigen::Vector3f position_W = Eigen::Vector3f::Zero();  ///< [m]
+  int label = 0;                                         ///< index into label_names()
+  float score = 0.0f;                                    ///< mean detector score [0, 1]
+  uint32_t id = 0;                                       ///< the method's own id (a post's row in posts.csv)
+  uint32_t frame = 0;                                    ///< the last frame that placed or merged it
+};
+
 class LabelingMethod {
  public:
   virtual ~LabelingMethod() = default;
@@ -44,6 +55,12 @@ class LabelingMethod {
   /// The labels; label l's points are label_clouds() member voxels of the map.
   virtual const std::vector<std::string>& label_names() const = 0;
   virtual const LabelClouds& label_clouds() const = 0;
+
+  /// Replaces the labels (the objects step's refinement); `clouds` has one
+  /// cloud per label of label_names(), over the same map.
+  virtual void ReplaceLabelClouds(LabelClouds clouds) = 0;
+  /// The points that support the labels (posts); none for a method without.
+  virtual std::vector<SupportPoint> Support() const { return {}; }
 
   /// Writes the method's own files into `out` (labels_selected.csv, posts.pcd, ...).
   virtual void WriteFiles(const OutputDir& out) const = 0;

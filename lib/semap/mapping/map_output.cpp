@@ -20,7 +20,8 @@ nlohmann::json Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
 }  // namespace
 
 void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& config, const PoseConfig& poses,
-                     const std::string& config_text, const nlohmann::json& network) {
+                     const std::string& config_text, const nlohmann::json& network,
+                     const nlohmann::json& objects, const std::vector<ObjectBox2D>& object_boxes) {
   const auto start = std::chrono::steady_clock::now();
   const MapResult& result = run.result;
   const VoxelMap& map = run.mapper.map();
@@ -71,7 +72,7 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
   if (result.detected_inline) {
     WriteFileAtomic(out.Path("detections.csv"), [&](std::ostream& o) { WriteDetectionsCsv(o, result.detections); });
   }
-  if (!config.no_plots) WriteMapPlots(out, run, poses);
+  if (!config.no_plots) WriteMapPlots(out, run, poses, object_boxes);
 
   const double write_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -115,6 +116,15 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
                         {"mapping_total", result.total_ms}, {"write_outputs", write_ms}};
   summary["frames_per_s"] = result.total_ms > 0 ? 1000.0 * result.frames_integrated / result.total_ms : 0.0;
   if (!network.is_null()) summary["network"] = network;
+  if (!objects.is_null()) {
+    // Its timings join the others in time_ms ("objects_planes", ...).
+    nlohmann::json block = objects;
+    if (block.contains("time_ms")) {
+      for (const auto& [stage, ms] : block["time_ms"].items()) summary["time_ms"]["objects_" + stage] = ms;
+      block.erase("time_ms");
+    }
+    summary["objects"] = block;
+  }
   summary["config"] = MapSettingsJson(config, poses);  // every setting, keyed by flag
   summary["config"]["config_ini"] = config_text;
   WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");

@@ -11,15 +11,18 @@
 
 #include "semap/io/atomic_file.hpp"
 #include "semap/mapping/pipeline.hpp"
+#include "semap/plots/topdown_plot.hpp"
 
 namespace semap {
 
 /// Writes everything but the configuration file. `config_text` is the
 /// configuration as written to config.ini, embedded in summary.json;
 /// `network` (when not null) describes a network run inline and becomes
-/// summary.json's "network" block. An inline detector's boxes are written
-/// as detections.csv.
+/// summary.json's "network" block; `objects` (when not null) its "objects"
+/// block, and `object_boxes` are drawn in topdown.png. An inline detector's
+/// boxes are written as detections.csv.
 void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& config, const PoseConfig& poses,
-                     const std::string& config_text, const nlohmann::json& network = nullptr);
+                     const std::string& config_text, const nlohmann::json& network = nullptr,
+                     const nlohmann::json& objects = nullptr, const std::vector<ObjectBox2D>& object_boxes = {});
 
 }  // namespace semap

@@ -91,6 +91,7 @@ class Mapper {
 
   const VoxelMap& map() const { return map_; }
   const LabelingMethod& method() const { return *method_; }
+  LabelingMethod& method() { return *method_; }
 
  private:
   Intrinsics intrinsics_;

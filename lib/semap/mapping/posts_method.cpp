@@ -33,6 +33,16 @@ void PostsMethod::Finish(const VoxelMap& map) {
   points_unlabeled_ = map.size() - labeling.labeled;
 }
 
+std::vector<SupportPoint> PostsMethod::Support() const {
+  std::vector<SupportPoint> support;
+  support.reserve(posts_.size());
+  for (size_t i = 0; i < posts_.size(); ++i) {
+    const Post& p = posts_.post(i);
+    support.push_back({p.position_W(), p.label, p.score_mean(), static_cast<uint32_t>(i), p.frame()});
+  }
+  return support;
+}
+
 void PostsMethod::CountDetections(const std::vector<BoxDetection>* boxes) {
   ++frames_;
   for (auto& counts : detections_per_frame_) counts.resize(frames_, 0);
