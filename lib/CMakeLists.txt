@@ -6,13 +6,14 @@
 #   io            camera, sequences, trajectories, labels, detections, PCD/PLY, object records, atomic outputs
 #   registration  depth filtering, projective ICP, features, local model, pose graph, the frame tracker
 #   mapping       voxel map, labeling methods (hysteresis, posts), the pipeline, result files
+#   objects       dominant planes, geometric segments, label refinement, object instances
 #   grid          the 2D occupancy-grid variant of posts
 #   network       classifiers and detectors run with OpenCV dnn, model presets
 #   eval          semantic, trajectory and object-instance evaluation
 #   synth         synthetic scenes, rendering and recordings (tests and benchmarks)
 #   plots         pictures: profile.png, topdown.png, point-cloud views, legends and scale bars
 #
-#   base <- io <- registration <- mapping <- grid;  io <- plots <- mapping;  io <- network;  io <- eval;  io <- synth
+#   base <- io <- registration <- mapping <- grid;  io <- plots <- mapping;  mapping <- objects;  io <- network;  io <- eval;  io <- synth
 
 # -fno-trapping-math: semap never reads floating-point exception flags, and
 # without it GCC will not vectorise loops with float compares and selects
@@ -53,6 +54,9 @@ semap_subsystem(plots
 semap_subsystem(mapping
   PUBLIC semap::registration semap::plots nlohmann_json::nlohmann_json
   PRIVATE pcl_kdtree)
+semap_subsystem(objects
+  PUBLIC semap::mapping
+  PRIVATE pcl_segmentation pcl_sample_consensus)
 semap_subsystem(grid
   PUBLIC semap::mapping
   PRIVATE opencv_imgcodecs opencv_imgproc)
@@ -82,4 +86,4 @@ semap_subsystem(synth
 # Everything an application links: every subsystem.
 add_library(semap_all INTERFACE)
 add_library(semap::all ALIAS semap_all)
-target_link_libraries(semap_all INTERFACE semap::grid semap::network semap::eval semap::synth)
+target_link_libraries(semap_all INTERFACE semap::grid semap::objects semap::network semap::eval semap::synth)

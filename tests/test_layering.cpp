@@ -1,7 +1,7 @@
 // The library's layering: every #include "semap/<subsystem>/..." in
 // lib/semap/<subsystem>/ names the subsystem itself or one below it, as
 // lib/CMakeLists.txt links them (base <- io <- registration <- mapping <-
-// grid; io <- plots <- mapping; io <- network; io <- eval; io <- synth). A lower subsystem including a higher one
+// grid; mapping <- objects; io <- plots <- mapping; io <- network; io <- eval; io <- synth). A lower subsystem including a higher one
 // fails here before it can become a link cycle.
 #include <gtest/gtest.h>
 
@@ -25,6 +25,7 @@ const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
       {"plots", {"base", "io", "plots"}},
       {"mapping", {"base", "io", "registration", "plots", "mapping"}},
       {"grid", {"base", "io", "registration", "plots", "mapping", "grid"}},
+      {"objects", {"base", "io", "registration", "plots", "mapping", "objects"}},
       {"network", {"base", "io", "network"}},
       {"eval", {"base", "io", "eval"}},
       {"synth", {"base", "io", "synth"}},

@@ -1,0 +1,139 @@
+#include "semap/objects/dominant_planes.hpp"
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+#include "semap/base/error.hpp"
+#include "semap/objects/voxel_components.hpp"
+
+namespace semap {
+
+namespace {
+
+// The extent of points along the two principal axes of a plane piece: the
+// 2nd to 98th percentile of the projections, so stray voxels do not count.
+Eigen::Vector2f InPlaneExtent(const std::vector<Eigen::Vector3f>& points) {
+  Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= static_cast<float>(points.size());
+  Eigen::Matrix3f covariance = Eigen::Matrix3f::Zero();
+  for (const auto& p : points) covariance += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eigen(covariance);
+  Eigen::Vector2f extent;
+  for (int axis = 0; axis < 2; ++axis) {
+    const Eigen::Vector3f direction = eigen.eigenvectors().col(2 - axis);  // the two largest
+    std::vector<float> along;
+    along.reserve(points.size());
+    for (const auto& p : points) along.push_back((p - mean).dot(direction));
+    const size_t lo = along.size() / 50, hi = along.size() - 1 - along.size() / 50;
+    std::nth_element(along.begin(), along.begin() + lo, along.end());
+    const float a = along[lo];
+    std::nth_element(along.begin(), along.begin() + hi, along.end());
+    extent[axis] = along[hi] - a;
+  }
+  return extent;
+}
+
+}  // namespace
+
+void Validate(const PlaneConfig& c) {
+  if (!(c.distance_m > 0 && c.distance_m < 1)) throw UsageError("--plane-distance", "must be in (0, 1) m");
+  if (!(c.min_extent_m > 0)) throw UsageError("--plane-extent", "must be > 0 m");
+  if (c.max_planes < 0 || c.max_planes > 1000) throw UsageError("--max-planes", "must be in [0, 1000]");
+  if (c.sample_voxels < 100) throw UsageError("plane sample voxels", "must be at least 100");
+  if (c.ransac_iterations < 1) throw UsageError("plane RANSAC iterations", "must be at least 1");
+  if (!(c.min_share > 0 && c.min_share < 1)) throw UsageError("plane min share", "must be in (0, 1)");
+  if (c.cell_voxels < 1 || c.cell_voxels > 100) throw UsageError("plane cell voxels", "must be in [1, 100]");
+}
+
+namespace {
+
+DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
+  DominantPlanes out;
+  out.plane_of.assign(map.size(), -1);
+  if (map.empty() || config.max_planes == 0) return out;
+  // An even sample: every step-th voxel.
+  const size_t step = std::max<size_t>(1, map.size() / config.sample_voxels);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr sample(new pcl::PointCloud<pcl::PointXYZ>);
+  for (size_t i = 0; i < map.size(); i += step) {
+    const Eigen::Vector3f p = map.Position(static_cast<uint32_t>(i));
+    sample->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  }
+  const size_t min_inliers = std::max<size_t>(3, static_cast<size_t>(config.min_share * sample->size()));
+  std::srand(7);  // SACSegmentation's RANSAC draws from std::rand
+  pcl::SACSegmentation<pcl::PointXYZ> ransac;
+  ransac.setModelType(pcl::SACMODEL_PLANE);
+  ransac.setMethodType(pcl::SAC_RANSAC);
+  ransac.setDistanceThreshold(config.distance_m);
+  ransac.setMaxIterations(config.ransac_iterations);
+  ransac.setOptimizeCoefficients(true);
+  std::vector<Eigen::Vector3f> on_plane;
+  for (int round = 0; round < config.max_planes && sample->size() >= min_inliers; ++round) {
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients model;
+    ransac.setInputCloud(sample);
+    ransac.segment(inliers, model);
+    if (inliers.indices.size() < min_inliers || model.values.size() != 4) break;
+    Eigen::Vector4f plane(model.values[0], model.values[1], model.values[2], model.values[3]);
+    plane /= plane.head<3>().norm();
+    // The map's voxels near it that no earlier plane took, in pieces.
+    std::vector<uint32_t> near;
+    for (uint32_t i = 0; i < map.size(); ++i) {
+      if (out.plane_of[i] < 0 &&
+          std::abs(plane.head<3>().dot(map.Position(i)) + plane[3]) <= static_cast<float>(config.distance_m)) {
+        near.push_back(i);
+      }
+    }
+    const VoxelComponents pieces = ConnectedComponents(map, near, config.cell_voxels);
+    // A piece of min_extent_m x min_extent_m holds at least a tenth of the
+    // voxels that would fill it: smaller ones are not measured.
+    const double cells = config.min_extent_m / map.voxel_m();
+    const size_t min_voxels = static_cast<size_t>(0.1 * cells * cells);
+    std::vector<std::vector<Eigen::Vector3f>> points(pieces.count());
+    for (size_t k = 0; k < near.size(); ++k) {
+      const int c = pieces.component_of[k];
+      if (pieces.sizes[c] >= min_voxels) points[c].push_back(map.Position(near[k]));
+    }
+    std::vector<uint8_t> dominant(pieces.count(), 0);
+    for (size_t c = 0; c < pieces.count(); ++c) {
+      if (points[c].size() < std::max<size_t>(3, min_voxels)) continue;
+      const Eigen::Vector2f extent = InPlaneExtent(points[c]);
+      dominant[c] = extent.minCoeff() >= static_cast<float>(config.min_extent_m);
+    }
+    DominantPlane found{plane, 0};
+    const auto index = static_cast<int16_t>(out.planes.size());
+    for (size_t k = 0; k < near.size(); ++k) {
+      if (dominant[pieces.component_of[k]]) out.plane_of[near[k]] = index, ++found.voxels;
+    }
+    if (found.voxels > 0) {
+      out.planes.push_back(found);
+      out.voxels_on_planes += found.voxels;
+    }
+    // The next round looks among the sample's other points.
+    pcl::PointCloud<pcl::PointXYZ>::Ptr rest(new pcl::PointCloud<pcl::PointXYZ>);
+    std::vector<uint8_t> taken(sample->size(), 0);
+    for (int i : inliers.indices) taken[i] = 1;
+    for (size_t i = 0; i < sample->size(); ++i) {
+      if (!taken[i]) rest->push_back((*sample)[i]);
+    }
+    sample = rest;
+  }
+  return out;
+}
+
+}  // namespace
+
+DominantPlanes FindDominantPlanes(const VoxelMap& map, const PlaneConfig& config) {
+  Validate(config);
+  return FindOnMap(map, config);
+}
+
+}  // namespace semap

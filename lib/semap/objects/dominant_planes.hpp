@@ -1,0 +1,45 @@
+// The dominant planes of a map: floor, walls and ceiling, the surfaces that
+// join every object to every other. Planes are found by RANSAC (PCL's
+// SACSegmentation) on a sample of the map's voxels, one after another; the
+// voxels near a plane are split into connected pieces, and a piece is
+// dominant when it spans at least min_extent_m along both of its in-plane
+// axes (a desk top, a shelf or a door leaf does not; a wall does). Distances
+// in metres, in the map's world frame W.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "semap/mapping/voxel_map.hpp"
+
+namespace semap {
+
+struct PlaneConfig {
+  double distance_m = 0.02;     ///< a voxel this close to a plane lies on it [m] (--plane-distance)
+  double min_extent_m = 1.5;    ///< a dominant piece spans this along both in-plane axes [m] (--plane-extent)
+  int max_planes = 12;          ///< RANSAC planes looked for [-]
+  int sample_voxels = 20000;    ///< RANSAC runs on an even sample of at most this many voxels [-]
+  int ransac_iterations = 200;  ///< per plane [-]
+  double min_share = 0.02;      ///< a RANSAC plane with fewer sample inliers than this share ends the search [-]
+  int cell_voxels = 3;          ///< connectivity of a plane's pieces (voxel_components.hpp) [voxels]
+};
+
+/// Throws UsageError naming the flag.
+void Validate(const PlaneConfig& config);
+
+struct DominantPlane {
+  Eigen::Vector4f coefficients = Eigen::Vector4f::Zero();  ///< n.x n.y n.z d, |n| = 1, n.p + d = 0
+  size_t voxels = 0;                                       ///< voxels of its dominant pieces
+};
+
+struct DominantPlanes {
+  std::vector<DominantPlane> planes;
+  std::vector<int16_t> plane_of;  ///< per map voxel: index into planes, -1 = on none
+  size_t voxels_on_planes = 0;
+};
+
+/// Deterministic (a fixed RANSAC seed). An empty map gives no planes.
+DominantPlanes FindDominantPlanes(const VoxelMap& map, const PlaneConfig& config = {});
+
+}  // namespace semap

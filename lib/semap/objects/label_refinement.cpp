@@ -1,0 +1,170 @@
+#include "semap/objects/label_refinement.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "semap/base/error.hpp"
+
+namespace semap {
+
+namespace {
+
+// Support points are planar when most of their same-label neighbours within
+// this radius lie on the same dominant plane [m], [-].
+constexpr double kPlanarRadiusM = 0.5;
+constexpr double kPlanarShare = 0.85;
+
+// Support points by cell, for "which same-label points are within r".
+class SupportGrid {
+ public:
+  SupportGrid(const std::vector<SupportPoint>& support, double cell_m) : support_(support), cell_m_(cell_m) {
+    for (size_t i = 0; i < support.size(); ++i) cells_[Key(CellOf(support[i].position_W))].push_back(i);
+  }
+
+  /// Calls visit(i) for each support point of `label` within radius_m (<= the cell size) of p.
+  template <typename Visit>
+  void ForNear(const Eigen::Vector3f& p, int label, float radius_m, Visit&& visit) const {
+    const Eigen::Vector3i c = CellOf(p);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(Key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (size_t i : it->second) {
+            const SupportPoint& s = support_[i];
+            if (s.label == label && (s.position_W - p).squaredNorm() <= radius_m * radius_m) visit(i);
+          }
+        }
+      }
+    }
+  }
+
+ private:
+  Eigen::Vector3i CellOf(const Eigen::Vector3f& p) const {
+    return (p.cast<double>() / cell_m_).array().floor().cast<int>();
+  }
+  static uint64_t Key(const Eigen::Vector3i& c) {
+    return (static_cast<uint64_t>(c.x() + (1 << 20)) << 42) | (static_cast<uint64_t>(c.y() + (1 << 20)) << 21) |
+           static_cast<uint64_t>(c.z() + (1 << 20));
+  }
+
+  const std::vector<SupportPoint>& support_;
+  double cell_m_;
+  std::unordered_map<uint64_t, std::vector<size_t>> cells_;
+};
+
+// The dominant plane each support point lies on as part of a planar object
+// (-1: none): its voxel is on the plane and so are at least kPlanarShare of
+// its same-label neighbours. A door's posts lie in the wall; the posts that
+// a sofa's box put on the wall behind it are a minority of the sofa's.
+std::vector<int> PlanarSupport(const VoxelMap& map, const DominantPlanes& planes,
+                               const std::vector<SupportPoint>& support, const SupportGrid& grid) {
+  std::vector<int> plane_of(support.size(), -1);
+  for (size_t i = 0; i < support.size(); ++i) {
+    const int64_t v = map.Find(map.KeyOf(support[i].position_W));
+    if (v >= 0) plane_of[i] = planes.plane_of[v];
+  }
+  std::vector<int> planar(support.size(), -1);
+  for (size_t i = 0; i < support.size(); ++i) {
+    if (plane_of[i] < 0) continue;
+    int on = 0, all = 0;
+    grid.ForNear(support[i].position_W, support[i].label, static_cast<float>(kPlanarRadiusM), [&](size_t j) {
+      ++all;
+      on += plane_of[j] == plane_of[i];
+    });
+    if (on >= kPlanarShare * all) planar[i] = plane_of[i];
+  }
+  return planar;
+}
+
+}  // namespace
+
+RefineMode ParseRefineMode(const std::string& text) {
+  if (text == "segments") return RefineMode::kSegments;
+  if (text == "none") return RefineMode::kNone;
+  throw UsageError("--refine", "must be segments or none, not '" + text + "'");
+}
+
+const char* ToString(RefineMode mode) { return mode == RefineMode::kSegments ? "segments" : "none"; }
+
+void Validate(const RefineConfig& c) {
+  if (!(c.min_share > 0 && c.min_share <= 1)) throw UsageError("--segment-share", "must be in (0, 1]");
+  if (!(c.plane_support_m > 0 && c.plane_support_m < 10)) throw UsageError("--plane-support", "must be in (0, 10) m");
+}
+
+LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, const DominantPlanes& planes,
+                             const VoxelComponents& segments, const std::vector<SupportPoint>& support,
+                             const RefineConfig& config, RefineReport* report) {
+  Validate(config);
+  if (planes.plane_of.size() != map.size() || segments.component_of.size() != map.size()) {
+    throw Error("RefineBySegments: planes or segments do not cover the map");
+  }
+  const int labels = clouds.num_labels();
+  // Each voxel's own label: the first of its labels.
+  std::vector<int> own(map.size(), -1);
+  const std::vector<std::vector<uint32_t>> members_before = clouds.Members();
+  for (int l = labels - 1; l >= 0; --l) {
+    for (uint32_t v : members_before[l]) {
+      if (v < map.size()) own[v] = l;
+    }
+  }
+  // Votes per segment and label (the last column: unlabeled voxels).
+  std::vector<uint32_t> votes(segments.count() * (labels + 1), 0);
+  for (uint32_t i = 0; i < map.size(); ++i) {
+    const int s = segments.component_of[i];
+    if (s >= 0) ++votes[s * (labels + 1) + (own[i] < 0 ? labels : own[i])];
+  }
+  // The label a segment takes whole: the only one present in it (-1: none,
+  // or several: its voxels keep their own).
+  std::vector<int> whole(segments.count(), -1);
+  for (size_t s = 0; s < segments.count(); ++s) {
+    uint32_t labeled = 0, best = 0;
+    for (int l = 0; l < labels; ++l) {
+      const uint32_t v = votes[s * (labels + 1) + l];
+      labeled += v;
+      if (v > best) best = v, whole[s] = l;
+    }
+    // The best label must hold min_share of the segment and all but
+    // min_share of its labeled voxels (the others' spill onto it).
+    if (best < config.min_share * segments.sizes[s] || best < (1 - config.min_share) * labeled) whole[s] = -1;
+  }
+  LabelClouds refined(labels);
+  std::vector<std::vector<uint32_t>> members(labels);
+  const SupportGrid grid(support, kPlanarRadiusM);
+  const std::vector<int> planar_of = PlanarSupport(map, planes, support, grid);
+  // The planar support points alone, in cells of plane_support_m: the plane
+  // voxels look only among them.
+  std::vector<SupportPoint> planar_support;
+  std::vector<int> planar;
+  for (size_t i = 0; i < support.size(); ++i) {
+    if (planar_of[i] >= 0) planar_support.push_back(support[i]), planar.push_back(planar_of[i]);
+  }
+  const SupportGrid planar_grid(planar_support, config.plane_support_m);
+  RefineReport r;
+  r.segments = segments.count();
+  for (uint32_t i = 0; i < map.size(); ++i) {
+    if (own[i] >= 0) ++r.voxels_before;
+    int label = -1;
+    const int s = segments.component_of[i];
+    if (s >= 0) {
+      label = whole[s] >= 0 ? whole[s] : own[i];
+    } else if (own[i] >= 0 && planes.plane_of[i] >= 0) {
+      bool supported = false;
+      if (!planar_support.empty()) {
+        planar_grid.ForNear(map.Position(i), own[i], static_cast<float>(config.plane_support_m),
+                            [&](size_t j) { supported = supported || planar[j] == planes.plane_of[i]; });
+      }
+      if (supported) {
+        label = own[i];
+        ++r.plane_voxels_kept;
+      }
+    }
+    if (label >= 0) members[label].push_back(i), ++r.voxels_after;
+  }
+  for (int l = 0; l < labels; ++l) refined.Add(l, members[l], map);
+  if (report) *report = r;
+  return refined;
+}
+
+}  // namespace semap

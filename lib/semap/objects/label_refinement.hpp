@@ -1,0 +1,56 @@
+// Label refinement by geometric segments: a labeling that spreads labels
+// point by point (the posts' influence spheres) crosses object borders onto
+// floors, walls and neighbours. Here the map without its dominant planes is
+// split into connected segments, and each segment is labeled by the votes
+// of its voxels: a segment whose best label holds min_share of it and all
+// but min_share of its labeled voxels takes that label whole (its unlabeled
+// parts and the spill of other labels onto it included); in the others (no
+// label, or several objects joined) each voxel keeps its own label. Voxels on dominant planes keep their label only near a
+// support point (a post) of that label on the same plane: a door is a plane
+// in a wall, and its posts lie on it.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "semap/mapping/label_clouds.hpp"
+#include "semap/mapping/labeling_method.hpp"
+#include "semap/objects/dominant_planes.hpp"
+#include "semap/objects/voxel_components.hpp"
+
+namespace semap {
+
+enum class RefineMode { kSegments, kNone };
+
+/// "segments" or "none"; throws UsageError("--refine") otherwise.
+RefineMode ParseRefineMode(const std::string& text);
+const char* ToString(RefineMode mode);
+
+struct RefineConfig {
+  /// (--refine) segments by default, as measured (posts, ground-truth
+  /// poses, mean IoU none -> segments): office walk 0.609 -> 0.676, kitchen
+  /// walk 0.605 -> 0.730, open-office walk 0.587 -> 0.625, classroom walk
+  /// (held out) 0.501 -> 0.531.
+  RefineMode mode = RefineMode::kSegments;
+  double min_share = 0.2;         ///< see the top [-] (--segment-share)
+  double plane_support_m = 0.1;   ///< a plane voxel keeps its label within this of a same-label post [m] (--plane-support)
+};
+
+/// Throws UsageError naming the flag.
+void Validate(const RefineConfig& config);
+
+struct RefineReport {
+  size_t segments = 0;          ///< geometric segments
+  size_t voxels_before = 0;     ///< labeled voxels before
+  size_t voxels_after = 0;      ///< ... and after
+  size_t plane_voxels_kept = 0; ///< plane voxels that kept their label (near a post)
+};
+
+/// The refined clouds (one per label of `clouds`). A voxel's own label is
+/// the first of its labels (the posts' clouds hold one per voxel).
+/// `segments` are the components of the voxels off the planes.
+LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, const DominantPlanes& planes,
+                             const VoxelComponents& segments, const std::vector<SupportPoint>& support,
+                             const RefineConfig& config, RefineReport* report = nullptr);
+
+}  // namespace semap

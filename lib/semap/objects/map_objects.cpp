@@ -1,0 +1,277 @@
+#include "semap/objects/map_objects.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <numeric>
+#include <limits>
+#include <sstream>
+#include <opencv2/core.hpp>
+#include <unordered_map>
+
+#include "semap/base/error.hpp"
+#include "semap/base/text.hpp"
+#include "semap/objects/voxel_components.hpp"
+
+namespace semap {
+
+namespace {
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+// Boxes of the voxels' mean positions: axis-aligned, and oriented along the
+// principal axes of their covariance (a right-handed frame).
+void SetGeometry(const VoxelMap& map, MapObject& o) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  o.aabb_min_W = o.aabb_max_W = map.Position(o.voxels.front());
+  for (uint32_t v : o.voxels) {
+    const Eigen::Vector3f p = map.Position(v);
+    sum += p.cast<double>();
+    o.aabb_min_W = o.aabb_min_W.cwiseMin(p);
+    o.aabb_max_W = o.aabb_max_W.cwiseMax(p);
+  }
+  const Eigen::Vector3d mean = sum / static_cast<double>(o.voxels.size());
+  o.centroid_W = mean.cast<float>();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (uint32_t v : o.voxels) {
+    const Eigen::Vector3d d = map.Position(v).cast<double>() - mean;
+    covariance += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance);
+  Eigen::Matrix3f R = eigen.eigenvectors().rowwise().reverse().cast<float>();  // largest axis first
+  if (R.determinant() < 0) R.col(2) = -R.col(2);
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+  for (uint32_t v : o.voxels) {
+    const Eigen::Vector3f q = R.transpose() * (map.Position(v) - o.centroid_W);
+    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  }
+  o.obb.R_W_B = R.cast<double>();
+  o.obb.extents_m = (hi - lo).cast<double>();
+  o.obb.center_W = (o.centroid_W + R * (0.5f * (lo + hi))).cast<double>();
+}
+
+// The label's voxels as `k` groups by k-means on their positions (OpenCV,
+// k-means++ seeding, a fixed seed, 3 attempts).
+std::vector<std::vector<uint32_t>> KMeansGroups(const VoxelMap& map, const std::vector<uint32_t>& voxels, int k) {
+  std::vector<std::vector<uint32_t>> groups(k);
+  if (static_cast<int>(voxels.size()) < k) return groups;
+  cv::Mat points(static_cast<int>(voxels.size()), 3, CV_32F);
+  for (size_t i = 0; i < voxels.size(); ++i) {
+    const Eigen::Vector3f p = map.Position(voxels[i]);
+    points.at<float>(static_cast<int>(i), 0) = p.x();
+    points.at<float>(static_cast<int>(i), 1) = p.y();
+    points.at<float>(static_cast<int>(i), 2) = p.z();
+  }
+  cv::Mat assignment, centers;
+  cv::theRNG().state = 0x5e3a9;
+  cv::kmeans(points, k, assignment, cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4), 3,
+             cv::KMEANS_PP_CENTERS, centers);
+  for (size_t i = 0; i < voxels.size(); ++i) groups[assignment.at<int>(static_cast<int>(i))].push_back(voxels[i]);
+  return groups;
+}
+
+// The objects of a label with support points (the posts paper, Sec. IV-E:
+// same-label posts closer than a distance are one object, and the points
+// near them belong to it): the posts are joined into clusters by single
+// linkage within merge_m, and the connected components of the label's
+// voxels that hold posts of one cluster are one object. Returns the object
+// of each component; -1 for a component that holds no post (a fragment the
+// posts do not vouch for).
+std::vector<int> JoinByPosts(const VoxelMap& map, const std::vector<uint32_t>& voxels,
+                             const VoxelComponents& components, const std::vector<Eigen::Vector3f>& posts,
+                             double merge_m) {
+  // Posts by cell of merge_m; union-find over posts within merge_m.
+  auto cell_of = [&](const Eigen::Vector3f& p) {
+    return Eigen::Vector3i((p.cast<double>() / merge_m).array().floor().cast<int>());
+  };
+  auto key = [](const Eigen::Vector3i& c) {
+    return (static_cast<uint64_t>(c.x() + (1 << 20)) << 42) | (static_cast<uint64_t>(c.y() + (1 << 20)) << 21) |
+           static_cast<uint64_t>(c.z() + (1 << 20));
+  };
+  std::unordered_map<uint64_t, std::vector<int>> cells;
+  for (size_t i = 0; i < posts.size(); ++i) cells[key(cell_of(posts[i]))].push_back(static_cast<int>(i));
+  // Nodes: posts first, then components.
+  const int n_posts = static_cast<int>(posts.size());
+  std::vector<int> parent(posts.size() + components.count());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  auto join = [&](int a, int b) {
+    a = root(a), b = root(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  const float merge2 = static_cast<float>(merge_m * merge_m);
+  for (int i = 0; i < n_posts; ++i) {
+    const Eigen::Vector3i c = cell_of(posts[i]);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells.end()) continue;
+          for (int j : it->second) {
+            if (j > i && (posts[i] - posts[j]).squaredNorm() <= merge2) join(i, j);
+          }
+        }
+      }
+    }
+  }
+  // A post joins the component that holds its voxel.
+  std::unordered_map<uint32_t, int> component_at;
+  component_at.reserve(posts.size());
+  for (const Eigen::Vector3f& p : posts) {
+    const int64_t v = map.Find(map.KeyOf(p));
+    if (v >= 0) component_at.emplace(static_cast<uint32_t>(v), -1);
+  }
+  for (size_t k = 0; k < voxels.size(); ++k) {
+    const auto it = component_at.find(voxels[k]);
+    if (it != component_at.end()) it->second = components.component_of[k];
+  }
+  std::vector<uint8_t> supported(components.count(), 0);
+  for (int i = 0; i < n_posts; ++i) {
+    const int64_t v = map.Find(map.KeyOf(posts[i]));
+    if (v < 0) continue;
+    const int c = component_at[static_cast<uint32_t>(v)];
+    if (c < 0) continue;
+    join(i, n_posts + c);
+    supported[c] = 1;
+  }
+  std::vector<int> object_of(components.count(), -1), number(parent.size(), -1);
+  int objects = 0;
+  for (size_t c = 0; c < components.count(); ++c) {
+    if (!supported[c]) continue;
+    const int r = root(n_posts + static_cast<int>(c));
+    if (number[r] < 0) number[r] = objects++;
+    object_of[c] = number[r];
+  }
+  return object_of;
+}
+
+}  // namespace
+
+void Validate(const ObjectConfig& c) {
+  if (c.min_points < 1) throw UsageError("--min-object-points", "must be at least 1");
+  if (c.cell_voxels < 1 || c.cell_voxels > 100) throw UsageError("object cell voxels", "must be in [1, 100]");
+  for (const auto& [label, k] : c.expect) {
+    if (k < 1 || k > 10000) throw UsageError("--expect", "count of '" + label + "' must be in [1, 10000]");
+  }
+  if (!(c.max_view_depth_m > 0)) throw UsageError("object view depth", "must be > 0 m");
+  if (!(c.post_merge_m > 0 && c.post_merge_m < 100)) throw UsageError("--object-merge", "must be in (0, 100) m");
+}
+
+std::map<std::string, int> ParseExpect(const std::string& text) {
+  std::map<std::string, int> expect;
+  if (Trim(text).empty()) return expect;
+  std::stringstream items(text);
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    const size_t eq = item.rfind('=');
+    const std::string label = Trim(eq == std::string::npos ? item : item.substr(0, eq));
+    const std::string count = eq == std::string::npos ? "" : Trim(item.substr(eq + 1));
+    int k = 0;
+    size_t used = 0;
+    try {
+      k = std::stoi(count, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (label.empty() || count.empty() || used != count.size() || k < 1) {
+      throw UsageError("--expect", "'" + item + "' is not LABEL=COUNT with COUNT >= 1 (e.g. chair=4,desk=3)");
+    }
+    if (!expect.emplace(label, k).second) throw UsageError("--expect", "'" + label + "' is given twice");
+  }
+  return expect;
+}
+
+std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
+                                      const std::vector<std::string>& label_names,
+                                      const std::vector<SupportPoint>& support, const ObjectConfig& config) {
+  Validate(config);
+  if (static_cast<int>(label_names.size()) != clouds.num_labels()) {
+    throw Error("ExtractObjects: label names do not match the label clouds");
+  }
+  for (const auto& [label, k] : config.expect) {
+    if (std::find(label_names.begin(), label_names.end(), label) == label_names.end()) {
+      throw UsageError("--expect", "label '" + label + "' is not in the map (its labels: " + JoinNames(label_names) + ")");
+    }
+  }
+  std::vector<MapObject> objects;
+  const std::vector<std::vector<uint32_t>> members = clouds.Members();
+  std::vector<std::vector<Eigen::Vector3f>> by_label_support(clouds.num_labels());
+  for (const SupportPoint& s : support) {
+    if (s.label >= 0 && s.label < clouds.num_labels()) by_label_support[s.label].push_back(s.position_W);
+  }
+  for (int l = 0; l < clouds.num_labels(); ++l) {
+    const std::vector<uint32_t>& voxels = members[l];
+    if (voxels.empty()) continue;
+    std::vector<std::vector<uint32_t>> groups;
+    const auto expected = config.expect.find(label_names[l]);
+    if (expected != config.expect.end()) {
+      groups = KMeansGroups(map, voxels, expected->second);
+    } else {
+      const VoxelComponents components = ConnectedComponents(map, voxels, config.cell_voxels);
+      const std::vector<int> group_of = by_label_support[l].empty()
+                                            ? std::vector<int>(components.count())
+                                            : JoinByPosts(map, voxels, components, by_label_support[l],
+                                                          config.post_merge_m);
+      const int count = group_of.empty() ? 0 : *std::max_element(group_of.begin(), group_of.end()) + 1;
+      groups.assign(by_label_support[l].empty() ? components.count() : count, {});
+      for (size_t k = 0; k < voxels.size(); ++k) {
+        const int c = components.component_of[k];
+        const int g = by_label_support[l].empty() ? c : group_of[c];
+        if (g >= 0) groups[g].push_back(voxels[k]);
+      }
+    }
+    for (auto& g : groups) {
+      if (static_cast<int>(g.size()) < config.min_points) continue;
+      MapObject o;
+      o.id = static_cast<int>(objects.size()) + 1;
+      o.label = l;
+      o.voxels = std::move(g);
+      SetGeometry(map, o);
+      objects.push_back(std::move(o));
+    }
+  }
+  // Support points: the object holding their voxel, same label. The
+  // support voxels are hashed (few), the objects' voxels scanned once.
+  std::unordered_map<uint64_t, std::vector<size_t>> support_at;  // (voxel, label) -> support points
+  for (size_t i = 0; i < support.size(); ++i) {
+    const int64_t v = map.Find(map.KeyOf(support[i].position_W));
+    if (v >= 0) support_at[(static_cast<uint64_t>(v) << 16) | static_cast<uint16_t>(support[i].label)].push_back(i);
+  }
+  std::vector<double> score_sum(objects.size(), 0.0);
+  for (size_t o = 0; o < objects.size() && !support_at.empty(); ++o) {
+    for (uint32_t v : objects[o].voxels) {
+      const auto it = support_at.find((static_cast<uint64_t>(v) << 16) | static_cast<uint16_t>(objects[o].label));
+      if (it == support_at.end()) continue;
+      for (size_t i : it->second) {
+        objects[o].support.push_back(support[i].id);
+        score_sum[o] += support[i].score;
+      }
+    }
+    std::sort(objects[o].support.begin(), objects[o].support.end());
+  }
+  for (size_t i = 0; i < objects.size(); ++i) {
+    if (!objects[i].support.empty()) objects[i].score = score_sum[i] / objects[i].support.size();
+  }
+  return objects;
+}
+
+void AddViewingFrames(std::vector<MapObject>& objects, const std::vector<Eigen::Isometry3d>& poses_T_W_C,
+                      const Intrinsics& k, const ObjectConfig& config) {
+  for (MapObject& o : objects) {
+    o.frames.clear();
+    for (size_t f = 0; f < poses_T_W_C.size(); ++f) {
+      const Eigen::Vector3d p_C = poses_T_W_C[f].inverse() * o.centroid_W.cast<double>();
+      if (!(p_C.z() > 0.05) || p_C.z() > config.max_view_depth_m) continue;
+      const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
+      if (u >= 0 && v >= 0 && u < k.width && v < k.height) o.frames.push_back(static_cast<int>(f));
+    }
+  }
+}
+
+}  // namespace semap

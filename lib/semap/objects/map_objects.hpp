@@ -1,0 +1,64 @@
+// Object instances of a labeled map: each label's voxels split into
+// connected components (voxel_components.hpp: parts more than two cells
+// apart are separate), joined where their support points (posts) lie within
+// post_merge_m of each other (the distance rule of the posts paper), or into
+// the expected number of instances by k-means (OpenCV) when the user gives
+// it; instances under min_points are dropped. Each object gets its boxes,
+// the support points (posts) inside it and the frames that saw it. Frames:
+// world W of the map; boxes in metres.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "semap/io/camera.hpp"
+#include "semap/io/object_records.hpp"
+#include "semap/mapping/label_clouds.hpp"
+#include "semap/mapping/labeling_method.hpp"
+
+namespace semap {
+
+struct ObjectConfig {
+  int min_points = 300;                ///< smaller components are no object [voxels] (--min-object-points)
+  int cell_voxels = 3;                 ///< connectivity cell (two cells bridge a gap of up to 2 cells) [voxels]
+  std::map<std::string, int> expect;   ///< label -> expected instances: k-means (--expect chair=4,desk=3)
+  double max_view_depth_m = 6.0;       ///< a frame saw an object when its centroid is in view this near [m]
+  /// With support points (posts): posts of a label closer than this are one
+  /// object, and so are the voxel components that hold them; components
+  /// without a post are no object [m] (--object-merge)
+  double post_merge_m = 0.2;
+};
+
+/// Throws UsageError naming the flag.
+void Validate(const ObjectConfig& config);
+
+/// "chair=4,desk=3" -> {chair: 4, desk: 3}; throws UsageError("--expect").
+std::map<std::string, int> ParseExpect(const std::string& text);
+
+struct MapObject {
+  int id = 0;                                  ///< 1, 2, ... over the whole map
+  int label = 0;                               ///< index into the label names
+  Eigen::Vector3f centroid_W = Eigen::Vector3f::Zero();
+  Eigen::Vector3f aabb_min_W = Eigen::Vector3f::Zero(), aabb_max_W = Eigen::Vector3f::Zero();
+  OrientedBox obb;                             ///< along the principal axes of its voxels
+  std::vector<uint32_t> voxels;                ///< map voxels
+  std::vector<int> frames;                     ///< indices of the frames that saw it
+  double score = -1;                           ///< mean score of its support points; -1 = none
+  std::vector<uint32_t> support;               ///< ids of its support points (posts.csv rows)
+};
+
+/// The objects of `clouds` over `map`, label by label, ids in that order.
+/// Support points are assigned to the object that holds their voxel.
+std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
+                                      const std::vector<std::string>& label_names,
+                                      const std::vector<SupportPoint>& support, const ObjectConfig& config = {});
+
+/// Sets each object's frames: those whose camera T_W_C (poses[f]) sees its
+/// centroid inside the image, in front and within max_view_depth_m
+/// (occlusion is not checked).
+void AddViewingFrames(std::vector<MapObject>& objects, const std::vector<Eigen::Isometry3d>& poses_T_W_C,
+                      const Intrinsics& intrinsics, const ObjectConfig& config = {});
+
+}  // namespace semap

@@ -1,0 +1,25 @@
+#include "semap/objects/objects_settings.hpp"
+
+namespace semap {
+
+SettingTable Settings(ObjectsStepConfig& c) {
+  return {
+      Switch("no-objects", &c.skip, "no objects step: no planes, no label refinement, no objects.json"),
+      Choice("refine", &c.refine.mode, ParseRefineMode, ToString,
+             "segments (default): label whole geometric segments by the posts' votes; none: point by point"),
+      Real("segment-share", &c.refine.min_share, "", "a label with this share of a segment is present in it",
+           "(0, 1]"),
+      Real("plane-support", &c.refine.plane_support_m, "m",
+           "a voxel on a floor or wall keeps its label within this of a same-label post", "> 0"),
+      Real("plane-distance", &c.planes.distance_m, "m", "a voxel this close to a dominant plane lies on it", "> 0"),
+      Real("plane-extent", &c.planes.min_extent_m, "m",
+           "a dominant plane (floor, wall, ceiling) spans this along both axes", "> 0"),
+      Integer("max-planes", &c.planes.max_planes, "", "dominant planes looked for", "[0, 1000]"),
+      Integer("min-object-points", &c.objects.min_points, "", "smaller instances are dropped [voxels]", ">= 1"),
+      Real("object-merge", &c.objects.post_merge_m, "m",
+           "posts closer than this are one object (and so are the pieces that hold them)", "> 0"),
+      Text("expect", &c.expect, "LABEL=N,...", "expected instances per label: split by k-means (chair=4,desk=3)"),
+  };
+}
+
+}  // namespace semap

@@ -1,0 +1,75 @@
+#include "semap/objects/objects_step.hpp"
+
+#include <chrono>
+
+#include "semap/base/error.hpp"
+#include "semap/objects/voxel_components.hpp"
+
+namespace semap {
+
+namespace {
+
+class Laps {
+ public:
+  double Lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+void Validate(const ObjectsStepConfig& c) {
+  Validate(c.planes);
+  Validate(c.refine);
+  Validate(c.objects);
+  ParseExpect(c.expect);
+  if (c.segment_cell_voxels < 1 || c.segment_cell_voxels > 100) {
+    throw UsageError("segment cell voxels", "must be in [1, 100]");
+  }
+}
+
+ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
+                                 const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
+                                 const ObjectsStepConfig& config) {
+  Validate(config);
+  ObjectsStepResult r;
+  if (config.skip) return r;
+  r.ran = true;
+  Laps laps;
+  const std::vector<SupportPoint> support = method.Support();
+  // The labels by geometric segments (methods whose labels come from support
+  // points), without the floor, walls and ceiling that join every object.
+  if (config.refine.mode == RefineMode::kNone) {
+    r.refine_note = "--refine none";
+  } else if (support.empty()) {
+    r.refine_note = "the method has no posts to vote with";
+  } else {
+    const DominantPlanes planes = FindDominantPlanes(map, config.planes);
+    r.planes = planes.planes.size();
+    r.voxels_on_planes = planes.voxels_on_planes;
+    r.planes_ms = laps.Lap();
+    std::vector<uint8_t> off_planes(map.size());
+    for (uint32_t i = 0; i < map.size(); ++i) off_planes[i] = planes.plane_of[i] < 0;
+    const VoxelComponents segments = ConnectedComponents(map, off_planes, config.segment_cell_voxels);
+    r.segments_ms = laps.Lap();
+    method.ReplaceLabelClouds(
+        RefineBySegments(map, method.label_clouds(), planes, segments, support, config.refine, &r.refine));
+    r.refined = true;
+    r.refine_ms = laps.Lap();
+  }
+  // The instances of the final labels.
+  ObjectConfig objects = config.objects;
+  if (!config.expect.empty()) objects.expect = ParseExpect(config.expect);
+  r.objects = ExtractObjects(map, method.label_clouds(), method.label_names(), support, objects);
+  AddViewingFrames(r.objects, poses_T_W_C, intrinsics, objects);
+  r.objects_ms = laps.Lap();
+  return r;
+}
+
+}  // namespace semap

@@ -1,0 +1,48 @@
+// The objects step of a run, after the labeling method's Finish: with
+// --refine segments (methods with support points: posts) the dominant
+// planes, the geometric segments of the rest and the refinement of the
+// labels by those segments; then the object instances of the final labels. Reads top to bottom as the stages
+// run; the method's label clouds are replaced by the refined ones.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "semap/io/camera.hpp"
+#include "semap/mapping/labeling_method.hpp"
+#include "semap/objects/dominant_planes.hpp"
+#include "semap/objects/label_refinement.hpp"
+#include "semap/objects/map_objects.hpp"
+
+namespace semap {
+
+struct ObjectsStepConfig {
+  bool skip = false;            ///< no planes, no refinement, no objects (--no-objects)
+  PlaneConfig planes;
+  RefineConfig refine;
+  ObjectConfig objects;
+  std::string expect;           ///< "chair=4,desk=3": sets objects.expect (--expect)
+  int segment_cell_voxels = 3;  ///< connectivity cell of the geometric segments [voxels]
+};
+
+/// Throws UsageError naming the flag.
+void Validate(const ObjectsStepConfig& config);
+
+struct ObjectsStepResult {
+  bool ran = false;
+  size_t planes = 0, voxels_on_planes = 0;
+  bool refined = false;            ///< the labels were replaced by the refined ones
+  std::string refine_note;         ///< why not, when not
+  RefineReport refine;
+  std::vector<MapObject> objects;
+  double planes_ms = 0, segments_ms = 0, refine_ms = 0, objects_ms = 0;
+};
+
+/// Runs the step on a finished run's map and method (see the top).
+/// `poses_T_W_C` are the integrated frames' poses, for each object's frames.
+ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
+                                 const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
+                                 const ObjectsStepConfig& config);
+
+}  // namespace semap

@@ -1,0 +1,94 @@
+#include "semap/objects/voxel_components.hpp"
+
+#include <numeric>
+#include <unordered_map>
+
+#include "semap/base/error.hpp"
+
+namespace semap {
+
+namespace {
+
+uint64_t PackCell(const Eigen::Vector3i& c) {
+  constexpr int64_t kOffset = 1 << 20;  // cells within +-2^20 on each axis
+  return (static_cast<uint64_t>(c.x() + kOffset) << 42) | (static_cast<uint64_t>(c.y() + kOffset) << 21) |
+         static_cast<uint64_t>(c.z() + kOffset);
+}
+
+int FloorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+// Union-find with path halving and union by index (the smaller root wins:
+// the component of the first voxel keeps the smallest root).
+int Root(std::vector<int>& parent, int i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+void Join(std::vector<int>& parent, int a, int b) {
+  a = Root(parent, a), b = Root(parent, b);
+  if (a < b) parent[b] = a;
+  if (b < a) parent[a] = b;
+}
+
+}  // namespace
+
+VoxelComponents ConnectedComponents(const VoxelMap& map, const std::vector<uint32_t>& voxels, int cell_voxels) {
+  if (cell_voxels < 1) throw Error("ConnectedComponents: cell_voxels must be >= 1");
+  // The cells that hold a listed voxel, numbered in order of first voxel.
+  std::unordered_map<uint64_t, int> cell_index;
+  cell_index.reserve(voxels.size() / 4 + 16);
+  std::vector<Eigen::Vector3i> cells;
+  std::vector<int> cell_of(voxels.size());
+  for (size_t k = 0; k < voxels.size(); ++k) {
+    if (voxels[k] >= map.size()) throw Error("ConnectedComponents: voxel index beyond the map");
+    const VoxelKey& key = map.Key(voxels[k]);
+    const Eigen::Vector3i c(FloorDiv(key.x(), cell_voxels), FloorDiv(key.y(), cell_voxels),
+                            FloorDiv(key.z(), cell_voxels));
+    const auto [it, added] = cell_index.emplace(PackCell(c), static_cast<int>(cells.size()));
+    if (added) cells.push_back(c);
+    cell_of[k] = it->second;
+  }
+  std::vector<int> parent(cells.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  for (size_t c = 0; c < cells.size(); ++c) {
+    // Half of the 26 neighbours suffice: the other half see this cell.
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx * 9 + dy * 3 + dz <= 0) continue;
+          const auto it = cell_index.find(PackCell(cells[c] + Eigen::Vector3i(dx, dy, dz)));
+          if (it != cell_index.end()) Join(parent, static_cast<int>(c), it->second);
+        }
+      }
+    }
+  }
+  VoxelComponents out;
+  out.component_of.assign(voxels.size(), -1);
+  std::vector<int> number(cells.size(), -1);
+  for (size_t k = 0; k < voxels.size(); ++k) {
+    const int root = Root(parent, cell_of[k]);
+    if (number[root] < 0) {
+      number[root] = static_cast<int>(out.sizes.size());
+      out.sizes.push_back(0);
+    }
+    out.component_of[k] = number[root];
+    ++out.sizes[number[root]];
+  }
+  return out;
+}
+
+VoxelComponents ConnectedComponents(const VoxelMap& map, const std::vector<uint8_t>& selected, int cell_voxels) {
+  if (selected.size() != map.size()) throw Error("ConnectedComponents: selection size differs from the map");
+  std::vector<uint32_t> voxels;
+  for (uint32_t i = 0; i < map.size(); ++i) {
+    if (selected[i]) voxels.push_back(i);
+  }
+  const VoxelComponents listed = ConnectedComponents(map, voxels, cell_voxels);
+  VoxelComponents out;
+  out.sizes = listed.sizes;
+  out.component_of.assign(map.size(), -1);
+  for (size_t k = 0; k < voxels.size(); ++k) out.component_of[voxels[k]] = listed.component_of[k];
+  return out;
+}
+
+}  // namespace semap

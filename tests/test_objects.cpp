@@ -1,0 +1,312 @@
+// The objects step (lib/semap/objects): connected components on literal
+// voxels, dominant planes and instances on hand-built clouds (two boxes on a
+// floor), k-means with a given count on two touching boxes, segment voting
+// on a wall with a door in it, --expect parsing, and the step's files.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "semap/base/error.hpp"
+#include "semap/io/object_records.hpp"
+#include "semap/objects/dominant_planes.hpp"
+#include "semap/objects/label_refinement.hpp"
+#include "semap/objects/map_objects.hpp"
+#include "semap/objects/objects_file.hpp"
+#include "semap/objects/voxel_components.hpp"
+
+namespace semap {
+namespace {
+
+constexpr double kVoxelM = 0.01;
+
+void AddPoint(ColorCloud& cloud, double x, double y, double z) {
+  pcl::PointXYZRGB p;
+  p.x = static_cast<float>(x), p.y = static_cast<float>(y), p.z = static_cast<float>(z);
+  p.r = p.g = p.b = 128;
+  cloud.push_back(p);
+}
+
+/// The surface of an axis-aligned box [lo, hi] sampled at voxel centres (1 cm).
+void AddBoxSurface(ColorCloud& cloud, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  for (double x = lo.x(); x <= hi.x() + 1e-9; x += kVoxelM) {
+    for (double y = lo.y(); y <= hi.y() + 1e-9; y += kVoxelM) {
+      for (double z = lo.z(); z <= hi.z() + 1e-9; z += kVoxelM) {
+        const bool on_face = std::abs(x - lo.x()) < 1e-9 || std::abs(x - hi.x()) < 1e-9 ||
+                             std::abs(y - lo.y()) < 1e-9 || std::abs(y - hi.y()) < 1e-9 ||
+                             std::abs(z - lo.z()) < 1e-9 || std::abs(z - hi.z()) < 1e-9;
+        if (on_face) AddPoint(cloud, x, y, z);
+      }
+    }
+  }
+}
+
+/// A 3 x 3 m floor at z = 0.005 (voxel centres of layer 0).
+void AddFloor(ColorCloud& cloud) {
+  for (double x = 0.005; x < 3.0; x += kVoxelM) {
+    for (double y = 0.005; y < 3.0; y += kVoxelM) AddPoint(cloud, x, y, 0.005);
+  }
+}
+
+/// Every map voxel whose centre lies inside [lo, hi].
+std::vector<uint32_t> VoxelsIn(const VoxelMap& map, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+  std::vector<uint32_t> voxels;
+  for (uint32_t i = 0; i < map.size(); ++i) {
+    const Eigen::Vector3f p = map.Position(i);
+    if ((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all()) voxels.push_back(i);
+  }
+  return voxels;
+}
+
+TEST(Objects, ConnectedComponentsJoinAcrossOneCellAndSplitBeyondTwo) {
+  VoxelMap map(kVoxelM);
+  ColorCloud cloud;
+  // x = 0, 1 (touching), 4 (a gap of two voxels), 9 (five voxels further).
+  for (int x : {0, 1, 4, 9}) AddPoint(cloud, x * kVoxelM + 0.005, 0.005, 0.005);
+  map.Insert(cloud);
+  const std::vector<uint8_t> all(map.size(), 1);
+  // 1-voxel cells: 0-1 touch; 4 and 9 are alone.
+  EXPECT_EQ(ConnectedComponents(map, all, 1).count(), 3u);
+  // 3-voxel cells: cells 0, 0, 1, 3 -> {0, 1, 4} joined, 9 alone.
+  const VoxelComponents c3 = ConnectedComponents(map, all, 3);
+  ASSERT_EQ(c3.count(), 2u);
+  EXPECT_EQ(c3.sizes[0], 3u);
+  EXPECT_EQ(c3.sizes[1], 1u);
+  // Unselected voxels take no part and get -1.
+  std::vector<uint8_t> some(map.size(), 1);
+  some[map.Find(map.KeyOf(Eigen::Vector3f(0.015f, 0.005f, 0.005f)))] = 0;
+  const VoxelComponents c1 = ConnectedComponents(map, some, 1);
+  EXPECT_EQ(c1.count(), 3u);
+  EXPECT_EQ(c1.component_of[map.Find(map.KeyOf(Eigen::Vector3f(0.015f, 0.005f, 0.005f)))], -1);
+  EXPECT_THROW(ConnectedComponents(map, std::vector<uint8_t>(2, 1), 1), Error);
+  VoxelMap empty(kVoxelM);
+  EXPECT_EQ(ConnectedComponents(empty, std::vector<uint32_t>{}, 3).count(), 0u);
+}
+
+TEST(Objects, TwoBoxesOnAFloorAreTwoObjectsAndTheFloorIsOneDominantPlane) {
+  ColorCloud cloud;
+  AddFloor(cloud);
+  // The boxes stand 4 cm above the floor: voxels within --plane-distance
+  // (2 cm) of the floor are the floor's.
+  AddBoxSurface(cloud, {0.505, 0.505, 0.045}, {0.905, 0.805, 0.445});
+  AddBoxSurface(cloud, {1.805, 1.505, 0.045}, {2.305, 1.905, 0.645});
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  const DominantPlanes planes = FindDominantPlanes(map);
+  ASSERT_EQ(planes.planes.size(), 1u);
+  EXPECT_NEAR(std::abs(planes.planes[0].coefficients.z()), 1.0, 1e-3);
+  EXPECT_EQ(planes.planes[0].voxels, 300u * 300u);  // the floor, nothing of the boxes
+  // Off the floor: the two boxes are two segments.
+  std::vector<uint8_t> off(map.size());
+  for (uint32_t i = 0; i < map.size(); ++i) off[i] = planes.plane_of[i] < 0;
+  const VoxelComponents segments = ConnectedComponents(map, off, 3);
+  EXPECT_EQ(segments.count(), 2u);
+  // Both boxes labeled "box": two objects with their centroids and boxes.
+  LabelClouds clouds(1);
+  std::vector<uint32_t> boxes;
+  for (uint32_t i = 0; i < map.size(); ++i) {
+    if (off[i]) boxes.push_back(i);
+  }
+  clouds.Add(0, boxes, map);
+  const std::vector<MapObject> objects = ExtractObjects(map, clouds, {"box"}, {});
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_EQ(objects[0].id, 1);
+  EXPECT_EQ(objects[1].id, 2);
+  EXPECT_LT((objects[0].centroid_W - Eigen::Vector3f(0.705f, 0.655f, 0.245f)).norm(), 0.005);
+  EXPECT_LT((objects[1].centroid_W - Eigen::Vector3f(2.055f, 1.705f, 0.345f)).norm(), 0.005);
+  EXPECT_LT((objects[1].aabb_min_W - Eigen::Vector3f(1.805f, 1.505f, 0.045f)).norm(), 1e-4);
+  EXPECT_LT((objects[1].aabb_max_W - Eigen::Vector3f(2.305f, 1.905f, 0.645f)).norm(), 1e-4);
+  EXPECT_EQ(objects[0].voxels.size() + objects[1].voxels.size(), boxes.size());
+  // The oriented box of an axis-aligned box: its sides (0.6, 0.5, 0.4) and a rotation.
+  Eigen::Vector3d extents = objects[1].obb.extents_m;
+  std::sort(extents.data(), extents.data() + 3);
+  EXPECT_LT((extents - Eigen::Vector3d(0.4, 0.5, 0.6)).norm(), 1e-3);
+  EXPECT_LT((objects[1].obb.center_W - Eigen::Vector3d(2.055, 1.705, 0.345)).norm(), 1e-3);
+  EXPECT_NEAR(objects[1].obb.R_W_B.determinant(), 1.0, 1e-6);
+  // A minimum size drops the smaller box (0.4 x 0.3 x 0.4 m: about 8400
+  // surface voxels; the other about 15000).
+  ObjectConfig big;
+  big.min_points = 12000;
+  EXPECT_EQ(ExtractObjects(map, clouds, {"box"}, {}, big).size(), 1u);
+}
+
+TEST(Objects, KMeansWithAGivenCountSplitsTwoTouchingBoxes) {
+  ColorCloud cloud;
+  AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {0.405, 0.405, 0.405});
+  AddBoxSurface(cloud, {0.415, 0.005, 0.005}, {0.815, 0.405, 0.405});
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  LabelClouds clouds(1);
+  std::vector<uint32_t> all(map.size());
+  for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
+  clouds.Add(0, all, map);
+  EXPECT_EQ(ExtractObjects(map, clouds, {"box"}, {}).size(), 1u);  // touching: one component
+  ObjectConfig two;
+  two.expect = ParseExpect("box=2");
+  std::vector<MapObject> objects = ExtractObjects(map, clouds, {"box"}, {}, two);
+  ASSERT_EQ(objects.size(), 2u);
+  // Each instance holds mostly one box: k-means is least squares, and the
+  // two shared faces in the middle pull its split 5 cm short of x = 0.41 m
+  // (measured purity 0.81 and 1.0).
+  for (const MapObject& o : objects) {
+    size_t left = 0;
+    for (uint32_t v : o.voxels) left += map.Position(v).x() < 0.41f;
+    const double purity = static_cast<double>(std::max(left, o.voxels.size() - left)) / o.voxels.size();
+    EXPECT_GE(purity, 0.75) << "object " << o.id;
+  }
+  EXPECT_LT(std::min(objects[0].centroid_W.x(), objects[1].centroid_W.x()), 0.3);
+  EXPECT_GT(std::max(objects[0].centroid_W.x(), objects[1].centroid_W.x()), 0.52);
+  ObjectConfig unknown;
+  unknown.expect = ParseExpect("chair=2");
+  EXPECT_THROW(ExtractObjects(map, clouds, {"box"}, {}, unknown), UsageError);
+}
+
+/// Pieces of one object that the voxels leave apart (a chair's seat and back
+/// 5 cm apart) are one object when their posts lie within --object-merge.
+TEST(Objects, PiecesJoinedByNearbyPostsAreOneObject) {
+  ColorCloud cloud;
+  AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {0.305, 0.305, 0.105});
+  AddBoxSurface(cloud, {0.005, 0.005, 0.165}, {0.305, 0.055, 0.505});
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  LabelClouds clouds(1);
+  std::vector<uint32_t> all(map.size());
+  for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
+  clouds.Add(0, all, map);
+  EXPECT_EQ(ExtractObjects(map, clouds, {"chair"}, {}).size(), 2u);  // two pieces
+  const std::vector<SupportPoint> posts = {{Eigen::Vector3f(0.155f, 0.005f, 0.105f), 0, 0.9f, 0, 0},
+                                           {Eigen::Vector3f(0.155f, 0.005f, 0.245f), 0, 0.9f, 1, 0}};
+  const std::vector<MapObject> joined = ExtractObjects(map, clouds, {"chair"}, posts);
+  ASSERT_EQ(joined.size(), 1u);
+  EXPECT_EQ(joined[0].voxels.size(), map.size());
+  ObjectConfig near_only;
+  near_only.post_merge_m = 0.1;  // the posts are 14 cm apart
+  EXPECT_EQ(ExtractObjects(map, clouds, {"chair"}, posts, near_only).size(), 2u);
+}
+
+TEST(Objects, ExpectParsesLabelCountsAndNamesBadItems) {
+  const auto e = ParseExpect("chair=4, desk=3,file cabinet=2");
+  ASSERT_EQ(e.size(), 3u);
+  EXPECT_EQ(e.at("chair"), 4);
+  EXPECT_EQ(e.at("file cabinet"), 2);
+  EXPECT_TRUE(ParseExpect("").empty());
+  for (const char* bad : {"chair", "chair=", "chair=0", "chair=x", "=3", "chair=2,chair=3", "chair=2.5"}) {
+    EXPECT_THROW(ParseExpect(bad), UsageError) << bad;
+  }
+}
+
+/// A wall x = 0.005 (3 m wide in y, 2.5 m tall) on a floor; a door region
+/// (y 1.0-1.9, z 0-2.0) in the wall with door posts on it; the influence
+/// labeled "door" 0.3 m beyond the door on the wall (the spill). A box in
+/// front of the wall, a third labeled "box" by its posts, the rest
+/// unlabeled; and posts of the box's label that its detection box put on the
+/// wall behind it (a minority of the box's posts).
+TEST(Objects, SegmentVotingKeepsADoorInAWallAndLabelsAWholeBox) {
+  ColorCloud cloud;
+  AddFloor(cloud);
+  for (double y = 0.005; y < 3.0; y += kVoxelM) {
+    for (double z = 0.015; z < 2.5; z += kVoxelM) AddPoint(cloud, 0.005, y, z);
+  }
+  AddBoxSurface(cloud, {1.005, 0.305, 0.045}, {1.405, 0.705, 0.545});
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  const int kDoor = 0, kBox = 1;
+  LabelClouds clouds(2);
+  clouds.Add(kDoor, VoxelsIn(map, {0, 0.7f, 0.01f}, {0.01f, 2.2f, 2.3f}), map);  // door + 0.3 m spill
+  const std::vector<uint32_t> box_voxels = VoxelsIn(map, {1.0f, 0.3f, 0.04f}, {1.41f, 0.71f, 0.55f});
+  std::vector<uint32_t> box_labeled;
+  for (size_t i = 0; i < box_voxels.size(); i += 3) box_labeled.push_back(box_voxels[i]);
+  clouds.Add(kBox, box_labeled, map);
+  std::vector<SupportPoint> support;
+  uint32_t id = 0;
+  for (double y = 1.05; y < 1.9; y += 0.1) {
+    for (double z = 0.1; z < 2.0; z += 0.1) support.push_back({Eigen::Vector3f(0.005f, y, z), kDoor, 0.9f, id++, 0});
+  }
+  for (double y = 0.35; y < 0.7; y += 0.05) {
+    for (double z = 0.1; z < 0.5; z += 0.05) support.push_back({Eigen::Vector3f(1.005f, y, z), kBox, 0.8f, id++, 0});
+  }
+  for (double y = 0.35; y < 0.7; y += 0.1) support.push_back({Eigen::Vector3f(0.005f, y, 0.3f), kBox, 0.8f, id++, 0});
+  const DominantPlanes planes = FindDominantPlanes(map);
+  ASSERT_EQ(planes.planes.size(), 2u);  // the floor and the wall
+  std::vector<uint8_t> off(map.size());
+  for (uint32_t i = 0; i < map.size(); ++i) off[i] = planes.plane_of[i] < 0;
+  const VoxelComponents segments = ConnectedComponents(map, off, 3);
+  RefineConfig config;
+  config.mode = RefineMode::kSegments;
+  RefineReport report;
+  const LabelClouds refined = RefineBySegments(map, clouds, planes, segments, support, config, &report);
+  auto label_at = [&](float x, float y, float z, int label) {
+    const int64_t v = map.Find(map.KeyOf(Eigen::Vector3f(x, y, z)));
+    EXPECT_GE(v, 0);
+    return v >= 0 && refined.Contains(static_cast<uint32_t>(v), label);
+  };
+  EXPECT_TRUE(label_at(0.005f, 1.45f, 1.0f, kDoor));   // the door keeps its label
+  EXPECT_TRUE(label_at(0.005f, 1.02f, 1.0f, kDoor));   // to its edge (within 0.1 m of a post)
+  EXPECT_FALSE(label_at(0.005f, 0.75f, 1.0f, kDoor));  // the spill onto the wall is gone
+  EXPECT_FALSE(label_at(0.005f, 2.15f, 1.0f, kDoor));
+  EXPECT_FALSE(label_at(0.005f, 0.5f, 0.3f, kBox));    // the box's posts on the wall keep nothing
+  // The whole box, a third of it labeled before, is "box" now.
+  size_t box_after = 0;
+  for (uint32_t v : box_voxels) box_after += refined.Contains(v, kBox);
+  EXPECT_EQ(box_after, box_voxels.size());
+  EXPECT_EQ(refined.PointCount(kBox), box_voxels.size());
+  EXPECT_GT(report.plane_voxels_kept, 0u);
+  EXPECT_EQ(report.voxels_before, clouds.PointCount(kDoor) + clouds.PointCount(kBox));
+}
+
+TEST(Objects, TheStepsFilesHoldEveryObject) {
+  ColorCloud cloud;
+  AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {0.205, 0.205, 0.205});
+  AddBoxSurface(cloud, {1.005, 0.005, 0.005}, {1.205, 0.205, 0.205});
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  LabelClouds clouds(1);
+  std::vector<uint32_t> all(map.size());
+  for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
+  clouds.Add(0, all, map);
+  std::vector<SupportPoint> support = {{Eigen::Vector3f(0.005f, 0.105f, 0.105f), 0, 0.5f, 7, 0},
+                                       {Eigen::Vector3f(0.005f, 0.055f, 0.105f), 0, 0.7f, 9, 0}};
+  // With posts, a piece that holds none is no object: only the first box.
+  ASSERT_EQ(ExtractObjects(map, clouds, {"file cabinet"}, support).size(), 1u);
+  support.push_back({Eigen::Vector3f(1.205f, 0.105f, 0.105f), 0, 0.4f, 3, 0});
+  std::vector<MapObject> objects = ExtractObjects(map, clouds, {"file cabinet"}, support);
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_NEAR(objects[0].score, 0.6, 1e-6);
+  EXPECT_EQ(objects[0].support, (std::vector<uint32_t>{7, 9}));
+  EXPECT_NEAR(objects[1].score, 0.4, 1e-6);
+  // Without posts every piece is an object, and none has a score.
+  EXPECT_EQ(ExtractObjects(map, clouds, {"file cabinet"}, {})[1].score, -1);
+  // Frames: a camera at x = 0.6 looking along -x... sees the first; one looking away sees none.
+  Intrinsics k;
+  Eigen::Isometry3d looking_at_first = Eigen::Isometry3d::Identity();
+  looking_at_first.linear() << 0, 0, -1, 1, 0, 0, 0, -1, 0;  // camera z = world -x
+  looking_at_first.translation() = Eigen::Vector3d(1.0, 0.105, 0.105);
+  AddViewingFrames(objects, {Eigen::Isometry3d::Identity(), looking_at_first}, k);
+  EXPECT_EQ(objects[0].frames, (std::vector<int>{1}));
+  const std::string dir = (std::filesystem::temp_directory_path() / "semap-test-objects").string();
+  std::filesystem::remove_all(dir);
+  {
+    OutputDir out(dir, {"map"});
+    WriteObjectFiles(out, map, objects, {"file cabinet"});
+    out.Commit();
+  }
+  const std::vector<ObjectRecord> back = ReadObjectsJson(dir + "/objects.json");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].label, "file cabinet");
+  EXPECT_EQ(back[0].points, objects[0].voxels.size());
+  EXPECT_EQ(back[0].posts, (std::vector<int>{7, 9}));
+  ASSERT_TRUE(back[0].score.has_value());
+  EXPECT_EQ(back[1].posts, (std::vector<int>{3}));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/objects/file_cabinet_1.pcd"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/objects/file_cabinet_2.pcd"));
+  std::ifstream csv(dir + "/objects.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  EXPECT_EQ(header.substr(0, 32), "id,label,centroid_x,centroid_y,c");
+  EXPECT_EQ(row.substr(0, 15), "1,file cabinet,");
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace semap
