@@ -92,6 +92,7 @@ int RunSynth(int argc, char** argv);
 int RunEval(int argc, char** argv);
 int RunGrid(int argc, char** argv);
 int RunRender(int argc, char** argv);
+int RunQuery(int argc, char** argv);
 int RunClassify(int argc, char** argv);
 int RunDetect(int argc, char** argv);
 

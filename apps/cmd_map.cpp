@@ -14,6 +14,8 @@
 #include "semap/mapping/mapping_settings.hpp"
 #include "semap/registration/registration_settings.hpp"
 #include "semap/mapping/pipeline.hpp"
+#include "semap/objects/objects_file.hpp"
+#include "semap/objects/objects_settings.hpp"
 
 namespace semap::cli {
 
@@ -179,6 +181,53 @@ void PrintSummary(const MapRun& run, const MapConfig& config, const PoseConfig& 
   std::cout << "outputs in " << out_dir << "/ (map.pcd, map.ply, labels/, summary.json)\n";
 }
 
+// The objects step on a finished run (its labels are replaced by the refined ones).
+ObjectsStepResult RunObjects(MapRun& run, const ObjectsStepConfig& config) {
+  std::vector<Eigen::Isometry3d> poses_T_W_C;
+  for (const StampedPose& p : run.result.poses) poses_T_W_C.push_back(p.T_W_C);
+  return RunObjectsStep(run.mapper.map(), run.mapper.method(), poses_T_W_C, run.result.intrinsics, config);
+}
+
+nlohmann::json ObjectsJson(const ObjectsStepResult& r, const std::vector<std::string>& names,
+                           const SettingTable& settings) {
+  if (!r.ran) return {{"ran", false}};
+  nlohmann::json per_label = nlohmann::json::object();
+  for (const std::string& name : names) per_label[name] = 0;
+  for (const MapObject& o : r.objects) per_label[names[o.label]] = per_label[names[o.label]].get<int>() + 1;
+  nlohmann::json j = {{"ran", true},
+                      {"objects", r.objects.size()},
+                      {"per_label", per_label},
+                      {"dominant_planes", r.planes},
+                      {"voxels_on_planes", r.voxels_on_planes},
+                      {"refined", r.refined},
+                      {"time_ms", {{"planes", r.planes_ms}, {"segments", r.segments_ms}, {"refine", r.refine_ms},
+                                   {"objects", r.objects_ms}}},
+                      {"settings", SettingsJson(settings)}};
+  if (r.refined) {
+    j["refinement"] = {{"segments", r.refine.segments},
+                       {"labeled_voxels_before", r.refine.voxels_before},
+                       {"labeled_voxels_after", r.refine.voxels_after},
+                       {"plane_voxels_kept", r.refine.plane_voxels_kept}};
+  } else {
+    j["refinement"] = {{"skipped", r.refine_note}};
+  }
+  return j;
+}
+
+void PrintObjects(const ObjectsStepResult& r, const std::vector<std::string>& names) {
+  if (!r.ran) return;
+  std::vector<int> count(names.size(), 0);
+  for (const MapObject& o : r.objects) ++count[o.label];
+  std::string per_label;
+  for (size_t l = 0; l < names.size(); ++l) {
+    if (count[l]) per_label += (per_label.empty() ? "" : ", ") + std::to_string(count[l]) + " " + names[l];
+  }
+  std::printf("  objects: %zu (%s); %zu dominant planes; labels %s (%.0f ms); objects.json, objects.csv, objects/\n",
+              r.objects.size(), per_label.empty() ? "none" : per_label.c_str(), r.planes,
+              r.refined ? "refined by segments" : ("not refined: " + r.refine_note).c_str(),
+              r.planes_ms + r.segments_ms + r.refine_ms + r.objects_ms);
+}
+
 }  // namespace
 
 int RunMap(int argc, char** argv) {
@@ -207,9 +256,13 @@ int RunMap(int argc, char** argv) {
   // Every setting once, from the tables; --help groups registration and posts.
   const SettingTable settings = MapSettings(config, poses);
   const SettingTable registration = Settings(poses.registration), posts = Settings(config.posts);
+  ObjectsStepConfig objects_config;
+  const SettingTable objects_settings = Settings(objects_config);
   SettingTable grouped = registration;
   Append(grouped, posts);
   AddSettings(options, Except(settings, grouped));
+  po::options_description objects_options("Objects (planes, label refinement, instances)");
+  AddSettings(objects_options, objects_settings);
   po::options_description icp_options("Registration (--poses icp)");
   AddSettings(icp_options, registration);
   po::options_description posts_options("Posts (--method posts)");
@@ -220,7 +273,7 @@ int RunMap(int argc, char** argv) {
   const SettingTable classifier_settings = AddClassifierOptions(classifier_options, classifier, "classifier-", argc, argv);
   po::options_description detector_options("Detector run inline (posts; instead of --detections)");
   const SettingTable detector_settings = AddDetectorOptions(detector_options, detector, "detector-", argc, argv);
-  options.add(icp_options).add(posts_options).add(classifier_options).add(detector_options);
+  options.add(icp_options).add(posts_options).add(objects_options).add(classifier_options).add(detector_options);
   po::positional_options_description positional;
   positional.add("sequence", 1);
   po::variables_map vm;
@@ -230,6 +283,7 @@ int RunMap(int argc, char** argv) {
   const NetworkChoice network = ChooseNetwork(vm, classifier, detector, config);
   Validate(config);
   Validate(poses);
+  Validate(objects_config);
   if (inputs.labels_path.empty()) inputs.labels_path = (fs::path(sequence_dir) / "labels.csv").string();
   if (inputs.detections_path.empty()) inputs.detections_path = (fs::path(sequence_dir) / "detections.csv").string();
 
@@ -269,8 +323,9 @@ int RunMap(int argc, char** argv) {
     inputs.labels_path = out.Path("labels.csv");
   }
   Progress progress("frames", static_cast<int>(sequence.frames.size()), quiet);
-  const MapRun run = MapSequence(sequence, inputs, poses, config, [&](int done, int) { progress.Update(done); });
+  MapRun run = MapSequence(sequence, inputs, poses, config, [&](int done, int) { progress.Update(done); });
   progress.Finish();
+  const ObjectsStepResult objects = RunObjects(run, objects_config);
   if (detector_net) {
     network_json = NetworkJson("detector", detector.files, vm["detector-preset"],
                                {0, run.result.time.network_ms, run.result.total_ms});
@@ -279,15 +334,21 @@ int RunMap(int argc, char** argv) {
   }
 
   SettingTable all_settings = settings;
+  Append(all_settings, objects_settings);
   if (classifier_net) Append(all_settings, classifier_settings);
   if (detector_net) Append(all_settings, detector_settings);
   const std::string config_text = ConfigText(vm, all_settings);
-  WriteMapOutputs(out, run, config, poses, config_text, network_json);
+  std::vector<ObjectBox2D> boxes;
+  for (const MapObject& o : objects.objects) boxes.push_back({o.id, o.label, o.aabb_min_W, o.aabb_max_W});
+  WriteMapOutputs(out, run, config, poses, config_text, network_json,
+                  ObjectsJson(objects, run.mapper.method().label_names(), objects_settings), boxes);
+  if (objects.ran) WriteObjectFiles(out, run.mapper.map(), objects.objects, run.mapper.method().label_names());
   WriteTextAtomic(out.Path("config.ini"), config_text);
   ThrowIfInterrupted();
   out.Commit();
 
   PrintSummary(run, config, poses, network_json, out.final_dir());
+  if (!quiet) PrintObjects(objects, run.mapper.method().label_names());
   return kOk;
 }
 

@@ -22,6 +22,7 @@ constexpr const char* kUsage =
     "  eval objects              score a map's object instances against ground truth\n"
     "  grid MAP_DIR              project a map to a 2D occupancy grid (ROS map_server)\n"
     "  render MAP_DIR --out F    draw the labeled map from the top, front or in perspective (PNG)\n"
+    "  query OUT_DIR             find a map's objects by label, place and size (objects.json)\n"
     "\n"
     "  semap <command> --help    options and examples of a command\n"
     "  semap --version\n";
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
     if (command == "synth") return RunSynth(argc - 1, argv + 1);
     if (command == "eval") return RunEval(argc - 1, argv + 1);
     if (command == "grid") return RunGrid(argc - 1, argv + 1);
+    if (command == "query") return RunQuery(argc - 1, argv + 1);
     if (command == "render") return RunRender(argc - 1, argv + 1);
     PrintError("unknown command '" + command + "'");
     std::cerr << kUsage;

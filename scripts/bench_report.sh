@@ -15,6 +15,7 @@
 #   registration-alone  bench_registration --data ../shared/data
 #   robust              bench_robust.sh (5 Hz synthetic spins and walks + the recordings, each part on/off,
 #                       PCL GICP, Open3D odometry; about 40 min, Open3D most of it)
+#   objects             bench_objects.sh (posts labels point by point vs by segments, instances; 5 min)
 #   map                 bench_map.sh (spins of 63..1000 frames)
 #   influence           bench_influence --reps 5
 #   network             bench_network --reps 5 (networks alone, inline runs, reproduced tables; 5 min)
@@ -28,7 +29,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_sections=(accuracy registration registration-all registration-alone robust map influence network grid)
+all_sections=(accuracy registration registration-all registration-alone robust objects map influence network grid)
 build=${SEMAP_BUILD:-build}
 work=${WORK_DIR:-/tmp/semap-report}
 report=${REPORT:-scripts/benchmark-report.md}
@@ -59,7 +60,7 @@ needs() {
   case $1 in
     accuracy|registration|registration-all) echo "$semap" ;;
     registration-alone) echo "$build/tests/bench/bench_registration" ;;
-    robust) echo "$semap" ;;
+    robust|objects) echo "$semap" ;;
     map) echo "$semap $build/tests/bench/bench_map" ;;
     influence) echo "$build/tests/bench/bench_influence" ;;
     network) echo "$semap $build/tests/bench/bench_network" ;;
@@ -182,6 +183,13 @@ section_robust() {
   echo
   # The synthetic sequences need no data; the recordings are left out without it.
   scripts/bench_robust.sh "$work/robust" | md_lines
+}
+
+section_objects() {
+  cmd scripts/bench_objects.sh "$work/objects"
+  echo "measured: $(measured_line)"
+  echo
+  scripts/bench_objects.sh "$work/objects" | md_lines
 }
 
 section_map() {

@@ -103,7 +103,12 @@ TEST(RealSequence, RedkitchenPostsLabelsTheMapFromTheRealDetections) {
   }
   EXPECT_GT(summary["posts"]["posts_stored"].get<int>(), 0);
   EXPECT_GT(labeled, 1000);
-  EXPECT_EQ(labeled, summary["posts"]["points_labeled"].get<int>());
+  // The posts label points_labeled voxels; the objects step's refinement
+  // (on by default) turns them into the labels written.
+  ASSERT_TRUE(summary["objects"]["refined"].get<bool>());
+  EXPECT_EQ(summary["posts"]["points_labeled"].get<int>(),
+            summary["objects"]["refinement"]["labeled_voxels_before"].get<int>());
+  EXPECT_EQ(labeled, summary["objects"]["refinement"]["labeled_voxels_after"].get<int>());
   pcl::PointCloud<pcl::PointXYZRGBL> map;
   LoadCloud(out + "/map.pcd", map);
   EXPECT_EQ(static_cast<int>(map.size()), labeled);

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The objects step side by side: the posts method with ground-truth poses on
+# `semap synth` multi-instance rooms (5 Hz walks of 90 frames and the 63-frame
+# spins) and the single-instance office and kitchen walks, labels point by
+# point (--refine none) against labels by geometric segments (--refine
+# segments, the default). Prints one Markdown table: mean IoU (eval semantic),
+# instance counts and centroid errors (eval objects), the objects step's time
+# and its cost per million map voxels, and the time of `semap query` on the
+# result.
+#   scripts/bench_objects.sh [WORK_DIR]      (default /tmp/semap-objects)
+# Tuned on: the office walk and the open-office walk. Held out: the kitchen
+# walk, the classroom and both spins.
+# SEMAP_BUILD=DIR: the build directory to run (default build).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+work=${1:-/tmp/semap-objects}
+semap=${SEMAP_BUILD:-build}/apps/semap
+py=/usr/bin/python3
+mkdir -p "$work"
+synth() {  # NAME ARGS...: a synthetic sequence, generated once
+  local name=$1; shift
+  [ -f "$work/$name/rgb.txt" ] || $semap synth "$work/$name" -q "$@" > /dev/null
+  echo "$work/$name"
+}
+seqs=(
+  "$(synth office-walk --trajectory walk --frames 90 --rate 5)"
+  "$(synth open-office-walk --scene open-office --trajectory walk --frames 90 --rate 5)"
+  "$(synth kitchen-walk --scene kitchen --seed 3 --trajectory walk --frames 90 --rate 5)"
+  "$(synth classroom-walk --scene classroom --trajectory walk --frames 90 --rate 5)"
+  "$(synth open-office-spin --scene open-office --rate 5)"
+  "$(synth classroom-spin --scene classroom --rate 5)"
+)
+echo "| sequence | labels | mean IoU | instances (gt / predicted / matched) | centroid error mean [m] | objects step [ms] | [ms per M voxels] | query [ms] |"
+echo "|---|---|---|---|---|---|---|---|"
+for seq in "${seqs[@]}"; do
+  name=$(basename "$seq")
+  for refine in none segments; do
+    out="$work/out-$name-$refine"
+    echo "    semap map $seq --method posts --poses groundtruth --refine $refine --out $out" >&2
+    $semap map "$seq" --method posts --poses groundtruth --refine "$refine" --out "$out" -q > /dev/null
+    iou=$($semap eval semantic --pred "$out" --gt "$seq" | sed -n 's/^mean IoU \([0-9.]*\).*/\1/p')
+    $semap eval objects --pred "$out" --gt "$seq" --json "$out.objects.json" > /dev/null
+    start=$(date +%s.%N)
+    $semap query "$out" --label chair > /dev/null
+    query_ms=$($py -c "import sys; print(f'{1000 * (float(sys.argv[2]) - float(sys.argv[1])):.0f}')" "$start" "$(date +%s.%N)")
+    $py - "$out" "$name" "$refine" "$iou" "$query_ms" <<'PY'
+import json, sys
+out, name, refine, iou, query_ms = sys.argv[1:]
+s = json.load(open(f"{out}/summary.json"))
+e = json.load(open(f"{out}.objects.json"))
+t = sum(v for k, v in s["time_ms"].items() if k.startswith("objects_"))
+voxels = s["map"]["voxels"]
+tot = e["total"]
+err = tot.get("mean_centroid_error_m")
+err_text = f"{err:.3f}" if err is not None else "-"
+print(f"| {name} | {refine} | {iou} | {tot['gt']} / {tot['predicted']} / {tot['matched']} | {err_text} | {t:.0f} | "
+      f"{t / (voxels / 1e6):.0f} | {query_ms} |")
+PY
+  done
+done
