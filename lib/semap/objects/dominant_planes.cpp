@@ -84,9 +84,14 @@ DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
     if (inliers.indices.size() < min_inliers || model.values.size() != 4) break;
     Eigen::Vector4f plane(model.values[0], model.values[1], model.values[2], model.values[3]);
     plane /= plane.head<3>().norm();
+    // The sample's inliers must span min_extent_m both ways for any piece
+    // of the plane to: else the map's voxels need no look.
+    std::vector<Eigen::Vector3f> sample_inliers;
+    for (int i : inliers.indices) sample_inliers.push_back((*sample)[i].getVector3fMap());
+    const bool may_be_dominant = InPlaneExtent(sample_inliers).minCoeff() >= static_cast<float>(config.min_extent_m);
     // The map's voxels near it that no earlier plane took, in pieces.
     std::vector<uint32_t> near;
-    for (uint32_t i = 0; i < map.size(); ++i) {
+    for (uint32_t i = 0; may_be_dominant && i < map.size(); ++i) {
       if (out.plane_of[i] < 0 &&
           std::abs(plane.head<3>().dot(map.Position(i)) + plane[3]) <= static_cast<float>(config.distance_m)) {
         near.push_back(i);

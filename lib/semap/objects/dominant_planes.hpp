@@ -19,7 +19,7 @@ struct PlaneConfig {
   double distance_m = 0.02;     ///< a voxel this close to a plane lies on it [m] (--plane-distance)
   double min_extent_m = 1.5;    ///< a dominant piece spans this along both in-plane axes [m] (--plane-extent)
   int max_planes = 12;          ///< RANSAC planes looked for [-]
-  int sample_voxels = 20000;    ///< RANSAC runs on an even sample of at most this many voxels [-]
+  int sample_voxels = 8000;     ///< RANSAC runs on an even sample of at most this many voxels [-]
   int ransac_iterations = 200;  ///< per plane [-]
   double min_share = 0.02;      ///< a RANSAC plane with fewer sample inliers than this share ends the search [-]
   int cell_voxels = 3;          ///< connectivity of a plane's pieces (voxel_components.hpp) [voxels]
