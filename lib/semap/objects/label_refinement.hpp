@@ -27,10 +27,10 @@ RefineMode ParseRefineMode(const std::string& text);
 const char* ToString(RefineMode mode);
 
 struct RefineConfig {
-  /// (--refine) segments by default, as measured (posts, ground-truth
-  /// poses, mean IoU none -> segments): office walk 0.609 -> 0.676, kitchen
-  /// walk 0.605 -> 0.730, open-office walk 0.587 -> 0.625, classroom walk
-  /// (held out) 0.501 -> 0.531.
+  /// (--refine) segments by default, as measured by scripts/bench_objects.sh
+  /// (posts, ground-truth poses, mean IoU none -> segments): office walk
+  /// 0.609 -> 0.688, kitchen walk 0.605 -> 0.709, open-office walk 0.587 ->
+  /// 0.631, classroom walk (held out) 0.501 -> 0.529.
   RefineMode mode = RefineMode::kSegments;
   double min_share = 0.2;         ///< see the top [-] (--segment-share)
   double plane_support_m = 0.1;   ///< a plane voxel keeps its label within this of a same-label post [m] (--plane-support)
