@@ -93,6 +93,7 @@ int RunEval(int argc, char** argv);
 int RunGrid(int argc, char** argv);
 int RunRender(int argc, char** argv);
 int RunQuery(int argc, char** argv);
+int RunObjects(int argc, char** argv);
 int RunClassify(int argc, char** argv);
 int RunDetect(int argc, char** argv);
 

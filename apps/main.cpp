@@ -22,6 +22,7 @@ constexpr const char* kUsage =
     "  eval objects              score a map's object instances against ground truth\n"
     "  grid MAP_DIR              project a map to a 2D occupancy grid (ROS map_server)\n"
     "  render MAP_DIR --out F    draw the labeled map from the top, front or in perspective (PNG)\n"
+    "  objects MAP_DIR --out DIR run the objects step again on a map (other settings)\n"
     "  query OUT_DIR             find a map's objects by label, place and size (objects.json)\n"
     "\n"
     "  semap <command> --help    options and examples of a command\n"
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
     if (command == "eval") return RunEval(argc - 1, argv + 1);
     if (command == "grid") return RunGrid(argc - 1, argv + 1);
     if (command == "query") return RunQuery(argc - 1, argv + 1);
+    if (command == "objects") return RunObjects(argc - 1, argv + 1);
     if (command == "render") return RunRender(argc - 1, argv + 1);
     PrintError("unknown command '" + command + "'");
     std::cerr << kUsage;

@@ -19,19 +19,11 @@ nlohmann::json Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
 
-void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& config, const PoseConfig& poses,
-                     const std::string& config_text, const nlohmann::json& network,
-                     const nlohmann::json& objects, const std::vector<ObjectBox2D>& object_boxes) {
-  const auto start = std::chrono::steady_clock::now();
-  const MapResult& result = run.result;
-  const VoxelMap& map = run.mapper.map();
-  const LabelingMethod& method = run.mapper.method();
-  const LabelClouds& clouds = method.label_clouds();
+nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const std::vector<std::string>& names,
+                               const LabelClouds& clouds, size_t* merged_points) {
   nlohmann::json labels_json = nlohmann::json::array();
   pcl::PointCloud<pcl::PointXYZRGBL> merged;
   std::string classes;
-
-  const std::vector<std::string>& names = method.label_names();
   const std::vector<std::string> files = LabelFileNames(names);
   std::string index = "index,label,file,points\n";
   for (int l = 0; l < static_cast<int>(names.size()); ++l) {
@@ -60,12 +52,25 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
     entry["bbox_max_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(hi);
     labels_json.push_back(entry);
   }
-  // The whole registered map (every voxel, its mean color), labeled or not.
-  SavePcd(out.Path("cloud.pcd"), map.ToCloud());
   SavePcd(out.Path("map.pcd"), merged);
   SavePly(out.Path("map.ply"), merged);
   WriteTextAtomic(out.Path("classes.txt"), classes);
   WriteTextAtomic(out.Path("labels/index.csv"), index);
+  if (merged_points) *merged_points = merged.size();
+  return labels_json;
+}
+
+void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& config, const PoseConfig& poses,
+                     const std::string& config_text, const nlohmann::json& network,
+                     const nlohmann::json& objects, const std::vector<ObjectBox2D>& object_boxes) {
+  const auto start = std::chrono::steady_clock::now();
+  const MapResult& result = run.result;
+  const VoxelMap& map = run.mapper.map();
+  const LabelingMethod& method = run.mapper.method();
+  size_t merged_points = 0;
+  nlohmann::json labels_json = WriteLabelFiles(out, map, method.label_names(), method.label_clouds(), &merged_points);
+  // The whole registered map (every voxel, its mean color), labeled or not.
+  SavePcd(out.Path("cloud.pcd"), map.ToCloud());
   WriteTumTrajectory(out.Path("poses.txt"), result.poses);
   method.WriteFiles(out);
   if (!result.registration.empty()) WriteRegistrationCsv(out.Path("registration.csv"), result.registration);
@@ -81,7 +86,7 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
   summary["method"] = config.method;
   method.Summarize(summary, labels_json);
   summary["labels"] = labels_json;
-  summary["map"] = {{"voxels", map.size()}, {"voxel_m", map.voxel_m()}, {"merged_points", merged.size()}};
+  summary["map"] = {{"voxels", map.size()}, {"voxel_m", map.voxel_m()}, {"merged_points", merged_points}};
   summary["frames"] = {{"associated", result.frames_total},
                        {"integrated", result.frames_integrated},
                        {"skipped_without_pose", result.frames_without_pose},

@@ -15,6 +15,13 @@
 
 namespace semap {
 
+/// The label files of `clouds` over `map`: labels/<file>.pcd and .ply,
+/// labels/index.csv, classes.txt and the merged map.pcd and map.ply (each
+/// point in its label's palette colour, one point per membership). Returns the
+/// entries of summary.json's "labels" array; `merged_points` gets map.pcd's size.
+nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const std::vector<std::string>& names,
+                               const LabelClouds& clouds, size_t* merged_points = nullptr);
+
 /// Writes everything but the configuration file. `config_text` is the
 /// configuration as written to config.ini, embedded in summary.json;
 /// `network` (when not null) describes a network run inline and becomes

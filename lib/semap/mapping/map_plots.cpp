@@ -4,15 +4,13 @@
 
 namespace semap {
 
-TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::vector<ObjectBox2D>& boxes) {
-  const VoxelMap& map = run.mapper.map();
-  const LabelingMethod& method = run.mapper.method();
-  const LabelClouds& clouds = method.label_clouds();
+TopdownData TopdownOf(const VoxelMap& map, const std::vector<std::string>& label_names, const LabelClouds& clouds,
+                      const Trajectory& poses, WorldUp up, const std::vector<ObjectBox2D>& boxes) {
   TopdownData data;
-  data.up = WorldUpOfRun(poses.source, poses.initial_pose);
+  data.up = up;
   data.title = "Labeled map from above (looking down " + std::string(data.up == WorldUp::kPlusZ ? "-z" : "+y") +
                "; " + std::to_string(map.size()) + " voxels)";
-  data.label_names = method.label_names();
+  data.label_names = label_names;
   data.voxel_m = map.voxel_m();
   data.points_W.resize(map.size());
   data.labels.assign(map.size(), -1);
@@ -25,9 +23,15 @@ TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::
       }
     }
   }
-  for (const StampedPose& pose : run.result.poses) data.trajectory_W.push_back(pose.T_W_C.translation().cast<float>());
+  for (const StampedPose& pose : poses) data.trajectory_W.push_back(pose.T_W_C.translation().cast<float>());
   data.boxes = boxes;
   return data;
+}
+
+TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::vector<ObjectBox2D>& boxes) {
+  const LabelingMethod& method = run.mapper.method();
+  return TopdownOf(run.mapper.map(), method.label_names(), method.label_clouds(), run.result.poses,
+                   WorldUpOfRun(poses.source, poses.initial_pose), boxes);
 }
 
 void WriteMapPlots(const OutputDir& out, const MapRun& run, const PoseConfig& poses,

@@ -15,6 +15,8 @@ namespace semap {
 /// The top-down view's input: every map voxel, labeled with the smallest
 /// label cloud that holds it (hysteresis clouds overlap; -1 for none), the
 /// integrated cameras' positions and `boxes` (object boxes; may be empty).
+TopdownData TopdownOf(const VoxelMap& map, const std::vector<std::string>& label_names, const LabelClouds& clouds,
+                      const Trajectory& poses, WorldUp up, const std::vector<ObjectBox2D>& boxes = {});
 TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::vector<ObjectBox2D>& boxes = {});
 
 /// Writes profile.png and topdown.png into `out`, atomically.

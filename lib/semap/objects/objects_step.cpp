@@ -34,7 +34,8 @@ void Validate(const ObjectsStepConfig& c) {
   }
 }
 
-ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
+ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::string>& label_names,
+                                 const LabelClouds& labels, const std::vector<SupportPoint>& support,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
                                  const ObjectsStepConfig& config) {
   Validate(config);
@@ -42,7 +43,6 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
   if (config.skip) return r;
   r.ran = true;
   Laps laps;
-  const std::vector<SupportPoint> support = method.Support();
   // The labels by geometric segments (methods whose labels come from support
   // points), without the floor, walls and ceiling that join every object.
   if (config.refine.mode == RefineMode::kNone) {
@@ -58,17 +58,28 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
     for (uint32_t i = 0; i < map.size(); ++i) off_planes[i] = planes.plane_of[i] < 0;
     const VoxelComponents segments = ConnectedComponents(map, off_planes, config.segment_cell_voxels);
     r.segments_ms = laps.Lap();
-    method.ReplaceLabelClouds(
-        RefineBySegments(map, method.label_clouds(), planes, segments, support, config.refine, &r.refine));
+    r.refined_clouds = RefineBySegments(map, labels, planes, segments, support, config.refine, &r.refine);
     r.refined = true;
     r.refine_ms = laps.Lap();
   }
   // The instances of the final labels.
   ObjectConfig objects = config.objects;
   if (!config.expect.empty()) objects.expect = ParseExpect(config.expect);
-  r.objects = ExtractObjects(map, method.label_clouds(), method.label_names(), support, objects);
+  r.objects = ExtractObjects(map, r.refined_clouds ? *r.refined_clouds : labels, label_names, support, objects);
   AddViewingFrames(r.objects, poses_T_W_C, intrinsics, objects);
   r.objects_ms = laps.Lap();
+  return r;
+}
+
+ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
+                                 const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
+                                 const ObjectsStepConfig& config) {
+  ObjectsStepResult r = RunObjectsStep(map, method.label_names(), method.label_clouds(), method.Support(),
+                                       poses_T_W_C, intrinsics, config);
+  if (r.refined_clouds) {
+    method.ReplaceLabelClouds(std::move(*r.refined_clouds));
+    r.refined_clouds.reset();
+  }
   return r;
 }
 

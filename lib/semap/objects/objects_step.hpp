@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,12 +37,20 @@ struct ObjectsStepResult {
   std::string refine_note;         ///< why not, when not
   RefineReport refine;
   std::vector<MapObject> objects;
+  std::optional<LabelClouds> refined_clouds;  ///< the refined labels (the overload on labels only)
   double planes_ms = 0, segments_ms = 0, refine_ms = 0, objects_ms = 0;
 };
 
 /// Runs the step on a finished run's map and method (see the top).
 /// `poses_T_W_C` are the integrated frames' poses, for each object's frames.
 ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
+                                 const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
+                                 const ObjectsStepConfig& config);
+
+/// The same on labels held outside a method (`semap objects` on a saved map):
+/// the refined labels, when refined, are returned in `refined_clouds`.
+ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::string>& label_names,
+                                 const LabelClouds& labels, const std::vector<SupportPoint>& support,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
                                  const ObjectsStepConfig& config);
 

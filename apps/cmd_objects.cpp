@@ -1,0 +1,166 @@
+// semap objects: the objects step of `semap map` run again on a finished
+// result, with other settings (--refine, --expect, --object-merge, ...),
+// without mapping the sequence again. Reads MAP_DIR (never writes there) and
+// writes a new result to --out: the objects (objects.json, objects.csv,
+// objects/), the labels they came from (labels/, map.pcd, map.ply,
+// classes.txt), topdown.png, and cloud.pcd, poses.txt and posts.csv, so that
+// the result is itself a map that semap objects, query, render and grid read.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "semap/base/error.hpp"
+#include "semap/base/settings.hpp"
+#include "semap/io/cloud_file.hpp"
+#include "semap/mapping/map_output.hpp"
+#include "semap/mapping/map_plots.hpp"
+#include "semap/mapping/mapping_settings.hpp"
+#include "semap/mapping/saved_map.hpp"
+#include "semap/objects/objects_file.hpp"
+#include "semap/objects/objects_settings.hpp"
+#include "semap/objects/objects_step.hpp"
+
+namespace semap::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kExamples =
+    "  semap objects out/seq --out out/seq-objects --expect chair=4,desk=3\n"
+    "  semap objects out/none --out out/segments          # a --refine none map, refined afterwards\n"
+    "  semap objects out/seq --out out/merge5 --object-merge 0.5 --min-object-points 2000\n";
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+nlohmann::json SummaryOf(const SavedMap& saved, const ObjectsStepResult& r, const SettingTable& settings,
+                         const nlohmann::json& labels, size_t merged_points) {
+  nlohmann::json per_label = nlohmann::json::object();
+  for (const std::string& name : saved.label_names) per_label[name] = 0;
+  for (const MapObject& o : r.objects) {
+    per_label[saved.label_names[o.label]] = per_label[saved.label_names[o.label]].get<int>() + 1;
+  }
+  nlohmann::json objects = {{"ran", true},
+                            {"objects", r.objects.size()},
+                            {"per_label", per_label},
+                            {"dominant_planes", r.planes},
+                            {"voxels_on_planes", r.voxels_on_planes},
+                            {"refined", r.refined || saved.labels_refined},
+                            {"input_labels_refined", saved.labels_refined}};
+  if (r.refined) {
+    objects["refinement"] = {{"segments", r.refine.segments},
+                             {"labeled_voxels_before", r.refine.voxels_before},
+                             {"labeled_voxels_after", r.refine.voxels_after},
+                             {"plane_voxels_kept", r.refine.plane_voxels_kept}};
+  } else {
+    objects["refinement"] = {{"skipped", r.refine_note}};
+  }
+  nlohmann::json summary;
+  summary["semap_version"] = SEMAP_VERSION;
+  summary["command"] = "objects";
+  summary["input"] = saved.dir;
+  summary["method"] = saved.method;
+  summary["labels"] = labels;
+  summary["map"] = {{"voxels", saved.map.size()}, {"voxel_m", saved.map.voxel_m()}, {"merged_points", merged_points}};
+  const Intrinsics& k = saved.intrinsics;
+  summary["camera"] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width},
+                       {"height", k.height}, {"depth_scale", k.depth_scale}, {"source", saved.dir + "/summary.json"}};
+  summary["objects"] = objects;
+  summary["config"] = SettingsJson(settings);
+  // Where the poses came from, as semap render's --up auto reads it.
+  summary["config"]["poses"] = saved.poses_source;
+  summary["config"]["initial-pose"] = saved.initial_pose;
+  summary["time_ms"] = {{"objects_planes", r.planes_ms}, {"objects_segments", r.segments_ms},
+                        {"objects_refine", r.refine_ms}, {"objects_objects", r.objects_ms}};
+  return summary;
+}
+
+}  // namespace
+
+int RunObjects(int argc, char** argv) {
+  const Command command{"objects", "semap objects MAP_DIR --out DIR [options]", kExamples};
+  std::string map_dir, out_dir;
+  bool no_plots = false;
+  ObjectsStepConfig config;
+  SettingTable settings = Settings(config);
+  settings.erase(std::remove_if(settings.begin(), settings.end(), [](const Setting& s) { return s.flag == "no-objects"; }),
+                 settings.end());
+  po::options_description options("semap objects options");
+  options.add_options()
+      ("map", po::value(&map_dir)->required()->value_name("DIR"), "output directory of semap map (read only)")
+      ("out,o", po::value(&out_dir)->required()->value_name("DIR"), "output directory (created or replaced)")
+      ("no-plots", po::bool_switch(&no_plots), "do not draw topdown.png");
+  po::options_description objects_options("Objects (planes, label refinement, instances)");
+  AddSettings(objects_options, settings);
+  options.add(objects_options);
+  po::positional_options_description positional;
+  positional.add("map", 1);
+  po::variables_map vm;
+  if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
+  Validate(config);
+  const bool quiet = vm["quiet"].as<bool>();
+
+  const auto start = std::chrono::steady_clock::now();
+  const SavedMap saved = ReadSavedMap(map_dir);
+  const double read_ms = MsSince(start);
+  OutputRules rules{"objects", "--out", {map_dir}, {}};
+  OutputDir out(out_dir, rules);
+  if (!quiet && saved.labels_refined && config.refine.mode == RefineMode::kSegments) {
+    PrintNote("the labels of " + map_dir + " were refined by its run already; they are refined again");
+  }
+
+  std::vector<Eigen::Isometry3d> poses_T_W_C;
+  for (const StampedPose& p : saved.poses) poses_T_W_C.push_back(p.T_W_C);
+  const ObjectsStepResult r = RunObjectsStep(saved.map, saved.label_names, saved.clouds, saved.support, poses_T_W_C,
+                                             saved.intrinsics, config);
+  const LabelClouds& labels = r.refined_clouds ? *r.refined_clouds : saved.clouds;
+
+  const auto write_start = std::chrono::steady_clock::now();
+  size_t merged_points = 0;
+  const nlohmann::json labels_json = WriteLabelFiles(out, saved.map, saved.label_names, labels, &merged_points);
+  WriteObjectFiles(out, saved.map, r.objects, saved.label_names);
+  SavePcd(out.Path("cloud.pcd"), saved.map.ToCloud());
+  WriteTumTrajectory(out.Path("poses.txt"), saved.poses);
+  const fs::path posts = fs::path(map_dir) / "posts.csv";
+  if (fs::exists(posts)) {
+    WriteViaTempFile(out.Path("posts.csv"), [&](const std::string& tmp) { fs::copy_file(posts, tmp); });
+  }
+  if (!no_plots) {
+    std::vector<ObjectBox2D> boxes;
+    for (const MapObject& o : r.objects) boxes.push_back({o.id, o.label, o.aabb_min_W, o.aabb_max_W});
+    SaveTopdownPng(out.Path("topdown.png"),
+                   TopdownOf(saved.map, saved.label_names, labels, saved.poses,
+                             WorldUpOfRun(saved.poses_source, saved.initial_pose), boxes));
+  }
+  nlohmann::json summary = SummaryOf(saved, r, settings, labels_json, merged_points);
+  summary["time_ms"]["read"] = read_ms;
+  summary["time_ms"]["write_outputs"] = MsSince(write_start);
+  const std::string config_text = ConfigText(vm, settings);
+  summary["config"]["config_ini"] = config_text;
+  WriteTextAtomic(out.Path("summary.json"), summary.dump(2) + "\n");
+  WriteTextAtomic(out.Path("config.ini"), config_text);
+  ThrowIfInterrupted();
+  out.Commit();
+
+  if (!quiet) {
+    std::vector<int> count(saved.label_names.size(), 0);
+    for (const MapObject& o : r.objects) ++count[o.label];
+    std::string per_label;
+    for (size_t l = 0; l < count.size(); ++l) {
+      if (count[l]) per_label += (per_label.empty() ? "" : ", ") + std::to_string(count[l]) + " " + saved.label_names[l];
+    }
+    std::printf("%zu objects (%s) from %zu voxels of %s; %zu dominant planes; labels %s; %.0f ms\n",
+                r.objects.size(), per_label.empty() ? "none" : per_label.c_str(), saved.map.size(), map_dir.c_str(),
+                r.planes, r.refined ? "refined by segments" : ("not refined: " + r.refine_note).c_str(),
+                MsSince(start));
+    std::printf("outputs in %s/ (objects.json, objects.csv, objects/, labels/, map.pcd, summary.json)\n",
+                out.final_dir().c_str());
+  }
+  return kOk;
+}
+
+}  // namespace semap::cli
