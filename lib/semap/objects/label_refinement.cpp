@@ -10,10 +10,11 @@ namespace semap {
 
 namespace {
 
-// Support points are planar when most of their same-label neighbours within
-// this radius lie on the same dominant plane [m], [-].
-constexpr double kPlanarRadiusM = 0.5;
+// Support points are planar when this share of their cluster (same-label
+// points joined through cells of kClusterCellM) lies on the same dominant
+// plane [-], [m].
 constexpr double kPlanarShare = 0.85;
+constexpr double kClusterCellM = 0.25;
 
 // Support points by cell, for "which same-label points are within r".
 class SupportGrid {
@@ -54,26 +55,72 @@ class SupportGrid {
   std::unordered_map<uint64_t, std::vector<size_t>> cells_;
 };
 
+// Union-find over indices.
+int Root(std::vector<int>& parent, int i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+// The support points of each label in clusters: cells of kClusterCellM
+// holding a point of the label are joined to their 26 neighbours, so points
+// about one cell apart are one cluster. Returns each point's cluster.
+std::vector<int> SupportClusters(const std::vector<SupportPoint>& support) {
+  std::unordered_map<uint64_t, int> cell_index;  // (label, cell) -> cell number
+  std::vector<int> cell_of(support.size());
+  std::vector<Eigen::Vector3i> cells;
+  std::vector<int> cell_label;
+  auto key = [](int label, const Eigen::Vector3i& c) {
+    return (static_cast<uint64_t>(label & 0xFFF) << 51) | (static_cast<uint64_t>(c.x() + (1 << 16)) << 34) |
+           (static_cast<uint64_t>(c.y() + (1 << 16)) << 17) | static_cast<uint64_t>(c.z() + (1 << 16));
+  };
+  for (size_t i = 0; i < support.size(); ++i) {
+    const Eigen::Vector3i c = (support[i].position_W.cast<double>() / kClusterCellM).array().floor().cast<int>();
+    const auto [it, added] = cell_index.emplace(key(support[i].label, c), static_cast<int>(cells.size()));
+    if (added) cells.push_back(c), cell_label.push_back(support[i].label);
+    cell_of[i] = it->second;
+  }
+  std::vector<int> parent(cells.size());
+  for (size_t c = 0; c < cells.size(); ++c) parent[c] = static_cast<int>(c);
+  for (size_t c = 0; c < cells.size(); ++c) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cell_index.find(key(cell_label[c], cells[c] + Eigen::Vector3i(dx, dy, dz)));
+          if (it != cell_index.end()) parent[Root(parent, static_cast<int>(c))] = Root(parent, it->second);
+        }
+      }
+    }
+  }
+  std::vector<int> cluster_of(support.size());
+  for (size_t i = 0; i < support.size(); ++i) cluster_of[i] = Root(parent, cell_of[i]);
+  return cluster_of;
+}
+
 // The dominant plane each support point lies on as part of a planar object
-// (-1: none): its voxel is on the plane and so are at least kPlanarShare of
-// its same-label neighbours. A door's posts lie in the wall; the posts that
-// a sofa's box put on the wall behind it are a minority of the sofa's.
+// (-1: none): its voxel is on the plane, and so are at least kPlanarShare of
+// the points of its cluster (same label, SupportClusters). A door's posts
+// lie in the wall; the posts that a chair's box put on the wall and the floor
+// around it are joined to the chair's own posts, most of them off the planes.
 std::vector<int> PlanarSupport(const VoxelMap& map, const DominantPlanes& planes,
-                               const std::vector<SupportPoint>& support, const SupportGrid& grid) {
+                               const std::vector<SupportPoint>& support) {
   std::vector<int> plane_of(support.size(), -1);
   for (size_t i = 0; i < support.size(); ++i) {
     const int64_t v = map.Find(map.KeyOf(support[i].position_W));
     if (v >= 0) plane_of[i] = planes.plane_of[v];
   }
+  const std::vector<int> cluster_of = SupportClusters(support);
+  // Points per (cluster, plane), and per cluster.
+  std::unordered_map<uint64_t, int> on_plane;
+  std::unordered_map<int, int> in_cluster;
+  for (size_t i = 0; i < support.size(); ++i) {
+    ++in_cluster[cluster_of[i]];
+    if (plane_of[i] >= 0) ++on_plane[(static_cast<uint64_t>(cluster_of[i]) << 32) | static_cast<uint32_t>(plane_of[i])];
+  }
   std::vector<int> planar(support.size(), -1);
   for (size_t i = 0; i < support.size(); ++i) {
     if (plane_of[i] < 0) continue;
-    int on = 0, all = 0;
-    grid.ForNear(support[i].position_W, support[i].label, static_cast<float>(kPlanarRadiusM), [&](size_t j) {
-      ++all;
-      on += plane_of[j] == plane_of[i];
-    });
-    if (on >= kPlanarShare * all) planar[i] = plane_of[i];
+    const int on = on_plane[(static_cast<uint64_t>(cluster_of[i]) << 32) | static_cast<uint32_t>(plane_of[i])];
+    if (on >= kPlanarShare * in_cluster[cluster_of[i]]) planar[i] = plane_of[i];
   }
   return planar;
 }
@@ -131,8 +178,7 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
   }
   LabelClouds refined(labels);
   std::vector<std::vector<uint32_t>> members(labels);
-  const SupportGrid grid(support, kPlanarRadiusM);
-  const std::vector<int> planar_of = PlanarSupport(map, planes, support, grid);
+  const std::vector<int> planar_of = PlanarSupport(map, planes, support);
   // The planar support points alone, in cells of plane_support_m: the plane
   // voxels look only among them.
   std::vector<SupportPoint> planar_support;
