@@ -14,6 +14,7 @@
 #include "semap/mapping/beam.hpp"
 #include "semap/mapping/post_map.hpp"
 #include "semap/mapping/posts_file.hpp"
+#include "semap/mapping/posts_method.hpp"
 #include "test_util.hpp"
 
 namespace semap {
@@ -470,6 +471,67 @@ TEST(Posts, LabelsPointsAndWritesFilesReadBack) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 2);
   }
+}
+
+// A wall of 0.1 m voxels 1.05 m in front of a 640 x 480 camera, each voxel
+// with 10 depth samples, and behind it a voxel of 3 samples and one of a
+// single sample (far depth noise); one "door" post from a beam
+// at the image centre, influence radius 0.3 m. The single-sample voxel takes
+// no label unless --min-voxel-samples is 0; the 3-sample one takes it.
+TEST(Posts, VoxelsOfTooFewDepthSamplesTakeNoLabel) {
+  Intrinsics k;
+  k.fx = k.fy = 500.0;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  k.depth_scale = 1000.0;
+  EXPECT_EQ(MinVoxelSamples(3.0, k), 3u);
+  Intrinsics half = k;
+  half.width = 320, half.height = 240;
+  EXPECT_EQ(MinVoxelSamples(3.0, half), 1u);  // 0.75, at least 1
+  EXPECT_EQ(MinVoxelSamples(8.0, half), 2u);
+  EXPECT_EQ(MinVoxelSamples(0.0, k), 0u);
+  std::vector<Eigen::Vector3f> points;
+  for (int x = -2; x <= 2; ++x) {
+    for (int y = -2; y <= 2; ++y) {
+      for (int i = 0; i < 10; ++i) points.emplace_back(0.1f * x + 0.05f + 0.001f * i, 0.1f * y + 0.05f, 1.05f);
+    }
+  }
+  for (int i = 0; i < 3; ++i) points.emplace_back(0.05f, 0.05f, 1.15f + 0.001f * i);  // 3 samples
+  points.emplace_back(0.05f, 0.15f, 1.15f);                                          // 1 sample
+  VoxelMap map(0.1);
+  map.Insert(Points(points));
+  const std::vector<BoxDetection> boxes = {Box("door", 0.9f, 300, 220, 340, 260)};
+  RgbdImage image;
+  image.timestamp = 1.0;
+  image.depth = cv::Mat(480, 640, CV_16UC1, cv::Scalar(1050));
+  const Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+  const WorldCloud cloud;
+  const std::vector<uint32_t> touched;
+  auto labeled = [&](double min_samples) {
+    PostsConfig config = OneBeam();
+    config.min_voxel_samples = min_samples;
+    config.influence.radius_m = 0.3;
+    PostsMethod method(k, config, map.voxel_m(), 0);
+    FrameLabels labels;
+    labels.boxes = &boxes;
+    method.AddFrame({image, T_W_C, cloud, touched}, labels, map);
+    method.Finish(map);
+    EXPECT_EQ(method.label_names(), std::vector<std::string>{"door"});
+    std::vector<bool> door(map.size());
+    for (uint32_t v = 0; v < map.size(); ++v) door[v] = method.label_clouds().Contains(v, 0);
+    return door;
+  };
+  const int64_t centre = map.Find(map.KeyOf({0.05f, 0.05f, 1.05f}));
+  const int64_t three = map.Find(map.KeyOf({0.05f, 0.05f, 1.15f}));
+  const int64_t single = map.Find(map.KeyOf({0.05f, 0.15f, 1.15f}));
+  ASSERT_TRUE(centre >= 0 && three >= 0 && single >= 0);
+  ASSERT_EQ(map.Count(static_cast<uint32_t>(single)), 1u);
+  const std::vector<bool> filtered = labeled(3.0), all = labeled(0.0);
+  EXPECT_TRUE(filtered[centre]);
+  EXPECT_TRUE(filtered[three]);
+  EXPECT_FALSE(filtered[single]);
+  EXPECT_TRUE(all[single]);
+  EXPECT_EQ(std::count(all.begin(), all.end(), true) - std::count(filtered.begin(), filtered.end(), true), 1);
 }
 
 // synth -> map --method posts -> eval semantic -> grid through the binary,

@@ -124,6 +124,7 @@ std::map<std::string, std::string> NonDefaultMapValues(const std::string& seq) {
           {"post-merge", "0.05"},
           {"post-decay", "0.5"},
           {"post-remove-below", "0.1"},
+          {"min-voxel-samples", "5"},
           {"radius", "0.2"},
           {"influence", "gaussian"},
           {"epsilon", "100"},

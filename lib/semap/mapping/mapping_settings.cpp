@@ -39,6 +39,10 @@ SettingTable Settings(PostsConfig& c) {
       Real("post-merge", &c.post_merge_m, "m", "same-label posts closer than this merge; 0 = one voxel", ">= 0"),
       Real("post-decay", &c.decay, "", "strength lost per unsupported view (0 = keep all posts)", "[0, 1]"),
       Real("post-remove-below", &c.remove_below, "", "a post whose strength falls below this is removed", "[0, 1]"),
+      Real("min-voxel-samples", &c.min_voxel_samples, "",
+           "a voxel with fewer depth samples (at 640x480; scaled by the image's pixels) takes no label: "
+           "depth noise; 0 = every voxel",
+           "[0, 1000]"),
   };
   Append(table, Settings(c.influence));
   return table;

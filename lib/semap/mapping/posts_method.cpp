@@ -1,6 +1,7 @@
 #include "semap/mapping/posts_method.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "semap/mapping/pipeline.hpp"
@@ -17,20 +18,36 @@ void PostsMethod::AddFrame(const IntegratedFrame& frame, const FrameLabels& labe
   total_ += posts_.AddFrame(map, frame.image, frame.T_W_C, intrinsics_, *labels.boxes);
 }
 
+uint32_t MinVoxelSamples(double samples_at_vga, const Intrinsics& intrinsics) {
+  if (!(samples_at_vga > 0)) return 0;
+  const double pixels = static_cast<double>(intrinsics.width) * intrinsics.height;
+  return static_cast<uint32_t>(std::max(1.0, std::round(std::min(samples_at_vga, 1000.0) * pixels / (640.0 * 480.0))));
+}
+
 void PostsMethod::Finish(const VoxelMap& map) {
-  // Every map point takes the label of strongest post influence (Sec. IV-C).
-  std::vector<Eigen::Vector3f> points_W(map.size());
-  for (uint32_t v = 0; v < map.size(); ++v) points_W[v] = map.Position(v);
+  // Every map point takes the label of strongest post influence (Sec. IV-C),
+  // but for the voxels of too few depth samples: far depth noise.
+  const uint32_t min_samples = MinVoxelSamples(config_.min_voxel_samples, intrinsics_);
+  std::vector<uint32_t> voxels;
+  std::vector<Eigen::Vector3f> points_W;
+  voxels.reserve(map.size());
+  points_W.reserve(map.size());
+  for (uint32_t v = 0; v < map.size(); ++v) {
+    if (map.Count(v) < min_samples) continue;
+    voxels.push_back(v);
+    points_W.push_back(map.Position(v));
+  }
   const Labeling labeling = LabelPoints(points_W, posts_, config_.influence);
   names_ = posts_.labels();
   clouds_ = LabelClouds(static_cast<int>(names_.size()));
   std::vector<std::vector<uint32_t>> members(names_.size());
-  for (uint32_t v = 0; v < labeling.labels.size(); ++v) {
-    if (labeling.labels[v] >= 0) members[labeling.labels[v]].push_back(v);
+  for (size_t i = 0; i < labeling.labels.size(); ++i) {
+    if (labeling.labels[i] >= 0) members[labeling.labels[i]].push_back(voxels[i]);
   }
   for (size_t l = 0; l < members.size(); ++l) clouds_.Add(static_cast<int>(l), members[l], map);
   points_labeled_ = labeling.labeled;
   points_unlabeled_ = map.size() - labeling.labeled;
+  points_few_samples_ = map.size() - voxels.size();
 }
 
 std::vector<SupportPoint> PostsMethod::Support() const {
@@ -93,13 +110,15 @@ void PostsMethod::Summarize(nlohmann::json& summary, nlohmann::json&) const {
                       {"posts_stored", posts_.size()},
                       {"unmatched_detection_rows", unmatched_rows_},
                       {"points_labeled", points_labeled_},
-                      {"points_unlabeled", points_unlabeled_}};
+                      {"points_unlabeled", points_unlabeled_},
+                      {"points_too_few_samples", points_few_samples_}};
 }
 
 std::string PostsMethod::Describe() const {
   return "posts: " + std::to_string(total_.beams_cast) + " beams, " + std::to_string(posts_.size()) + " posts (" +
          std::to_string(total_.merged) + " merged, " + std::to_string(total_.removed) + " removed), " +
-         std::to_string(points_labeled_) + " points labeled, " + std::to_string(points_unlabeled_) + " unlabeled";
+         std::to_string(points_labeled_) + " points labeled, " + std::to_string(points_unlabeled_) + " unlabeled (" +
+         std::to_string(points_few_samples_) + " of too few depth samples)";
 }
 
 std::unique_ptr<LabelingMethod> MakePostsMethod(const MethodContext& context) {

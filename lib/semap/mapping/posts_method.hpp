@@ -11,6 +11,11 @@
 
 namespace semap {
 
+/// The depth samples a voxel needs to take a label in images of
+/// `intrinsics`' size: `samples_at_vga` scaled by the pixel count relative to
+/// 640 x 480, rounded, at least 1; 0 when samples_at_vga <= 0.
+uint32_t MinVoxelSamples(double samples_at_vga, const Intrinsics& intrinsics);
+
 class PostsMethod final : public LabelingMethod {
  public:
   PostsMethod(const Intrinsics& intrinsics, const PostsConfig& config, double voxel_m, int unmatched_rows);
@@ -40,6 +45,7 @@ class PostsMethod final : public LabelingMethod {
   std::vector<std::string> names_;
   LabelClouds clouds_{0};
   size_t points_labeled_ = 0, points_unlabeled_ = 0;
+  size_t points_few_samples_ = 0;  ///< unlabeled for too few depth samples (PostsConfig::min_voxel_samples)
   // Boxes per frame of each detected label (profile.png), labels in the order first seen.
   std::vector<std::string> detected_labels_;
   std::vector<std::vector<int>> detections_per_frame_;
