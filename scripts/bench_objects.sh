@@ -58,3 +58,42 @@ print(f"| {name} | {refine} | {iou} | {tot['gt']} / {tot['predicted']} / {tot['m
 PY
   done
 done
+
+# semap query on the objects of a 10 M-point map: the open-office walk's
+# objects (refined) tiled on a grid of rooms 20 m apart until they hold 10 M
+# points; query reads objects.json only, so its time follows the objects.
+big="$work/query-10M"
+rm -rf "$big" && mkdir -p "$big"
+$py - "$work/out-open-office-walk-segments/objects.json" "$big/objects.json" <<'PY'
+import json, sys
+objects = json.load(open(sys.argv[1]))["objects"]
+per_room = sum(o["points"] for o in objects)
+rooms = -(-10_000_000 // per_room)
+side = int(rooms ** 0.5) + 1
+out, next_id = [], 1
+for r in range(rooms):
+    dx, dy = 20.0 * (r % side), 20.0 * (r // side)
+    for o in objects:
+        c = dict(o, id=next_id)
+        next_id += 1
+        for key in ("centroid", "aabb_min", "aabb_max"):
+            c[key] = [o[key][0] + dx, o[key][1] + dy, o[key][2]]
+        if "obb" in o:
+            c["obb"] = dict(o["obb"], center=[o["obb"]["center"][0] + dx, o["obb"]["center"][1] + dy, o["obb"]["center"][2]])
+        out.append(c)
+with open(sys.argv[2], "w") as f:
+    json.dump({"objects": out}, f)
+print(f"{len(out)} objects holding {rooms * per_room / 1e6:.1f} M points ({rooms} rooms)", file=sys.stderr)
+PY
+echo
+echo "| semap query on $(du -h "$big/objects.json" | cut -f1) objects.json ($($py -c "import json,sys; print(len(json.load(open(sys.argv[1]))['objects']))" "$big/objects.json") objects, 10 M points) | median of 5 [ms] |"
+echo "|---|---|"
+for q in "--label chair" "--near 10,10,0.5 --radius 2" "--label monitor --format json" "--min-points 1000 --format csv"; do
+  times=()
+  for _ in 1 2 3 4 5; do
+    start=$(date +%s.%N)
+    $semap query "$big" $q > /dev/null
+    times+=("$($py -c "import sys; print(1000 * (float(sys.argv[2]) - float(sys.argv[1])))" "$start" "$(date +%s.%N)")")
+  done
+  echo "| \`semap query DIR $q\` | $($py -c "import statistics, sys; print(f'{statistics.median(map(float, sys.argv[1:])):.0f}')" "${times[@]}") |"
+done

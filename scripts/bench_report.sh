@@ -16,6 +16,7 @@
 #   robust              bench_robust.sh (5 Hz synthetic spins and walks + the recordings, each part on/off,
 #                       PCL GICP, Open3D odometry; about 40 min, Open3D most of it)
 #   objects             bench_objects.sh (posts labels point by point vs by segments, instances; 5 min)
+#   voxel-samples       bench_voxel_samples.sh (--min-voxel-samples 0..8 on five rooms; 15 min)
 #   map                 bench_map.sh (spins of 63..1000 frames)
 #   influence           bench_influence --reps 5
 #   network             bench_network --reps 5 (networks alone, inline runs, reproduced tables; 5 min)
@@ -29,7 +30,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_sections=(accuracy registration registration-all registration-alone robust objects map influence network grid)
+all_sections=(accuracy registration registration-all registration-alone robust objects voxel-samples map influence network grid)
 build=${SEMAP_BUILD:-build}
 work=${WORK_DIR:-/tmp/semap-report}
 report=${REPORT:-scripts/benchmark-report.md}
@@ -60,7 +61,7 @@ needs() {
   case $1 in
     accuracy|registration|registration-all) echo "$semap" ;;
     registration-alone) echo "$build/tests/bench/bench_registration" ;;
-    robust|objects) echo "$semap" ;;
+    robust|objects|voxel-samples) echo "$semap" ;;
     map) echo "$semap $build/tests/bench/bench_map" ;;
     influence) echo "$build/tests/bench/bench_influence" ;;
     network) echo "$semap $build/tests/bench/bench_network" ;;
@@ -192,6 +193,13 @@ section_objects() {
   scripts/bench_objects.sh "$work/objects" | md_lines
 }
 
+section_voxel-samples() {
+  cmd scripts/bench_voxel_samples.sh "$work/voxel-samples"
+  echo "measured: $(measured_line)"
+  echo
+  scripts/bench_voxel_samples.sh "$work/voxel-samples" | md_lines
+}
+
 section_map() {
   local w=$work/map
   cmd scripts/bench_map.sh "$w"
@@ -287,6 +295,16 @@ benchmark with the command that produced it.
 
 <!-- begin robust: scripts/bench_report.sh rewrites this block -->
 <!-- end robust -->
+
+## Objects: label refinement by segments, instances
+
+<!-- begin objects: scripts/bench_report.sh rewrites this block -->
+<!-- end objects -->
+
+## Depth samples a labeled voxel needs
+
+<!-- begin voxel-samples: scripts/bench_report.sh rewrites this block -->
+<!-- end voxel-samples -->
 
 ## Mapping throughput and memory
 
