@@ -487,8 +487,10 @@ TEST(Posts, VoxelsOfTooFewDepthSamplesTakeNoLabel) {
   EXPECT_EQ(MinVoxelSamples(3.0, k), 3u);
   Intrinsics half = k;
   half.width = 320, half.height = 240;
-  EXPECT_EQ(MinVoxelSamples(3.0, half), 1u);  // 0.75, at least 1
-  EXPECT_EQ(MinVoxelSamples(8.0, half), 2u);
+  EXPECT_EQ(MinVoxelSamples(3.0, half), 2u);  // linear in the side: 1.5
+  EXPECT_EQ(MinVoxelSamples(8.0, half), 4u);
+  half.width = 64, half.height = 48;
+  EXPECT_EQ(MinVoxelSamples(3.0, half), 1u);  // 0.3, at least 1
   EXPECT_EQ(MinVoxelSamples(0.0, k), 0u);
   std::vector<Eigen::Vector3f> points;
   for (int x = -2; x <= 2; ++x) {

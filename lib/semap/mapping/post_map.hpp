@@ -34,9 +34,9 @@ struct PostsConfig {
   double min_depth_m = 0.1;      ///< depth readings used by fallback and decay [m]
   double max_depth_m = 8.0;      ///< [m]
   /// A map voxel takes a label only when at least this many depth samples
-  /// fell into it at 640 x 480 (scaled by the image's pixel count, at least
-  /// 1): far depth noise scatters single samples off the surfaces; 0 = every
-  /// voxel [samples]
+  /// fell into it at 640 x 480 (scaled linearly with the image's side, at
+  /// least 1): far depth noise scatters single samples off the surfaces;
+  /// 0 = every voxel [samples]
   double min_voxel_samples = 3.0;
   /// Labeling of map points (Sec. IV-C): D = 0.1 m, linear, eps = 200/m^2,
   /// no score weighting, min_influence 0.3, 2 threads.

@@ -20,8 +20,11 @@ void PostsMethod::AddFrame(const IntegratedFrame& frame, const FrameLabels& labe
 
 uint32_t MinVoxelSamples(double samples_at_vga, const Intrinsics& intrinsics) {
   if (!(samples_at_vga > 0)) return 0;
-  const double pixels = static_cast<double>(intrinsics.width) * intrinsics.height;
-  return static_cast<uint32_t>(std::max(1.0, std::round(std::min(samples_at_vga, 1000.0) * pixels / (640.0 * 480.0))));
+  // Linear in the image's side: a surface voxel's samples grow with the
+  // pixel count, a noise voxel keeps about one, so the threshold must stay
+  // above one at lower resolutions (measured: bench_voxel_samples.sh).
+  const double side = std::sqrt(static_cast<double>(intrinsics.width) * intrinsics.height / (640.0 * 480.0));
+  return static_cast<uint32_t>(std::max(1.0, std::round(std::min(samples_at_vga, 1000.0) * side)));
 }
 
 void PostsMethod::Finish(const VoxelMap& map) {

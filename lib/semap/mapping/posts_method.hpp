@@ -12,8 +12,9 @@
 namespace semap {
 
 /// The depth samples a voxel needs to take a label in images of
-/// `intrinsics`' size: `samples_at_vga` scaled by the pixel count relative to
-/// 640 x 480, rounded, at least 1; 0 when samples_at_vga <= 0.
+/// `intrinsics`' size: `samples_at_vga` scaled by the image's side relative
+/// to 640 x 480 (the square root of the pixel ratio), rounded, at least 1;
+/// 0 when samples_at_vga <= 0.
 uint32_t MinVoxelSamples(double samples_at_vga, const Intrinsics& intrinsics);
 
 class PostsMethod final : public LabelingMethod {
