@@ -108,6 +108,7 @@ int RunObjects(int argc, char** argv) {
   const SavedMap saved = ReadSavedMap(map_dir);
   const double read_ms = MsSince(start);
   OutputRules rules{"objects", "--out", {map_dir}, {}};
+  if (vm.count("config")) rules.read.push_back(vm["config"].as<std::string>());
   OutputDir out(out_dir, rules);
   if (!quiet && saved.labels_refined && config.refine.mode == RefineMode::kSegments) {
     PrintNote("the labels of " + map_dir + " were refined by its run already; they are refined again");
