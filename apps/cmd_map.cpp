@@ -191,26 +191,8 @@ ObjectsStepResult RunObjects(MapRun& run, const ObjectsStepConfig& config) {
 nlohmann::json ObjectsJson(const ObjectsStepResult& r, const std::vector<std::string>& names,
                            const SettingTable& settings) {
   if (!r.ran) return {{"ran", false}};
-  nlohmann::json per_label = nlohmann::json::object();
-  for (const std::string& name : names) per_label[name] = 0;
-  for (const MapObject& o : r.objects) per_label[names[o.label]] = per_label[names[o.label]].get<int>() + 1;
-  nlohmann::json j = {{"ran", true},
-                      {"objects", r.objects.size()},
-                      {"per_label", per_label},
-                      {"dominant_planes", r.planes},
-                      {"voxels_on_planes", r.voxels_on_planes},
-                      {"refined", r.refined},
-                      {"time_ms", {{"planes", r.planes_ms}, {"segments", r.segments_ms}, {"refine", r.refine_ms},
-                                   {"objects", r.objects_ms}}},
-                      {"settings", SettingsJson(settings)}};
-  if (r.refined) {
-    j["refinement"] = {{"segments", r.refine.segments},
-                       {"labeled_voxels_before", r.refine.voxels_before},
-                       {"labeled_voxels_after", r.refine.voxels_after},
-                       {"plane_voxels_kept", r.refine.plane_voxels_kept}};
-  } else {
-    j["refinement"] = {{"skipped", r.refine_note}};
-  }
+  nlohmann::json j = ObjectsSummary(r, names);
+  j["settings"] = SettingsJson(settings);
   return j;
 }
 

@@ -39,26 +39,9 @@ double MsSince(std::chrono::steady_clock::time_point start) {
 
 nlohmann::json SummaryOf(const SavedMap& saved, const ObjectsStepResult& r, const SettingTable& settings,
                          const nlohmann::json& labels, size_t merged_points) {
-  nlohmann::json per_label = nlohmann::json::object();
-  for (const std::string& name : saved.label_names) per_label[name] = 0;
-  for (const MapObject& o : r.objects) {
-    per_label[saved.label_names[o.label]] = per_label[saved.label_names[o.label]].get<int>() + 1;
-  }
-  nlohmann::json objects = {{"ran", true},
-                            {"objects", r.objects.size()},
-                            {"per_label", per_label},
-                            {"dominant_planes", r.planes},
-                            {"voxels_on_planes", r.voxels_on_planes},
-                            {"refined", r.refined || saved.labels_refined},
-                            {"input_labels_refined", saved.labels_refined}};
-  if (r.refined) {
-    objects["refinement"] = {{"segments", r.refine.segments},
-                             {"labeled_voxels_before", r.refine.voxels_before},
-                             {"labeled_voxels_after", r.refine.voxels_after},
-                             {"plane_voxels_kept", r.refine.plane_voxels_kept}};
-  } else {
-    objects["refinement"] = {{"skipped", r.refine_note}};
-  }
+  nlohmann::json objects = ObjectsSummary(r, saved.label_names);
+  objects["refined"] = r.refined || saved.labels_refined;
+  objects["input_labels_refined"] = saved.labels_refined;
   nlohmann::json summary;
   summary["semap_version"] = SEMAP_VERSION;
   summary["command"] = "objects";
@@ -69,13 +52,14 @@ nlohmann::json SummaryOf(const SavedMap& saved, const ObjectsStepResult& r, cons
   const Intrinsics& k = saved.intrinsics;
   summary["camera"] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width},
                        {"height", k.height}, {"depth_scale", k.depth_scale}, {"source", saved.dir + "/summary.json"}};
+  // The step's timings join the others in time_ms ("objects_planes", ...), as in semap map.
+  for (const auto& [stage, ms] : objects["time_ms"].items()) summary["time_ms"]["objects_" + stage] = ms;
+  objects.erase("time_ms");
   summary["objects"] = objects;
   summary["config"] = SettingsJson(settings);
   // Where the poses came from, as semap render's --up auto reads it.
   summary["config"]["poses"] = saved.poses_source;
   summary["config"]["initial-pose"] = saved.initial_pose;
-  summary["time_ms"] = {{"objects_planes", r.planes_ms}, {"objects_segments", r.segments_ms},
-                        {"objects_refine", r.refine_ms}, {"objects_objects", r.objects_ms}};
   return summary;
 }
 

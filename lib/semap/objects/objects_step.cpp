@@ -1,6 +1,7 @@
 #include "semap/objects/objects_step.hpp"
 
 #include <chrono>
+#include <nlohmann/json.hpp>
 
 #include "semap/base/error.hpp"
 #include "semap/objects/voxel_components.hpp"
@@ -81,6 +82,29 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
     r.refined_clouds.reset();
   }
   return r;
+}
+
+nlohmann::json ObjectsSummary(const ObjectsStepResult& r, const std::vector<std::string>& label_names) {
+  nlohmann::json per_label = nlohmann::json::object();
+  for (const std::string& name : label_names) per_label[name] = 0;
+  for (const MapObject& o : r.objects) per_label[label_names[o.label]] = per_label[label_names[o.label]].get<int>() + 1;
+  nlohmann::json j = {{"ran", r.ran},
+                      {"objects", r.objects.size()},
+                      {"per_label", per_label},
+                      {"dominant_planes", r.planes},
+                      {"voxels_on_planes", r.voxels_on_planes},
+                      {"refined", r.refined},
+                      {"time_ms", {{"planes", r.planes_ms}, {"segments", r.segments_ms}, {"refine", r.refine_ms},
+                                   {"objects", r.objects_ms}}}};
+  if (r.refined) {
+    j["refinement"] = {{"segments", r.refine.segments},
+                       {"labeled_voxels_before", r.refine.voxels_before},
+                       {"labeled_voxels_after", r.refine.voxels_after},
+                       {"plane_voxels_kept", r.refine.plane_voxels_kept}};
+  } else {
+    j["refinement"] = {{"skipped", r.refine_note}};
+  }
+  return j;
 }
 
 }  // namespace semap

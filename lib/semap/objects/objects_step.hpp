@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,5 +54,11 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
                                  const LabelClouds& labels, const std::vector<SupportPoint>& support,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
                                  const ObjectsStepConfig& config);
+
+/// summary.json's "objects" block of a step that ran: objects in all and per
+/// label, dominant planes, whether the labels were refined and the
+/// refinement's figures (or why not), and the stages' times under "time_ms"
+/// (planes, segments, refine, objects) [ms].
+nlohmann::json ObjectsSummary(const ObjectsStepResult& r, const std::vector<std::string>& label_names);
 
 }  // namespace semap
