@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "semap/base/error.hpp"
+#include "semap/objects/voxel_components.hpp"
 
 namespace semap {
 
@@ -55,44 +56,39 @@ class SupportGrid {
   std::unordered_map<uint64_t, std::vector<size_t>> cells_;
 };
 
-// Union-find over indices.
-int Root(std::vector<int>& parent, int i) {
-  while (parent[i] != i) i = parent[i] = parent[parent[i]];
-  return i;
-}
-
-// The support points of each label in clusters: cells of kClusterCellM
-// holding a point of the label are joined to their 26 neighbours, so points
-// about one cell apart are one cluster. Returns each point's cluster.
+// The support points of each label in clusters: the points on a grid of
+// kClusterCellM cells, the cells of a label joined to their 26 neighbours
+// (voxel_components.hpp), so points about one cell apart are one cluster.
+// Returns each point's cluster, unique over labels.
 std::vector<int> SupportClusters(const std::vector<SupportPoint>& support) {
-  std::unordered_map<uint64_t, int> cell_index;  // (label, cell) -> cell number
-  std::vector<int> cell_of(support.size());
-  std::vector<Eigen::Vector3i> cells;
-  std::vector<int> cell_label;
-  auto key = [](int label, const Eigen::Vector3i& c) {
-    return (static_cast<uint64_t>(label & 0xFFF) << 51) | (static_cast<uint64_t>(c.x() + (1 << 16)) << 34) |
-           (static_cast<uint64_t>(c.y() + (1 << 16)) << 17) | static_cast<uint64_t>(c.z() + (1 << 16));
-  };
+  VoxelMap cells(kClusterCellM);
+  ColorCloud points;
+  points.resize(support.size());
+  for (size_t i = 0; i < support.size(); ++i) points[i].getVector3fMap() = support[i].position_W;
+  cells.Insert(points);
+  int labels = 0;
+  for (const SupportPoint& p : support) labels = std::max(labels, p.label + 1);
+  std::vector<std::vector<uint32_t>> cells_of_label(labels);
+  std::vector<uint32_t> cell_of(support.size());
   for (size_t i = 0; i < support.size(); ++i) {
-    const Eigen::Vector3i c = (support[i].position_W.cast<double>() / kClusterCellM).array().floor().cast<int>();
-    const auto [it, added] = cell_index.emplace(key(support[i].label, c), static_cast<int>(cells.size()));
-    if (added) cells.push_back(c), cell_label.push_back(support[i].label);
-    cell_of[i] = it->second;
+    cell_of[i] = static_cast<uint32_t>(cells.Find(cells.KeyOf(support[i].position_W)));
+    if (support[i].label >= 0) cells_of_label[support[i].label].push_back(cell_of[i]);
   }
-  std::vector<int> parent(cells.size());
-  for (size_t c = 0; c < cells.size(); ++c) parent[c] = static_cast<int>(c);
-  for (size_t c = 0; c < cells.size(); ++c) {
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cell_index.find(key(cell_label[c], cells[c] + Eigen::Vector3i(dx, dy, dz)));
-          if (it != cell_index.end()) parent[Root(parent, static_cast<int>(c))] = Root(parent, it->second);
-        }
-      }
-    }
+  // Per label: its cells' components, numbered after the labels before it.
+  std::vector<std::unordered_map<uint32_t, int>> cluster_of_cell(labels);
+  int first = 0;
+  for (int l = 0; l < labels; ++l) {
+    std::vector<uint32_t>& list = cells_of_label[l];
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    const VoxelComponents components = ConnectedComponents(cells, list, 1);
+    for (size_t k = 0; k < list.size(); ++k) cluster_of_cell[l][list[k]] = first + components.component_of[k];
+    first += static_cast<int>(components.count());
   }
-  std::vector<int> cluster_of(support.size());
-  for (size_t i = 0; i < support.size(); ++i) cluster_of[i] = Root(parent, cell_of[i]);
+  std::vector<int> cluster_of(support.size(), -1);
+  for (size_t i = 0; i < support.size(); ++i) {
+    if (support[i].label >= 0) cluster_of[i] = cluster_of_cell[support[i].label][cell_of[i]];
+  }
   return cluster_of;
 }
 
