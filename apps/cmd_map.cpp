@@ -198,15 +198,7 @@ nlohmann::json ObjectsJson(const ObjectsStepResult& r, const std::vector<std::st
 
 void PrintObjects(const ObjectsStepResult& r, const std::vector<std::string>& names) {
   if (!r.ran) return;
-  std::vector<int> count(names.size(), 0);
-  for (const MapObject& o : r.objects) ++count[o.label];
-  std::string per_label;
-  for (size_t l = 0; l < names.size(); ++l) {
-    if (count[l]) per_label += (per_label.empty() ? "" : ", ") + std::to_string(count[l]) + " " + names[l];
-  }
-  std::printf("  objects: %zu (%s); %zu dominant planes; labels %s (%.0f ms); objects.json, objects.csv, objects/\n",
-              r.objects.size(), per_label.empty() ? "none" : per_label.c_str(), r.planes,
-              r.refined ? "refined by segments" : ("not refined: " + r.refine_note).c_str(),
+  std::printf("  objects: %s (%.0f ms); objects.json, objects.csv, objects/\n", DescribeObjects(r, names).c_str(),
               r.planes_ms + r.segments_ms + r.refine_ms + r.objects_ms);
 }
 

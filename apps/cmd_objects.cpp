@@ -49,9 +49,7 @@ nlohmann::json SummaryOf(const SavedMap& saved, const ObjectsStepResult& r, cons
   summary["method"] = saved.method;
   summary["labels"] = labels;
   summary["map"] = {{"voxels", saved.map.size()}, {"voxel_m", saved.map.voxel_m()}, {"merged_points", merged_points}};
-  const Intrinsics& k = saved.intrinsics;
-  summary["camera"] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width},
-                       {"height", k.height}, {"depth_scale", k.depth_scale}, {"source", saved.dir + "/summary.json"}};
+  summary["camera"] = CameraJson(saved.intrinsics, saved.dir + "/summary.json");
   // The step's timings join the others in time_ms ("objects_planes", ...), as in semap map.
   for (const auto& [stage, ms] : objects["time_ms"].items()) summary["time_ms"]["objects_" + stage] = ms;
   objects.erase("time_ms");
@@ -132,16 +130,8 @@ int RunObjects(int argc, char** argv) {
   out.Commit();
 
   if (!quiet) {
-    std::vector<int> count(saved.label_names.size(), 0);
-    for (const MapObject& o : r.objects) ++count[o.label];
-    std::string per_label;
-    for (size_t l = 0; l < count.size(); ++l) {
-      if (count[l]) per_label += (per_label.empty() ? "" : ", ") + std::to_string(count[l]) + " " + saved.label_names[l];
-    }
-    std::printf("%zu objects (%s) from %zu voxels of %s; %zu dominant planes; labels %s; %.0f ms\n",
-                r.objects.size(), per_label.empty() ? "none" : per_label.c_str(), saved.map.size(), map_dir.c_str(),
-                r.planes, r.refined ? "refined by segments" : ("not refined: " + r.refine_note).c_str(),
-                MsSince(start));
+    std::printf("objects: %s, from %zu voxels of %s; %.0f ms\n", DescribeObjects(r, saved.label_names).c_str(),
+                saved.map.size(), map_dir.c_str(), MsSince(start));
     std::printf("outputs in %s/ (objects.json, objects.csv, objects/, labels/, map.pcd, summary.json)\n",
                 out.final_dir().c_str());
   }

@@ -19,6 +19,12 @@ nlohmann::json Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
 
+nlohmann::json CameraJson(const Intrinsics& k, const std::string& source) {
+  return {{"fx", k.fx},       {"fy", k.fy},         {"cx", k.cx},
+          {"cy", k.cy},       {"width", k.width},   {"height", k.height},
+          {"depth_scale", k.depth_scale},           {"source", source}};
+}
+
 nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const std::vector<std::string>& names,
                                const LabelClouds& clouds, size_t* merged_points) {
   nlohmann::json labels_json = nlohmann::json::array();
@@ -93,9 +99,7 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
                        {"failed_registration", result.frames_failed_registration},
                        {"skipped_failed_registration", result.frames_skipped_failed},
                        {"color_without_depth", result.unmatched_color}};
-  const Intrinsics& k = result.intrinsics;
-  summary["camera"] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width},
-                       {"height", k.height}, {"depth_scale", k.depth_scale}, {"source", result.intrinsics_source}};
+  summary["camera"] = CameraJson(result.intrinsics, result.intrinsics_source);
   summary["poses"] = {{"source", poses.source}, {"init_poses", poses.init_poses},
                       {"on_icp_failure", poses.integrate_failed ? "integrate" : "skip"}};
   if (poses.source == "icp") {

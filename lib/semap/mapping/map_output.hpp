@@ -15,6 +15,10 @@
 
 namespace semap {
 
+/// summary.json's "camera" block: the intrinsics and where they came from
+/// (ReadSavedMap reads it back).
+nlohmann::json CameraJson(const Intrinsics& intrinsics, const std::string& source);
+
 /// The label files of `clouds` over `map`: labels/<file>.pcd and .ply,
 /// labels/index.csv, classes.txt and the merged map.pcd and map.ply (each
 /// point in its label's palette colour, one point per membership). Returns the

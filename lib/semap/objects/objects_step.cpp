@@ -84,10 +84,31 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
   return r;
 }
 
+namespace {
+
+std::vector<int> CountPerLabel(const std::vector<MapObject>& objects, size_t labels) {
+  std::vector<int> count(labels, 0);
+  for (const MapObject& o : objects) ++count[o.label];
+  return count;
+}
+
+}  // namespace
+
+std::string DescribeObjects(const ObjectsStepResult& r, const std::vector<std::string>& label_names) {
+  const std::vector<int> count = CountPerLabel(r.objects, label_names.size());
+  std::string per_label;
+  for (size_t l = 0; l < count.size(); ++l) {
+    if (count[l]) per_label += (per_label.empty() ? "" : ", ") + std::to_string(count[l]) + " " + label_names[l];
+  }
+  return std::to_string(r.objects.size()) + " (" + (per_label.empty() ? "none" : per_label) + "); " +
+         std::to_string(r.planes) + " dominant planes; labels " +
+         (r.refined ? "refined by segments" : "not refined: " + r.refine_note);
+}
+
 nlohmann::json ObjectsSummary(const ObjectsStepResult& r, const std::vector<std::string>& label_names) {
+  const std::vector<int> count = CountPerLabel(r.objects, label_names.size());
   nlohmann::json per_label = nlohmann::json::object();
-  for (const std::string& name : label_names) per_label[name] = 0;
-  for (const MapObject& o : r.objects) per_label[label_names[o.label]] = per_label[label_names[o.label]].get<int>() + 1;
+  for (size_t l = 0; l < label_names.size(); ++l) per_label[label_names[l]] = count[l];
   nlohmann::json j = {{"ran", r.ran},
                       {"objects", r.objects.size()},
                       {"per_label", per_label},

@@ -55,6 +55,10 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
                                  const ObjectsStepConfig& config);
 
+/// One line of the step's figures for the CLI to print: "5 (3 chair, 2 desk);
+/// 4 dominant planes; labels refined by segments" (or why not refined).
+std::string DescribeObjects(const ObjectsStepResult& r, const std::vector<std::string>& label_names);
+
 /// summary.json's "objects" block of a step that ran: objects in all and per
 /// label, dominant planes, whether the labels were refined and the
 /// refinement's figures (or why not), and the stages' times under "time_ms"
