@@ -17,11 +17,7 @@ work=${1:-/tmp/semap-objects}
 semap=${SEMAP_BUILD:-build}/apps/semap
 py=/usr/bin/python3
 mkdir -p "$work"
-synth() {  # NAME ARGS...: a synthetic sequence, generated once
-  local name=$1; shift
-  [ -f "$work/$name/rgb.txt" ] || $semap synth "$work/$name" -q "$@" > /dev/null
-  echo "$work/$name"
-}
+source scripts/bench_lib.sh
 seqs=(
   "$(synth office-walk --trajectory walk --frames 90 --rate 5)"
   "$(synth open-office-walk --scene open-office --trajectory walk --frames 90 --rate 5)"

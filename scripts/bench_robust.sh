@@ -29,11 +29,7 @@ semap=${SEMAP_BUILD:-build}/apps/semap
 py=/usr/bin/python3
 data=../shared/data
 mkdir -p "$work"
-synth() {  # NAME ARGS...: a synthetic sequence, generated once
-  local name=$1; shift
-  [ -f "$work/$name/rgb.txt" ] || $semap synth "$work/$name" -q "$@" > /dev/null
-  echo "$work/$name"
-}
+source scripts/bench_lib.sh
 seqs=(
   "$(synth spin-office-5hz --rate 5)"
   "$(synth walk-office-5hz --trajectory walk --frames 90 --rate 5)"

@@ -13,11 +13,7 @@ cd "$(dirname "$0")/.."
 work=${1:-/tmp/semap-voxel-samples}
 semap=${SEMAP_BUILD:-build}/apps/semap
 mkdir -p "$work"
-synth() {  # NAME ARGS...: a synthetic sequence, generated once
-  local name=$1; shift
-  [ -f "$work/$name/rgb.txt" ] || $semap synth "$work/$name" -q "$@" > /dev/null
-  echo "$work/$name"
-}
+source scripts/bench_lib.sh
 seqs=(
   "$(synth open-office-walk --scene open-office --trajectory walk --frames 90 --rate 5)"
   "$(synth classroom-walk --scene classroom --trajectory walk --frames 90 --rate 5)"
