@@ -161,27 +161,67 @@ TEST(Objects, KMeansWithAGivenCountSplitsTwoTouchingBoxes) {
   EXPECT_THROW(ExtractObjects(map, clouds, {"box"}, {}, unknown), UsageError);
 }
 
-/// Pieces of one object that the voxels leave apart (a chair's seat and back
-/// 5 cm apart) are one object when their posts lie within --object-merge.
+/// Pieces of one object that the voxels leave apart (a desk's top and its
+/// side panel 6 cm apart, side by side) are one object when their posts lie
+/// within --object-merge.
 TEST(Objects, PiecesJoinedByNearbyPostsAreOneObject) {
   ColorCloud cloud;
-  AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {0.305, 0.305, 0.105});
-  AddBoxSurface(cloud, {0.005, 0.005, 0.165}, {0.305, 0.055, 0.505});
+  AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {0.305, 0.305, 0.505});
+  AddBoxSurface(cloud, {0.365, 0.005, 0.005}, {0.405, 0.305, 0.505});
   VoxelMap map(kVoxelM);
   map.Insert(cloud);
   LabelClouds clouds(1);
   std::vector<uint32_t> all(map.size());
   for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
   clouds.Add(0, all, map);
-  EXPECT_EQ(ExtractObjects(map, clouds, {"chair"}, {}).size(), 2u);  // two pieces
-  const std::vector<SupportPoint> posts = {{Eigen::Vector3f(0.155f, 0.005f, 0.105f), 0, 0.9f, 0, 0},
-                                           {Eigen::Vector3f(0.155f, 0.005f, 0.245f), 0, 0.9f, 1, 0}};
-  const std::vector<MapObject> joined = ExtractObjects(map, clouds, {"chair"}, posts);
+  EXPECT_EQ(ExtractObjects(map, clouds, {"desk"}, {}).size(), 2u);  // two pieces
+  const std::vector<SupportPoint> posts = {{Eigen::Vector3f(0.305f, 0.155f, 0.305f), 0, 0.9f, 0, 0},
+                                           {Eigen::Vector3f(0.405f, 0.155f, 0.305f), 0, 0.9f, 1, 0}};
+  const std::vector<MapObject> joined = ExtractObjects(map, clouds, {"desk"}, posts);
   ASSERT_EQ(joined.size(), 1u);
   EXPECT_EQ(joined[0].voxels.size(), map.size());
   ObjectConfig near_only;
-  near_only.post_merge_m = 0.1;  // the posts are 14 cm apart
-  EXPECT_EQ(ExtractObjects(map, clouds, {"chair"}, posts, near_only).size(), 2u);
+  near_only.post_merge_m = 0.05;  // the posts are 10 cm apart
+  EXPECT_EQ(ExtractObjects(map, clouds, {"desk"}, posts, near_only).size(), 2u);
+}
+
+/// A chair's seat and back over its base, the column between them hidden
+/// by the seat: one object without any post, as the seat stands over the
+/// base. The same pieces side by side stay two, and so do pieces further
+/// apart in height than the stack gap.
+TEST(Objects, PiecesStackedOverOneAnotherAreOneObject) {
+  auto objects_of = [](const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& boxes,
+                       const ObjectConfig& config) {
+    ColorCloud cloud;
+    for (const auto& [lo, hi] : boxes) AddBoxSurface(cloud, lo, hi);
+    VoxelMap map(kVoxelM);
+    map.Insert(cloud);
+    LabelClouds clouds(1);
+    std::vector<uint32_t> all(map.size());
+    for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
+    clouds.Add(0, all, map);
+    return ExtractObjects(map, clouds, {"chair"}, {}, config);
+  };
+  const std::pair<Eigen::Vector3d, Eigen::Vector3d> base{{0.005, 0.005, 0.005}, {0.605, 0.605, 0.055}};
+  const std::pair<Eigen::Vector3d, Eigen::Vector3d> seat{{0.065, 0.065, 0.435}, {0.545, 0.545, 0.505}};
+  const std::vector<MapObject> chair = objects_of({base, seat}, {});
+  ASSERT_EQ(chair.size(), 1u);
+  EXPECT_NEAR(chair[0].aabb_max_W.z(), 0.505, 1e-4);
+  EXPECT_NEAR(chair[0].aabb_min_W.z(), 0.005, 1e-4);
+  // Beside the base (1 m along x) at the same height: two objects.
+  const std::pair<Eigen::Vector3d, Eigen::Vector3d> beside{{1.065, 0.065, 0.435}, {1.545, 0.545, 0.505}};
+  EXPECT_EQ(objects_of({base, beside}, {}).size(), 2u);
+  // The seat is 0.38 m over the base's top: two with a stack gap of 0.3 m,
+  // and two by default 0.85 m over it.
+  ObjectConfig tight;
+  tight.stack_gap_m = 0.3;
+  EXPECT_EQ(objects_of({base, seat}, tight).size(), 2u);
+  const std::pair<Eigen::Vector3d, Eigen::Vector3d> high{{0.065, 0.065, 0.905}, {0.545, 0.545, 0.975}};
+  EXPECT_EQ(objects_of({base, high}, {}).size(), 2u);
+  // A piece whose footprint shares less than stack_overlap with the base's
+  // (one 10 cm column of cells in seven) stays apart.
+  const std::pair<Eigen::Vector3d, Eigen::Vector3d> edge{{0.605, 0.005, 0.435}, {1.205, 0.605, 0.505}};
+  EXPECT_EQ(objects_of({base, edge}, {}).size(), 2u);
 }
 
 TEST(Objects, ExpectParsesLabelCountsAndNamesBadItems) {
@@ -200,7 +240,8 @@ TEST(Objects, ExpectParsesLabelCountsAndNamesBadItems) {
 /// labeled "door" 0.3 m beyond the door on the wall (the spill). A box in
 /// front of the wall, a third labeled "box" by its posts, the rest
 /// unlabeled; and posts of the box's label that its detection box put on the
-/// wall behind it (a minority of the box's posts).
+/// wall behind it (a minority of the box's posts), and a patch of floor
+/// with its own "box" posts, which the floor does not keep.
 TEST(Objects, SegmentVotingKeepsADoorInAWallAndLabelsAWholeBox) {
   ColorCloud cloud;
   AddFloor(cloud);
@@ -226,6 +267,12 @@ TEST(Objects, SegmentVotingKeepsADoorInAWallAndLabelsAWholeBox) {
     for (double z = 0.1; z < 0.5; z += 0.05) support.push_back({Eigen::Vector3f(1.005f, y, z), kBox, 0.8f, id++, 0});
   }
   for (double y = 0.35; y < 0.7; y += 0.1) support.push_back({Eigen::Vector3f(0.005f, y, 0.3f), kBox, 0.8f, id++, 0});
+  // A patch of floor labeled "box" with posts on it, apart from the box:
+  // what a box's beams put on the floor in front of it.
+  clouds.Add(kBox, VoxelsIn(map, {2.0f, 2.0f, 0}, {2.4f, 2.4f, 0.01f}), map);
+  for (double x = 2.05; x < 2.4; x += 0.1) {
+    for (double y = 2.05; y < 2.4; y += 0.1) support.push_back({Eigen::Vector3f(x, y, 0.005f), kBox, 0.8f, id++, 0});
+  }
   const DominantPlanes planes = FindDominantPlanes(map);
   ASSERT_EQ(planes.planes.size(), 2u);  // the floor and the wall
   std::vector<uint8_t> off(map.size());
@@ -245,6 +292,7 @@ TEST(Objects, SegmentVotingKeepsADoorInAWallAndLabelsAWholeBox) {
   EXPECT_FALSE(label_at(0.005f, 0.75f, 1.0f, kDoor));  // the spill onto the wall is gone
   EXPECT_FALSE(label_at(0.005f, 2.15f, 1.0f, kDoor));
   EXPECT_FALSE(label_at(0.005f, 0.5f, 0.3f, kBox));    // the box's posts on the wall keep nothing
+  EXPECT_FALSE(label_at(2.205f, 2.205f, 0.005f, kBox));  // nor those on the floor
   // The whole box, a third of it labeled before, is "box" now.
   size_t box_after = 0;
   for (uint32_t v : box_voxels) box_after += refined.Contains(v, kBox);
@@ -252,6 +300,12 @@ TEST(Objects, SegmentVotingKeepsADoorInAWallAndLabelsAWholeBox) {
   EXPECT_EQ(refined.PointCount(kBox), box_voxels.size());
   EXPECT_GT(report.plane_voxels_kept, 0u);
   EXPECT_EQ(report.voxels_before, clouds.PointCount(kDoor) + clouds.PointCount(kBox));
+  // Labels on the floor kept on request: the floor patch keeps "box" near its posts.
+  config.labels_on_floor = true;
+  const LabelClouds on_floor = RefineBySegments(map, clouds, planes, segments, support, config);
+  const int64_t floor_voxel = map.Find(map.KeyOf(Eigen::Vector3f(2.205f, 2.205f, 0.005f)));
+  ASSERT_GE(floor_voxel, 0);
+  EXPECT_TRUE(on_floor.Contains(static_cast<uint32_t>(floor_voxel), kBox));
 }
 
 TEST(Objects, TheStepsFilesHoldEveryObject) {

@@ -183,6 +183,10 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
     if (planar_of[i] >= 0) planar_support.push_back(support[i]), planar.push_back(planar_of[i]);
   }
   const SupportGrid planar_grid(planar_support, config.plane_support_m);
+  std::vector<uint8_t> horizontal(planes.planes.size());
+  for (size_t p = 0; p < planes.planes.size(); ++p) {
+    horizontal[p] = std::abs(planes.planes[p].coefficients.z()) > std::cos(30.0 * M_PI / 180.0);
+  }
   RefineReport r;
   r.segments = segments.count();
   for (uint32_t i = 0; i < map.size(); ++i) {
@@ -191,7 +195,7 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
     const int s = segments.component_of[i];
     if (s >= 0) {
       label = whole[s] >= 0 ? whole[s] : own[i];
-    } else if (own[i] >= 0 && planes.plane_of[i] >= 0) {
+    } else if (own[i] >= 0 && planes.plane_of[i] >= 0 && (config.labels_on_floor || !horizontal[planes.plane_of[i]])) {
       bool supported = false;
       if (!planar_support.empty()) {
         planar_grid.ForNear(map.Position(i), own[i], static_cast<float>(config.plane_support_m),

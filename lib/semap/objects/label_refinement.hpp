@@ -5,9 +5,10 @@
 // of its voxels: a segment whose best label holds min_share of it and all
 // but min_share of its labeled voxels takes that label whole (its unlabeled
 // parts and the spill of other labels onto it included); in the others (no
-// label, or several objects joined) each voxel keeps its own label. Voxels on dominant planes keep their label only near a
-// support point (a post) of that label on the same plane: a door is a plane
-// in a wall, and its posts lie on it.
+// label, or several objects joined) each voxel keeps its own label. Voxels
+// on dominant walls keep their label only near a support point (a post) of
+// that label on the same plane: a door is a plane in a wall, and its posts
+// lie on it; voxels on the floor and the ceiling keep none (RefineConfig).
 #pragma once
 
 #include <string>
@@ -34,6 +35,11 @@ struct RefineConfig {
   RefineMode mode = RefineMode::kSegments;
   double min_share = 0.2;         ///< see the top [-] (--segment-share)
   double plane_support_m = 0.1;   ///< a plane voxel keeps its label within this of a same-label post [m] (--plane-support)
+  /// Voxels on horizontal dominant planes (the floor, the ceiling: normal
+  /// within 30 deg of vertical) keep no label even near posts: a box around
+  /// a standing object always holds floor, and its posts there are spill;
+  /// true keeps them like a wall's (a rug, a mat).
+  bool labels_on_floor = false;
 };
 
 /// Throws UsageError naming the flag.

@@ -2,6 +2,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <numeric>
 #include <limits>
 #include <sstream>
@@ -151,6 +153,63 @@ std::vector<int> JoinByPosts(const VoxelMap& map, const std::vector<uint32_t>& v
   return object_of;
 }
 
+// Joins the groups stacked one over the other (ObjectConfig::stack_*): each
+// group's footprint is its sorted cells on the ground plane, and a pair is
+// tested only when their boxes overlap from above (a sweep along x).
+void JoinStacked(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const ObjectConfig& config) {
+  struct Footprint {
+    std::vector<uint64_t> cells;
+    Eigen::Vector3f lo, hi;
+  };
+  std::vector<Footprint> f(groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (groups[g].empty()) continue;
+    f[g].lo = f[g].hi = map.Position(groups[g].front());
+    for (uint32_t v : groups[g]) {
+      const Eigen::Vector3f p = map.Position(v);
+      f[g].lo = f[g].lo.cwiseMin(p), f[g].hi = f[g].hi.cwiseMax(p);
+      const auto cx = static_cast<int64_t>(std::floor(p.x() / config.stack_cell_m));
+      const auto cy = static_cast<int64_t>(std::floor(p.y() / config.stack_cell_m));
+      f[g].cells.push_back((static_cast<uint64_t>(cx + (1 << 30)) << 32) | static_cast<uint32_t>(cy + (1 << 30)));
+    }
+    std::sort(f[g].cells.begin(), f[g].cells.end());
+    f[g].cells.erase(std::unique(f[g].cells.begin(), f[g].cells.end()), f[g].cells.end());
+  }
+  std::vector<size_t> parent(groups.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  // Sweep along x: the pairs whose x ranges overlap.
+  std::vector<size_t> order;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (!groups[g].empty()) order.push_back(g);
+  }
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return f[a].lo.x() < f[b].lo.x(); });
+  for (size_t i = 0; i < order.size(); ++i) {
+    const size_t a = order[i];
+    for (size_t j = i + 1; j < order.size() && f[order[j]].lo.x() <= f[a].hi.x(); ++j) {
+      const size_t b = order[j];
+      if (f[a].lo.y() > f[b].hi.y() || f[b].lo.y() > f[a].hi.y()) continue;
+      const float gap = std::max(f[a].lo.z() - f[b].hi.z(), f[b].lo.z() - f[a].hi.z());
+      if (gap > config.stack_gap_m) continue;
+      std::vector<uint64_t> shared;
+      std::set_intersection(f[a].cells.begin(), f[a].cells.end(), f[b].cells.begin(), f[b].cells.end(),
+                            std::back_inserter(shared));
+      if (shared.size() >= config.stack_overlap * std::min(f[a].cells.size(), f[b].cells.size())) {
+        parent[std::max(root(a), root(b))] = std::min(root(a), root(b));
+      }
+    }
+  }
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const size_t r = root(g);
+    if (r == g) continue;
+    groups[r].insert(groups[r].end(), groups[g].begin(), groups[g].end());
+    groups[g].clear();
+  }
+}
+
 }  // namespace
 
 void Validate(const ObjectConfig& c) {
@@ -161,6 +220,9 @@ void Validate(const ObjectConfig& c) {
   }
   if (!(c.max_view_depth_m > 0)) throw UsageError("object view depth", "must be > 0 m");
   if (!(c.post_merge_m > 0 && c.post_merge_m < 100)) throw UsageError("--object-merge", "must be in (0, 100) m");
+  if (!(c.stack_gap_m >= 0 && c.stack_gap_m < 10)) throw UsageError("object stack gap", "must be in [0, 10) m");
+  if (!(c.stack_overlap > 0 && c.stack_overlap <= 1)) throw UsageError("object stack overlap", "must be in (0, 1]");
+  if (!(c.stack_cell_m > 0.001 && c.stack_cell_m < 10)) throw UsageError("object stack cell", "must be in (0.001, 10) m");
 }
 
 std::map<std::string, int> ParseExpect(const std::string& text) {
@@ -225,6 +287,7 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
         const int g = by_label_support[l].empty() ? c : group_of[c];
         if (g >= 0) groups[g].push_back(voxels[k]);
       }
+      JoinStacked(map, groups, config);
     }
     for (auto& g : groups) {
       if (static_cast<int>(g.size()) < config.min_points) continue;

@@ -1,7 +1,8 @@
 // Object instances of a labeled map: each label's voxels split into
 // connected components (voxel_components.hpp: parts more than two cells
 // apart are separate), joined where their support points (posts) lie within
-// post_merge_m of each other (the distance rule of the posts paper), or into
+// post_merge_m of each other (the distance rule of the posts paper) and
+// where one stands on another (stacked pieces, see ObjectConfig), or into
 // the expected number of instances by k-means (OpenCV) when the user gives
 // it; instances under min_points are dropped. Each object gets its boxes,
 // the support points (posts) inside it and the frames that saw it. Frames:
@@ -29,6 +30,13 @@ struct ObjectConfig {
   /// object, and so are the voxel components that hold them; components
   /// without a post are no object [m] (--object-merge)
   double post_merge_m = 0.2;
+  /// Pieces of a label stacked one over the other are one object: their
+  /// footprints (cells of stack_cell_m seen from above) share stack_overlap
+  /// of the smaller one and their heights are at most stack_gap_m apart (a
+  /// chair's seat 0.4 m over its base, whose column the seat hides) [m], [-]
+  double stack_gap_m = 0.5;
+  double stack_overlap = 0.3;
+  double stack_cell_m = 0.1;
 };
 
 /// Throws UsageError naming the flag.

@@ -11,6 +11,8 @@ SettingTable Settings(ObjectsStepConfig& c) {
            "(0, 1]"),
       Real("plane-support", &c.refine.plane_support_m, "m",
            "a voxel on a floor or wall keeps its label within this of a same-label post", "> 0"),
+      Switch("labels-on-floor", &c.refine.labels_on_floor,
+             "floor and ceiling voxels keep labels near same-label posts, like a wall's (a rug); default: none"),
       Real("plane-distance", &c.planes.distance_m, "m", "a voxel this close to a dominant plane lies on it", "> 0"),
       Real("plane-extent", &c.planes.min_extent_m, "m",
            "a dominant plane (floor, wall, ceiling) spans this along both axes", "> 0"),
@@ -18,6 +20,9 @@ SettingTable Settings(ObjectsStepConfig& c) {
       Integer("min-object-points", &c.objects.min_points, "", "smaller instances are dropped [voxels]", ">= 1"),
       Real("object-merge", &c.objects.post_merge_m, "m",
            "posts closer than this are one object (and so are the pieces that hold them)", "> 0"),
+      Real("stack-gap", &c.objects.stack_gap_m, "m",
+           "same-label pieces over one another (footprints shared) at most this far apart in height are one object",
+           ">= 0"),
       Text("expect", &c.expect, "LABEL=N,...", "expected instances per label: split by k-means (chair=4,desk=3)"),
   };
 }
