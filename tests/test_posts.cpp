@@ -190,6 +190,37 @@ TEST(Posts, AddFramePlacesPostsByHitFallbackAndCountsMisses) {
   EXPECT_EQ(static_cast<int64_t>(grid.size()), r.posts_placed);
 }
 
+/// A box whose right third looks past the object (at 1 m) onto a wall 2 m
+/// behind it: those beams place no post under the box depth gate, and do
+/// with the gate off (the paper's rule).
+TEST(Posts, BeamsEndingFarBehindTheirBoxsObjectPlaceNoPost) {
+  const Intrinsics k = SmallCamera();
+  RgbdImage frame = Frame(1.0, 1000);
+  frame.depth.colRange(45, 64).setTo(cv::Scalar(3000));  // beam columns at u = 14.9, 32.0, 49.1
+  const BoxDetection box = Box("chair", 0.8f, 0, 0, 64, 48);
+  PostsConfig config = OneBeam();
+  config.beams = 3;
+  const VoxelMap empty(0.1);
+  PostMap gated(config, 0.1);
+  PostsReport r = gated.AddFrame(empty, frame, CameraPose(), k, {box});
+  EXPECT_EQ(r.beams_cast, 9);
+  EXPECT_EQ(r.behind_object, 3);
+  EXPECT_EQ(r.posts_placed + r.merged, 6);
+  for (size_t i = 0; i < gated.size(); ++i) EXPECT_NEAR(gated.post(i).position_W().z(), 1.0, 1e-3);
+  config.box_depth_gate_m = 0.0;
+  PostMap all(config, 0.1);
+  r = all.AddFrame(empty, frame, CameraPose(), k, {box});
+  EXPECT_EQ(r.behind_object, 0);
+  EXPECT_EQ(r.posts_placed + r.merged, 9);
+  size_t far = 0;
+  for (size_t i = 0; i < all.size(); ++i) far += all.post(i).position_W().z() > 2.9f;
+  EXPECT_GT(far, 0u);
+  // A gate wider than the wall's distance keeps them too.
+  config.box_depth_gate_m = 2.5;
+  PostMap wide(config, 0.1);
+  EXPECT_EQ(wide.AddFrame(empty, frame, CameraPose(), k, {box}).behind_object, 0);
+}
+
 TEST(Posts, MergesSameLabelPostsCloserThanMergeDistance) {
   PostsConfig config = OneBeam();
   config.post_merge_m = 0.05;

@@ -120,6 +120,7 @@ std::map<std::string, std::string> NonDefaultMapValues(const std::string& seq) {
           {"crop-when", "always"},
           {"beams", "3"},
           {"box-shrink", "0.2"},
+          {"box-depth-gate", "0.4"},
           {"max-range", "6"},
           {"post-merge", "0.05"},
           {"post-decay", "0.5"},

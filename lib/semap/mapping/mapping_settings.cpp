@@ -35,6 +35,8 @@ SettingTable Settings(PostsConfig& c) {
   SettingTable table = {
       Integer("beams", &c.beams, "", "K: a K x K grid of beams per box (1 = the box centre)", "[1, 64]"),
       Real("box-shrink", &c.box_shrink, "", "share of the box trimmed on each side for K > 1", "[0, 0.5)"),
+      Real("box-depth-gate", &c.box_depth_gate_m, "m",
+           "a beam ending this far behind its box's median beam hit the background: no post; 0 = off", ">= 0"),
       Real("max-range", &c.max_range_m, "m", "beam length before falling back to the frame's depth", "> 0"),
       Real("post-merge", &c.post_merge_m, "m", "same-label posts closer than this merge; 0 = one voxel", ">= 0"),
       Real("post-decay", &c.decay, "", "strength lost per unsupported view (0 = keep all posts)", "[0, 1]"),

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "semap/base/error.hpp"
@@ -47,6 +48,7 @@ PostsReport& PostsReport::operator+=(const PostsReport& o) {
   map_hits += o.map_hits;
   depth_fallbacks += o.depth_fallbacks;
   no_post += o.no_post;
+  behind_object += o.behind_object;
   posts_placed += o.posts_placed;
   merged += o.merged;
   weakened += o.weakened;
@@ -354,11 +356,15 @@ PostsReport PostMap::AddFrame(const VoxelMap& map_W, const RgbdImage& frame, con
   // 2. Beam casting (Sec. IV-B): each beam's first occupied voxel, else the
   //    frame's depth at the pixel, becomes a post; 3. merge (Sec. IV-E).
   const Eigen::Vector3d origin_W = T_W_C.translation();
+  const Eigen::Isometry3d T_C_W = T_W_C.inverse();
   for (const BoxDetection& d : detections) {
     ++report.boxes;
     const uint16_t label = LabelIndex(d.label);
     std::vector<std::pair<uint16_t, float>> alternatives;
     for (const ScoredLabel& alt : d.alternatives) alternatives.emplace_back(LabelIndex(alt.label), alt.score);
+    // The box's beam ends (first hit, else the frame's depth) and their depth in the camera [m].
+    std::vector<std::pair<Eigen::Vector3f, double>> ends;
+    ends.reserve(static_cast<size_t>(config_.beams) * config_.beams);
     for (const Eigen::Vector2d& uv : BeamPixels(d, config_.beams, config_.box_shrink)) {
       ++report.beams_cast;
       const Eigen::Vector3d ray_C((uv.x() - k.cx) / k.fx, (uv.y() - k.cy) / k.fy, 1.0);
@@ -376,6 +382,24 @@ PostsReport PostMap::AddFrame(const VoxelMap& map_W, const RgbdImage& frame, con
         ++report.depth_fallbacks;
         const double u = std::lround(uv.x()), v = std::lround(uv.y());
         p_W = (T_W_C * Eigen::Vector3d((u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z)).cast<float>();
+      }
+      ends.emplace_back(p_W, (T_C_W * p_W.cast<double>()).z());
+    }
+    // Ends far behind the box's median end are background seen past the
+    // object (between a chair's legs, beside a trash can): no post.
+    double max_depth = std::numeric_limits<double>::infinity();
+    if (config_.box_depth_gate_m > 0 && !ends.empty()) {
+      std::vector<double> depths;
+      depths.reserve(ends.size());
+      for (const auto& e : ends) depths.push_back(e.second);
+      const auto median = depths.begin() + depths.size() / 2;
+      std::nth_element(depths.begin(), median, depths.end());
+      max_depth = *median + config_.box_depth_gate_m;
+    }
+    for (const auto& [p_W, depth] : ends) {
+      if (depth > max_depth) {
+        ++report.behind_object;
+        continue;
       }
       if (AddPost(p_W, label, d.score, frame_index, alternatives)) {
         ++report.merged;

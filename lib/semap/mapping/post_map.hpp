@@ -2,7 +2,8 @@
 // Probability-Based Method of Fusing Mapping Data with Neural Network Object
 // Detection Labels"): every detector box casts beams (beam.hpp) from the
 // camera centre into the voxel map of the world frame W; the first occupied
-// voxel becomes a post (position, label, score). Same-label posts closer than
+// voxel becomes a post (position, label, score), unless it lies far behind
+// the box's other beams (the background). Same-label posts closer than
 // post_merge_m are merged; posts that later frames see without a supporting
 // detection are weakened and removed. Distances in metres, poses T_W_C
 // camera-to-world, pixels as in camera.hpp.
@@ -31,6 +32,11 @@ struct PostsConfig {
   double decay = 0.8;            ///< strength lost per unsupported observation (0 = keep all) [0, 1]
   double remove_below = 0.25;    ///< a post whose strength falls below this is removed [0, 1]
   double depth_tolerance_m = 0.05;  ///< |depth - post depth| for "the surface is there" [m]
+  /// A beam whose end lies more than this behind the median end of its
+  /// box's beams (depth along the camera axis) hit the background past the
+  /// object and places no post; 0 = every beam. Chosen on the office and
+  /// open-office walks (scripts/bench_objects.sh) [m]
+  double box_depth_gate_m = 0.6;
   double min_depth_m = 0.1;      ///< depth readings used by fallback and decay [m]
   double max_depth_m = 8.0;      ///< [m]
   /// A map voxel takes a label only when at least this many depth samples
@@ -85,6 +91,7 @@ struct PostsReport {
   int64_t map_hits = 0;       ///< beams that hit an occupied voxel within max_range_m
   int64_t depth_fallbacks = 0;///< beams placed by the frame's own depth
   int64_t no_post = 0;        ///< beams with neither a hit nor valid depth
+  int64_t behind_object = 0;  ///< beams ending behind their box's object (box_depth_gate_m)
   int64_t posts_placed = 0;   ///< new posts
   int64_t merged = 0;         ///< beams merged into an existing post
   int64_t weakened = 0;       ///< unsupported observations of a post

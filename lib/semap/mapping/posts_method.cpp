@@ -106,6 +106,7 @@ void PostsMethod::Summarize(nlohmann::json& summary, nlohmann::json&) const {
                       {"map_hits", r.map_hits},
                       {"depth_fallbacks", r.depth_fallbacks},
                       {"no_post", r.no_post},
+                      {"behind_object", r.behind_object},
                       {"posts_placed", r.posts_placed},
                       {"merged", r.merged},
                       {"weakened", r.weakened},
