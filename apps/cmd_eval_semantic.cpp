@@ -47,7 +47,9 @@ int RunEvalSemantic(int argc, char** argv) {
   const AlignMode align_mode = ParseAlignMode(align);
 
   namespace fs = std::filesystem;
-  const std::string pred_cloud_path = (fs::path(pred_dir) / "map.pcd").string();
+  // The merged map: map.pcd, or map.ply for a result written with --formats ply.
+  const bool ply_only = !fs::exists(fs::path(pred_dir) / "map.pcd") && fs::exists(fs::path(pred_dir) / "map.ply");
+  const std::string pred_cloud_path = (fs::path(pred_dir) / (ply_only ? "map.ply" : "map.pcd")).string();
   const std::string pred_classes_path = (fs::path(pred_dir) / "classes.txt").string();
   const std::string gt_cloud_path = (fs::path(gt_dir) / "gt_labels.pcd").string();
   const std::string gt_classes_path = (fs::path(gt_dir) / "gt_classes.txt").string();

@@ -106,6 +106,7 @@ std::map<std::string, std::string> NonDefaultMapValues(const std::string& seq) {
           {"max-dt", "0.025"},
           {"threads", "1"},
           {"no-plots", "true"},
+          {"formats", "ply"},
           {"stride", "2"},
           {"min-depth", "0.2"},
           {"max-depth", "7.5"},

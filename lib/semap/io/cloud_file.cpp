@@ -37,6 +37,24 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 
 }  // namespace
 
+CloudFormats ParseCloudFormats(const std::string& text) {
+  CloudFormats f{false, false};
+  std::stringstream items(text);
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    const std::string name = Trim(item);
+    bool& on = name == "pcd" ? f.pcd : f.ply;
+    if ((name != "pcd" && name != "ply") || on) {
+      throw UsageError("--formats", "must be pcd, ply or pcd,ply, not '" + text + "'");
+    }
+    on = true;
+  }
+  if (!f.pcd && !f.ply) throw UsageError("--formats", "must be pcd, ply or pcd,ply, not '" + text + "'");
+  return f;
+}
+
+std::string ToString(const CloudFormats& f) { return f.pcd && f.ply ? "pcd,ply" : f.pcd ? "pcd" : "ply"; }
+
 template <typename PointT>
 void SavePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
   std::string fields = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";

@@ -9,6 +9,19 @@
 
 namespace semap {
 
+/// The formats in which semap writes its label clouds and merged map
+/// (--formats): PCD, PLY or both.
+struct CloudFormats {
+  bool pcd = true;
+  bool ply = true;
+};
+
+/// "pcd", "ply" or both comma-separated, in any order; throws
+/// UsageError("--formats") otherwise.
+CloudFormats ParseCloudFormats(const std::string& text);
+/// "pcd,ply", "pcd" or "ply".
+std::string ToString(const CloudFormats& formats);
+
 /// Writes binary PCD. Instantiated for PointXYZ, PointXYZRGB, PointXYZL,
 /// PointXYZRGBL. Throws Error with the path on failure.
 template <typename PointT>

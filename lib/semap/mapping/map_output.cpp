@@ -26,7 +26,7 @@ nlohmann::json CameraJson(const Intrinsics& k, const std::string& source) {
 }
 
 nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const std::vector<std::string>& names,
-                               const LabelClouds& clouds, size_t* merged_points) {
+                               const LabelClouds& clouds, size_t* merged_points, const CloudFormats& formats) {
   nlohmann::json labels_json = nlohmann::json::array();
   pcl::PointCloud<pcl::PointXYZRGBL> merged;
   std::string classes;
@@ -34,10 +34,10 @@ nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const 
   std::string index = "index,label,file,points\n";
   for (int l = 0; l < static_cast<int>(names.size()); ++l) {
     const std::string& name = names[l];
-    const std::string file = "labels/" + files[l] + ".pcd";
+    const std::string file = "labels/" + files[l] + (formats.pcd ? ".pcd" : ".ply");
     const ColorCloud cloud = clouds.Extract(l, map);
-    SavePcd(out.Path(file), cloud);
-    SavePly(out.Path("labels/" + files[l] + ".ply"), cloud);
+    if (formats.pcd) SavePcd(out.Path("labels/" + files[l] + ".pcd"), cloud);
+    if (formats.ply) SavePly(out.Path("labels/" + files[l] + ".ply"), cloud);
     classes += name + "\n";
     index += std::to_string(l) + "," + CsvField(name) + "," + CsvField(file) + "," + std::to_string(cloud.size()) + "\n";
 
@@ -58,8 +58,8 @@ nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const 
     entry["bbox_max_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(hi);
     labels_json.push_back(entry);
   }
-  SavePcd(out.Path("map.pcd"), merged);
-  SavePly(out.Path("map.ply"), merged);
+  if (formats.pcd) SavePcd(out.Path("map.pcd"), merged);
+  if (formats.ply) SavePly(out.Path("map.ply"), merged);
   WriteTextAtomic(out.Path("classes.txt"), classes);
   WriteTextAtomic(out.Path("labels/index.csv"), index);
   if (merged_points) *merged_points = merged.size();
@@ -74,7 +74,8 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
   const VoxelMap& map = run.mapper.map();
   const LabelingMethod& method = run.mapper.method();
   size_t merged_points = 0;
-  nlohmann::json labels_json = WriteLabelFiles(out, map, method.label_names(), method.label_clouds(), &merged_points);
+  nlohmann::json labels_json =
+      WriteLabelFiles(out, map, method.label_names(), method.label_clouds(), &merged_points, config.formats);
   // The whole registered map (every voxel, its mean color), labeled or not.
   SavePcd(out.Path("cloud.pcd"), map.ToCloud());
   WriteTumTrajectory(out.Path("poses.txt"), result.poses);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "semap/io/atomic_file.hpp"
+#include "semap/io/cloud_file.hpp"
 #include "semap/mapping/pipeline.hpp"
 #include "semap/plots/topdown_plot.hpp"
 
@@ -21,10 +22,13 @@ nlohmann::json CameraJson(const Intrinsics& intrinsics, const std::string& sourc
 
 /// The label files of `clouds` over `map`: labels/<file>.pcd and .ply,
 /// labels/index.csv, classes.txt and the merged map.pcd and map.ply (each
-/// point in its label's palette colour, one point per membership). Returns the
-/// entries of summary.json's "labels" array; `merged_points` gets map.pcd's size.
+/// point in its label's palette colour, one point per membership), in the
+/// `formats` asked for (index.csv names the PCD file when there is one).
+/// Returns the entries of summary.json's "labels" array; `merged_points`
+/// gets the merged map's size.
 nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const std::vector<std::string>& names,
-                               const LabelClouds& clouds, size_t* merged_points = nullptr);
+                               const LabelClouds& clouds, size_t* merged_points = nullptr,
+                               const CloudFormats& formats = {});
 
 /// Writes everything but the configuration file. `config_text` is the
 /// configuration as written to config.ini, embedded in summary.json;

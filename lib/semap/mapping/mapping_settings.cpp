@@ -64,6 +64,10 @@ SettingTable Settings(MapConfig& c) {
               "results do not depend on it",
               "[1, 256]"),
       Switch("no-plots", &c.no_plots, "do not draw profile.png and topdown.png"),
+      Choice("formats",
+             ChoiceField{[&c] { return ToString(c.formats); },
+                         [&c](const std::string& text) { c.formats = ParseCloudFormats(text); }},
+             "pcd,ply (default), pcd or ply: the formats of labels/<label> and map (cloud.pcd is always PCD)"),
   };
   Append(table, Settings(c.cloud));
   Append(table, Settings(c.preselect));

@@ -17,6 +17,7 @@
 #include "semap/io/trajectory.hpp"
 #include "semap/mapping/frame_labels.hpp"
 #include "semap/mapping/hysteresis.hpp"
+#include "semap/io/cloud_file.hpp"
 #include "semap/mapping/labeling_method.hpp"
 #include "semap/mapping/post_map.hpp"
 #include "semap/mapping/voxel_map.hpp"
@@ -34,6 +35,7 @@ struct MapConfig {
   HysteresisConfig hysteresis;    ///< hysteresis: Th1/Th2 and cropping (Algorithm 1)
   PostsConfig posts;              ///< posts: beams, merging, decay, influence
   bool no_plots = false;          ///< skip profile.png and topdown.png
+  CloudFormats formats;           ///< labels/<label> and map: .pcd, .ply or both (--formats)
 };
 
 /// Throws UsageError naming the flag.
