@@ -4,5 +4,5 @@ file(GLOB SEMAP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benc
 foreach(src ${SEMAP_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE semap::all opencv_imgcodecs opencv_imgproc pcl_kdtree pcl_search pcl_octree pcl_registration nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE semap::all opencv_imgcodecs opencv_imgproc pcl_kdtree pcl_search pcl_octree pcl_registration pcl_io nlohmann_json::nlohmann_json)
 endforeach()

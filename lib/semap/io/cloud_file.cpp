@@ -1,10 +1,12 @@
 #include "semap/io/cloud_file.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <ostream>
 #include <sstream>
 #include <type_traits>
+#include <vector>
 
 #include "semap/io/atomic_file.hpp"
 #include "semap/base/error.hpp"
@@ -23,13 +25,6 @@ constexpr bool kHasRgb = std::is_same_v<PointT, pcl::PointXYZRGB> ||
 template <typename PointT>
 constexpr bool kHasLabel = std::is_same_v<PointT, pcl::PointXYZL> ||
                            std::is_same_v<PointT, pcl::PointXYZRGBL>;
-
-template <typename T>
-void Put(std::string& buf, T value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  buf.append(bytes, sizeof(T));
-}
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -55,6 +50,25 @@ CloudFormats ParseCloudFormats(const std::string& text) {
 
 std::string ToString(const CloudFormats& f) { return f.pcd && f.ply ? "pcd,ply" : f.pcd ? "pcd" : "ply"; }
 
+namespace {
+
+// Encodes the points' records block by block into a buffer that stays in
+// the cache and writes each block: no copy of the whole file in memory.
+// `encode(point, dst)` writes one record of `record` bytes.
+template <typename PointT, typename Encode>
+void WriteRecords(std::ostream& out, const pcl::PointCloud<PointT>& cloud, size_t record, Encode encode) {
+  constexpr size_t kBlockPoints = size_t{1} << 15;
+  std::vector<char> block(std::min(kBlockPoints, cloud.size()) * record);
+  for (size_t first = 0; first < cloud.size(); first += kBlockPoints) {
+    const size_t count = std::min(kBlockPoints, cloud.size() - first);
+    char* dst = block.data();
+    for (size_t i = first; i < first + count; ++i, dst += record) encode(cloud.points[i], dst);
+    out.write(block.data(), static_cast<std::streamsize>(count * record));
+  }
+}
+
+}  // namespace
+
 template <typename PointT>
 void SavePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
   std::string fields = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
@@ -65,16 +79,14 @@ void SavePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
   header << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " << fields
          << "\nSIZE " << sizes << "\nTYPE " << types << "\nCOUNT " << counts << "\nWIDTH " << n
          << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA binary\n";
-  std::string body;
-  body.reserve(n * 20);
-  for (const auto& p : cloud.points) {
-    Put(body, p.x), Put(body, p.y), Put(body, p.z);
-    if constexpr (kHasRgb<PointT>) Put(body, p.rgba);
-    if constexpr (kHasLabel<PointT>) Put(body, p.label);
-  }
+  constexpr size_t kRecord = 12 + (kHasRgb<PointT> ? 4 : 0) + (kHasLabel<PointT> ? 4 : 0);
   WriteFileAtomic(path, [&](std::ostream& out) {
     out << header.str();
-    out.write(body.data(), static_cast<std::streamsize>(body.size()));
+    WriteRecords(out, cloud, kRecord, [](const PointT& p, char* dst) {
+      std::memcpy(dst, &p.x, 4), std::memcpy(dst + 4, &p.y, 4), std::memcpy(dst + 8, &p.z, 4);
+      if constexpr (kHasRgb<PointT>) std::memcpy(dst + 12, &p.rgba, 4);
+      if constexpr (kHasLabel<PointT>) std::memcpy(dst + (kHasRgb<PointT> ? 16 : 12), &p.label, 4);
+    });
   });
 }
 
@@ -89,16 +101,18 @@ void SavePly(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
   }
   if constexpr (kHasLabel<PointT>) header << "property uint label\n";
   header << "end_header\n";
-  std::string body;
-  body.reserve(n * 19);
-  for (const auto& p : cloud.points) {
-    Put(body, p.x), Put(body, p.y), Put(body, p.z);
-    if constexpr (kHasRgb<PointT>) Put(body, p.r), Put(body, p.g), Put(body, p.b);
-    if constexpr (kHasLabel<PointT>) Put(body, static_cast<uint32_t>(p.label));
-  }
+  constexpr size_t kRecord = 12 + (kHasRgb<PointT> ? 3 : 0) + (kHasLabel<PointT> ? 4 : 0);
   WriteFileAtomic(path, [&](std::ostream& out) {
     out << header.str();
-    out.write(body.data(), static_cast<std::streamsize>(body.size()));
+    WriteRecords(out, cloud, kRecord, [](const PointT& p, char* dst) {
+      std::memcpy(dst, &p.x, 4), std::memcpy(dst + 4, &p.y, 4), std::memcpy(dst + 8, &p.z, 4);
+      if constexpr (kHasRgb<PointT>) dst[12] = static_cast<char>(p.r), dst[13] = static_cast<char>(p.g),
+                                     dst[14] = static_cast<char>(p.b);
+      if constexpr (kHasLabel<PointT>) {
+        const auto label = static_cast<uint32_t>(p.label);
+        std::memcpy(dst + (kHasRgb<PointT> ? 15 : 12), &label, 4);
+      }
+    });
   });
 }
 
