@@ -76,6 +76,44 @@ TEST(Export, PcdAndPlyRoundTrip) {
   EXPECT_EQ(xyzl[4].label, 12u);
 }
 
+/// A cloud of more than two write blocks: written from the cloud and from a
+/// block fill, the files are the same bytes, the fill sees consecutive
+/// ranges of at most 32768 points, and PCL reads every point back.
+TEST(Export, BlockFilledFilesEqualCloudFilesAcrossBlocks) {
+  test::TempDir dir("export_blocks");
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  for (int i = 0; i < 70001; ++i) {
+    pcl::PointXYZRGBL p;
+    p.x = 0.001f * i, p.y = -0.5f * (i % 7), p.z = 1.0f + 1e-4f * i;
+    p.r = static_cast<uint8_t>(i), p.g = static_cast<uint8_t>(i >> 8), p.b = 7;
+    p.a = 255;
+    p.label = static_cast<uint32_t>(i % 13);
+    cloud.push_back(p);
+  }
+  SavePcd(dir / "cloud.pcd", cloud);
+  SavePly(dir / "cloud.ply", cloud);
+  std::vector<std::pair<size_t, size_t>> ranges;
+  const PointBlockFill<pcl::PointXYZRGBL> fill = [&](size_t first, size_t count, pcl::PointXYZRGBL* points) {
+    ranges.emplace_back(first, count);
+    for (size_t i = 0; i < count; ++i) points[i] = cloud[first + i];
+  };
+  SavePcd(dir / "fill.pcd", cloud.size(), fill);
+  ASSERT_EQ(ranges.size(), 3u);
+  for (size_t k = 0; k < ranges.size(); ++k) {
+    EXPECT_EQ(ranges[k].first, k == 0 ? 0 : ranges[k - 1].first + ranges[k - 1].second);
+    EXPECT_LE(ranges[k].second, 32768u);
+  }
+  EXPECT_EQ(ranges.back().first + ranges.back().second, cloud.size());
+  SavePly(dir / "fill.ply", cloud.size(), fill);
+  EXPECT_EQ(test::ReadText(dir / "fill.pcd"), test::ReadText(dir / "cloud.pcd"));
+  EXPECT_EQ(test::ReadText(dir / "fill.ply"), test::ReadText(dir / "cloud.ply"));
+  pcl::PointCloud<pcl::PointXYZRGBL> back;
+  ASSERT_EQ(pcl::io::loadPCDFile(dir / "fill.pcd", back), 0);
+  ExpectSame(cloud, back);
+  ASSERT_EQ(pcl::io::loadPLYFile(dir / "fill.ply", back), 0);
+  ExpectSame(cloud, back);
+}
+
 TEST(Export, EmptyCloudsAreValidFiles) {
   test::TempDir dir("export_empty");
   SavePcd(dir / "e.pcd", pcl::PointCloud<pcl::PointXYZRGB>());

@@ -52,29 +52,38 @@ std::string ToString(const CloudFormats& f) { return f.pcd && f.ply ? "pcd,ply" 
 
 namespace {
 
+constexpr size_t kBlockPoints = size_t{1} << 15;
+
 // Encodes the points' records block by block into a buffer that stays in
 // the cache and writes each block: no copy of the whole file in memory.
 // `encode(point, dst)` writes one record of `record` bytes.
 template <typename PointT, typename Encode>
-void WriteRecords(std::ostream& out, const pcl::PointCloud<PointT>& cloud, size_t record, Encode encode) {
-  constexpr size_t kBlockPoints = size_t{1} << 15;
-  std::vector<char> block(std::min(kBlockPoints, cloud.size()) * record);
-  for (size_t first = 0; first < cloud.size(); first += kBlockPoints) {
-    const size_t count = std::min(kBlockPoints, cloud.size() - first);
+void WriteRecords(std::ostream& out, size_t n, const PointBlockFill<PointT>& fill, size_t record, Encode encode) {
+  std::vector<PointT> points(std::min(kBlockPoints, n));
+  std::vector<char> block(points.size() * record);
+  for (size_t first = 0; first < n; first += kBlockPoints) {
+    const size_t count = std::min(kBlockPoints, n - first);
+    fill(first, count, points.data());
     char* dst = block.data();
-    for (size_t i = first; i < first + count; ++i, dst += record) encode(cloud.points[i], dst);
+    for (size_t i = 0; i < count; ++i, dst += record) encode(points[i], dst);
     out.write(block.data(), static_cast<std::streamsize>(count * record));
   }
+}
+
+template <typename PointT>
+PointBlockFill<PointT> FillFrom(const pcl::PointCloud<PointT>& cloud) {
+  return [&cloud](size_t first, size_t count, PointT* points) {
+    std::copy(cloud.points.begin() + first, cloud.points.begin() + first + count, points);
+  };
 }
 
 }  // namespace
 
 template <typename PointT>
-void SavePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
+void SavePcd(const std::string& path, size_t n, const PointBlockFill<PointT>& fill) {
   std::string fields = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
   if constexpr (kHasRgb<PointT>) fields += " rgb", sizes += " 4", types += " F", counts += " 1";
   if constexpr (kHasLabel<PointT>) fields += " label", sizes += " 4", types += " U", counts += " 1";
-  const size_t n = cloud.size();
   std::ostringstream header;
   header << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " << fields
          << "\nSIZE " << sizes << "\nTYPE " << types << "\nCOUNT " << counts << "\nWIDTH " << n
@@ -82,7 +91,7 @@ void SavePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
   constexpr size_t kRecord = 12 + (kHasRgb<PointT> ? 4 : 0) + (kHasLabel<PointT> ? 4 : 0);
   WriteFileAtomic(path, [&](std::ostream& out) {
     out << header.str();
-    WriteRecords(out, cloud, kRecord, [](const PointT& p, char* dst) {
+    WriteRecords(out, n, fill, kRecord, [](const PointT& p, char* dst) {
       std::memcpy(dst, &p.x, 4), std::memcpy(dst + 4, &p.y, 4), std::memcpy(dst + 8, &p.z, 4);
       if constexpr (kHasRgb<PointT>) std::memcpy(dst + 12, &p.rgba, 4);
       if constexpr (kHasLabel<PointT>) std::memcpy(dst + (kHasRgb<PointT> ? 16 : 12), &p.label, 4);
@@ -91,8 +100,7 @@ void SavePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
 }
 
 template <typename PointT>
-void SavePly(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
-  const size_t n = cloud.size();
+void SavePly(const std::string& path, size_t n, const PointBlockFill<PointT>& fill) {
   std::ostringstream header;
   header << "ply\nformat binary_little_endian 1.0\ncomment written by semap\nelement vertex " << n
          << "\nproperty float x\nproperty float y\nproperty float z\n";
@@ -104,7 +112,7 @@ void SavePly(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
   constexpr size_t kRecord = 12 + (kHasRgb<PointT> ? 3 : 0) + (kHasLabel<PointT> ? 4 : 0);
   WriteFileAtomic(path, [&](std::ostream& out) {
     out << header.str();
-    WriteRecords(out, cloud, kRecord, [](const PointT& p, char* dst) {
+    WriteRecords(out, n, fill, kRecord, [](const PointT& p, char* dst) {
       std::memcpy(dst, &p.x, 4), std::memcpy(dst + 4, &p.y, 4), std::memcpy(dst + 8, &p.z, 4);
       if constexpr (kHasRgb<PointT>) dst[12] = static_cast<char>(p.r), dst[13] = static_cast<char>(p.g),
                                      dst[14] = static_cast<char>(p.b);
@@ -114,6 +122,16 @@ void SavePly(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
       }
     });
   });
+}
+
+template <typename PointT>
+void SavePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
+  SavePcd<PointT>(path, cloud.size(), FillFrom(cloud));
+}
+
+template <typename PointT>
+void SavePly(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
+  SavePly<PointT>(path, cloud.size(), FillFrom(cloud));
 }
 
 namespace {
@@ -376,6 +394,8 @@ void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
 #define SEMAP_INSTANTIATE(T)                                                 \
   template void SavePcd<T>(const std::string&, const pcl::PointCloud<T>&); \
   template void SavePly<T>(const std::string&, const pcl::PointCloud<T>&); \
+  template void SavePcd<T>(const std::string&, size_t, const PointBlockFill<T>&); \
+  template void SavePly<T>(const std::string&, size_t, const PointBlockFill<T>&); \
   template void LoadCloud<T>(const std::string&, pcl::PointCloud<T>&);
 SEMAP_INSTANTIATE(pcl::PointXYZ)
 SEMAP_INSTANTIATE(pcl::PointXYZRGB)

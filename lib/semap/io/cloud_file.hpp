@@ -5,6 +5,7 @@
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <functional>
 #include <string>
 
 namespace semap {
@@ -31,6 +32,18 @@ void SavePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud);
 /// point type has one). Same instantiations. Empty clouds give a valid file.
 template <typename PointT>
 void SavePly(const std::string& path, const pcl::PointCloud<PointT>& cloud);
+
+/// Fills points [first, first + count) of a cloud that is never held
+/// whole (a map's voxels written straight to a file): called with
+/// consecutive ranges from the first point on, `count` at most 32768.
+template <typename PointT>
+using PointBlockFill = std::function<void(size_t first, size_t count, PointT* points)>;
+
+/// SavePcd and SavePly of a cloud of `points` points given block by block.
+template <typename PointT>
+void SavePcd(const std::string& path, size_t points, const PointBlockFill<PointT>& fill);
+template <typename PointT>
+void SavePly(const std::string& path, size_t points, const PointBlockFill<PointT>& fill);
 
 /// Reads a PCD or PLY file (by extension) into `cloud`; fields missing in the
 /// file are zero. Throws InputError naming the file when it cannot be parsed.

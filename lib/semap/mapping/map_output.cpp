@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
@@ -27,42 +28,57 @@ nlohmann::json CameraJson(const Intrinsics& k, const std::string& source) {
 
 nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const std::vector<std::string>& names,
                                const LabelClouds& clouds, size_t* merged_points, const CloudFormats& formats) {
+  // Written straight from the map's voxels: no label cloud is built.
+  const std::vector<std::vector<uint32_t>> members = clouds.Members();
   nlohmann::json labels_json = nlohmann::json::array();
-  pcl::PointCloud<pcl::PointXYZRGBL> merged;
   std::string classes;
   const std::vector<std::string> files = LabelFileNames(names);
   std::string index = "index,label,file,points\n";
+  size_t merged = 0;
   for (int l = 0; l < static_cast<int>(names.size()); ++l) {
     const std::string& name = names[l];
     const std::string file = "labels/" + files[l] + (formats.pcd ? ".pcd" : ".ply");
-    const ColorCloud cloud = clouds.Extract(l, map);
-    if (formats.pcd) SavePcd(out.Path("labels/" + files[l] + ".pcd"), cloud);
-    if (formats.ply) SavePly(out.Path("labels/" + files[l] + ".ply"), cloud);
+    const std::vector<uint32_t>& voxels = members[l];
+    const PointBlockFill<pcl::PointXYZRGB> fill = [&](size_t first, size_t count, pcl::PointXYZRGB* points) {
+      for (size_t i = 0; i < count; ++i) points[i] = map.Point(voxels[first + i]);
+    };
+    if (formats.pcd) SavePcd(out.Path("labels/" + files[l] + ".pcd"), voxels.size(), fill);
+    if (formats.ply) SavePly(out.Path("labels/" + files[l] + ".ply"), voxels.size(), fill);
     classes += name + "\n";
-    index += std::to_string(l) + "," + CsvField(name) + "," + CsvField(file) + "," + std::to_string(cloud.size()) + "\n";
-
-    const auto color = PaletteColor(l);
+    index += std::to_string(l) + "," + CsvField(name) + "," + CsvField(file) + "," + std::to_string(voxels.size()) +
+             "\n";
     Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
-    for (size_t i = 0; i < cloud.size(); ++i) {
-      const Eigen::Vector3f p = cloud.points[i].getVector3fMap();
+    for (size_t i = 0; i < voxels.size(); ++i) {
+      const Eigen::Vector3f p = map.Position(voxels[i]);
       lo = i ? lo.cwiseMin(p) : p;
       hi = i ? hi.cwiseMax(p) : p;
-      pcl::PointXYZRGBL q;
-      q.x = p.x(), q.y = p.y(), q.z = p.z();
-      q.r = color[0], q.g = color[1], q.b = color[2], q.a = 255;
-      q.label = static_cast<uint32_t>(l);
-      merged.push_back(q);
     }
-    nlohmann::json entry = {{"label", name}, {"file", file}, {"points", cloud.size()}};
-    entry["bbox_min_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(lo);
-    entry["bbox_max_m"] = cloud.empty() ? nlohmann::json(nullptr) : Vec(hi);
+    merged += voxels.size();
+    nlohmann::json entry = {{"label", name}, {"file", file}, {"points", voxels.size()}};
+    entry["bbox_min_m"] = voxels.empty() ? nlohmann::json(nullptr) : Vec(lo);
+    entry["bbox_max_m"] = voxels.empty() ? nlohmann::json(nullptr) : Vec(hi);
     labels_json.push_back(entry);
   }
-  if (formats.pcd) SavePcd(out.Path("map.pcd"), merged);
-  if (formats.ply) SavePly(out.Path("map.ply"), merged);
+  // The merged map: every label's points in turn, in its palette colour.
+  // Blocks come in order, so a cursor (label, point) follows them.
+  size_t label = 0, next = 0;
+  const PointBlockFill<pcl::PointXYZRGBL> fill_merged = [&](size_t first, size_t count, pcl::PointXYZRGBL* points) {
+    if (first == 0) label = 0, next = 0;
+    for (size_t i = 0; i < count; ++i) {
+      while (next == members[label].size()) ++label, next = 0;
+      const auto color = PaletteColor(static_cast<int>(label));
+      const Eigen::Vector3f p = map.Position(members[label][next++]);
+      pcl::PointXYZRGBL& q = points[i];
+      q.x = p.x(), q.y = p.y(), q.z = p.z();
+      q.r = color[0], q.g = color[1], q.b = color[2], q.a = 255;
+      q.label = static_cast<uint32_t>(label);
+    }
+  };
+  if (formats.pcd) SavePcd(out.Path("map.pcd"), merged, fill_merged);
+  if (formats.ply) SavePly(out.Path("map.ply"), merged, fill_merged);
   WriteTextAtomic(out.Path("classes.txt"), classes);
   WriteTextAtomic(out.Path("labels/index.csv"), index);
-  if (merged_points) *merged_points = merged.size();
+  if (merged_points) *merged_points = merged;
   return labels_json;
 }
 
@@ -70,21 +86,47 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
                      const std::string& config_text, const nlohmann::json& network,
                      const nlohmann::json& objects, const std::vector<ObjectBox2D>& object_boxes) {
   const auto start = std::chrono::steady_clock::now();
+  auto last = start;
+  auto lap = [&last] {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - last).count();
+    last = now;
+    return ms;
+  };
   const MapResult& result = run.result;
   const VoxelMap& map = run.mapper.map();
   const LabelingMethod& method = run.mapper.method();
+  // The pictures are drawn on a second thread while the files are written
+  // (they only read the map and the labels); with --threads 1 after them.
+  double plots_ms = 0.0;
+  auto plots = [&] {
+    const auto plots_start = std::chrono::steady_clock::now();
+    if (!config.no_plots) WriteMapPlots(out, run, poses, object_boxes);
+    plots_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - plots_start).count();
+  };
+  std::future<void> plots_done;
+  if (config.threads > 1) plots_done = std::async(std::launch::async, plots);
   size_t merged_points = 0;
   nlohmann::json labels_json =
       WriteLabelFiles(out, map, method.label_names(), method.label_clouds(), &merged_points, config.formats);
+  const double labels_ms = lap();
   // The whole registered map (every voxel, its mean color), labeled or not.
-  SavePcd(out.Path("cloud.pcd"), map.ToCloud());
+  SavePcd<pcl::PointXYZRGB>(out.Path("cloud.pcd"), map.size(), [&](size_t first, size_t count, pcl::PointXYZRGB* p) {
+    for (size_t i = 0; i < count; ++i) p[i] = map.Point(static_cast<uint32_t>(first + i));
+  });
+  const double cloud_ms = lap();
   WriteTumTrajectory(out.Path("poses.txt"), result.poses);
   method.WriteFiles(out);
   if (!result.registration.empty()) WriteRegistrationCsv(out.Path("registration.csv"), result.registration);
   if (result.detected_inline) {
     WriteFileAtomic(out.Path("detections.csv"), [&](std::ostream& o) { WriteDetectionsCsv(o, result.detections); });
   }
-  if (!config.no_plots) WriteMapPlots(out, run, poses, object_boxes);
+  const double tables_ms = lap();
+  if (plots_done.valid()) {
+    plots_done.get();  // rethrows what the thread threw
+  } else {
+    plots();
+  }
 
   const double write_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -123,7 +165,9 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
                         {"labels", t.labels_ms},         {"finish", t.finish_ms},
                         {"network_inline", t.network_ms},
                         {"loop_closure", result.loop_closure.elapsed_ms}, {"rebuild_map", result.reintegrate_ms},
-                        {"mapping_total", result.total_ms}, {"write_outputs", write_ms}};
+                        {"mapping_total", result.total_ms}, {"write_outputs", write_ms},
+                        {"write_labels", labels_ms},     {"write_cloud", cloud_ms},
+                        {"write_tables", tables_ms},     {"write_plots", plots_ms}};
   summary["frames_per_s"] = result.total_ms > 0 ? 1000.0 * result.frames_integrated / result.total_ms : 0.0;
   if (!network.is_null()) summary["network"] = network;
   if (!objects.is_null()) {

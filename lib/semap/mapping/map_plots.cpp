@@ -1,5 +1,8 @@
 #include "semap/mapping/map_plots.hpp"
 
+#include <algorithm>
+#include <numeric>
+
 #include "semap/plots/profile_plot.hpp"
 
 namespace semap {
@@ -14,13 +17,18 @@ TopdownData TopdownOf(const VoxelMap& map, const std::vector<std::string>& label
   data.voxel_m = map.voxel_m();
   data.points_W.resize(map.size());
   data.labels.assign(map.size(), -1);
-  for (uint32_t v = 0; v < map.size(); ++v) {
-    data.points_W[v] = map.Position(v);
-    // A voxel in several clouds (hysteresis) shows the smallest, most specific one.
-    for (int l = 0; l < clouds.num_labels(); ++l) {
-      if (clouds.Contains(v, l) && (data.labels[v] < 0 || clouds.PointCount(l) < clouds.PointCount(data.labels[v]))) {
-        data.labels[v] = l;
-      }
+  for (uint32_t v = 0; v < map.size(); ++v) data.points_W[v] = map.Position(v);
+  // A voxel in several clouds (hysteresis) shows the smallest, most specific
+  // one (of equal ones the first): the labels are painted largest first.
+  std::vector<int> order(clouds.num_labels());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return clouds.PointCount(a) != clouds.PointCount(b) ? clouds.PointCount(a) > clouds.PointCount(b) : a > b;
+  });
+  const std::vector<std::vector<uint32_t>> members = clouds.Members();
+  for (int l : order) {
+    for (uint32_t v : members[l]) {
+      if (v < map.size()) data.labels[v] = l;
     }
   }
   for (const StampedPose& pose : poses) data.trajectory_W.push_back(pose.T_W_C.translation().cast<float>());
