@@ -17,6 +17,8 @@
 #                       PCL GICP, Open3D odometry; about 40 min, Open3D most of it)
 #   objects             bench_objects.sh (posts labels point by point vs by segments, instances; 5 min)
 #   voxel-samples       bench_voxel_samples.sh (--min-voxel-samples 0..8 on five rooms; 15 min)
+#   run                 bench_run.sh (the whole semap map command on spins and the recordings, 3 reps; 4 min)
+#   write               bench_cloud_write (PCD/PLY writers against PCL's on a 5 M-point cloud; 1 min)
 #   map                 bench_map.sh (spins of 63..1000 frames)
 #   influence           bench_influence --reps 5
 #   network             bench_network --reps 5 (networks alone, inline runs, reproduced tables; 5 min)
@@ -30,7 +32,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_sections=(accuracy registration registration-all registration-alone robust objects voxel-samples map influence network grid)
+all_sections=(accuracy registration registration-all registration-alone robust objects voxel-samples run write map influence network grid)
 build=${SEMAP_BUILD:-build}
 work=${WORK_DIR:-/tmp/semap-report}
 report=${REPORT:-scripts/benchmark-report.md}
@@ -62,6 +64,8 @@ needs() {
     accuracy|registration|registration-all) echo "$semap" ;;
     registration-alone) echo "$build/tests/bench/bench_registration" ;;
     robust|objects|voxel-samples) echo "$semap" ;;
+    run) echo "$semap" ;;
+    write) echo "$build/tests/bench/bench_cloud_write" ;;
     map) echo "$semap $build/tests/bench/bench_map" ;;
     influence) echo "$build/tests/bench/bench_influence" ;;
     network) echo "$semap $build/tests/bench/bench_network" ;;
@@ -200,6 +204,21 @@ section_voxel-samples() {
   scripts/bench_voxel_samples.sh "$work/voxel-samples" | md_lines
 }
 
+section_run() {
+  local w=$work/run
+  cmd scripts/bench_run.sh "$w"
+  echo "measured: $(measured_line)"
+  echo
+  scripts/bench_run.sh "$w" 2> "$w.log"
+}
+
+section_write() {
+  cmd "$build/tests/bench/bench_cloud_write" --points 5000000 --reps 5 --dir "$work/write"
+  echo "measured: $(measured_line)"
+  echo
+  "$build/tests/bench/bench_cloud_write" --points 5000000 --reps 5 --dir "$work/write" | fenced
+}
+
 section_map() {
   local w=$work/map
   cmd scripts/bench_map.sh "$w"
@@ -305,6 +324,16 @@ benchmark with the command that produced it.
 
 <!-- begin voxel-samples: scripts/bench_report.sh rewrites this block -->
 <!-- end voxel-samples -->
+
+## The whole command
+
+<!-- begin run: scripts/bench_report.sh rewrites this block -->
+<!-- end run -->
+
+## Point-cloud files
+
+<!-- begin write: scripts/bench_report.sh rewrites this block -->
+<!-- end write -->
 
 ## Mapping throughput and memory
 
