@@ -106,17 +106,16 @@ TEST(LabelClouds, CropObbInCameraFrame) {
   EXPECT_TRUE(clouds.Contains(14, 0));
 }
 
-/// Crop visits only the blocks under the region: on a random map (negative
-/// keys included) and random oriented regions, small and larger than the
-/// map, it removes exactly what a check of every voxel removes.
-TEST(LabelClouds, CropByBlocksEqualsACheckOfEveryVoxel) {
+/// On a random map (negative keys included) and random oriented regions,
+/// small and larger than the map, Crop removes exactly the memberships of
+/// the voxels inside the region, of the labels asked for and no other.
+TEST(LabelClouds, CropRemovesExactlyTheVoxelsInsideOrientedRegions) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> pos(-2.0f, 2.0f), unit(-1.0f, 1.0f), size(0.05f, 3.0f);
   std::vector<Eigen::Vector3f> points;
   for (int i = 0; i < 40000; ++i) points.emplace_back(pos(rng), pos(rng), 0.5f * pos(rng));
   VoxelMap map(0.02);
   map.Insert(Cloud(points));
-  ASSERT_GT(map.blocks(), 100u);
   for (int trial = 0; trial < 40; ++trial) {
     LabelClouds clouds(70);  // two words of bits
     std::vector<uint32_t> all(map.size());

@@ -1,5 +1,6 @@
 #include "semap/mapping/hysteresis_method.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -39,7 +40,10 @@ void HysteresisMethod::AddFrame(const IntegratedFrame& frame, const FrameLabels&
   const CropRegion region = config_.crop == CropBox::kObb
                                 ? RegionOf(frame.cloud.bounds_C, frame.T_W_C.cast<float>())
                                 : RegionOf(frame.cloud.bounds_W, Eigen::Isometry3f::Identity());
+  const auto start = std::chrono::steady_clock::now();
   points_cropped_ += clouds_.Crop(to_crop, region, map);
+  crop_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  ++crop_calls_;
   for (int l : to_crop) ++stats_[l].crops;
 }
 
@@ -94,7 +98,7 @@ void HysteresisMethod::Summarize(nlohmann::json& summary, nlohmann::json& labels
     labels[l]["cycles"] = stats_[l].cycles;
     labels[l]["crops"] = stats_[l].crops;
   }
-  summary["hysteresis"] = {{"points_cropped", points_cropped_}};
+  summary["hysteresis"] = {{"points_cropped", points_cropped_}, {"crop_calls", crop_calls_}, {"crop_ms", crop_ms_}};
 }
 
 std::unique_ptr<LabelingMethod> MakeHysteresisMethod(const MethodContext& context) {

@@ -54,6 +54,8 @@ class HysteresisMethod final : public LabelingMethod {
   std::vector<LabelStats> stats_;
   std::vector<ProfileRow> profile_;
   size_t points_cropped_ = 0;  ///< label-cloud memberships removed by crops
+  size_t crop_calls_ = 0;      ///< crops run (frames where a label left the view)
+  double crop_ms_ = 0.0;       ///< time spent in them [ms]
 };
 
 std::unique_ptr<LabelingMethod> MakeHysteresisMethod(const MethodContext& context);

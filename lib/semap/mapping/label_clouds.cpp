@@ -49,13 +49,13 @@ size_t LabelClouds::Crop(const std::vector<int>& labels, const CropRegion& regio
   }
   if (!any || !(region.min.array() <= region.max.array()).all()) return 0;
   size_t removed = 0;
-  auto crop = [&](uint32_t v) {
+  for (uint32_t v = 0; v < map.size(); ++v) {
     uint64_t* w = &bits_[static_cast<size_t>(v) * words_];
     bool member = false;
     for (int i = 0; i < words_; ++i) member |= (w[i] & mask[i]) != 0;
-    if (!member) return;
+    if (!member) continue;
     const Eigen::Vector3f p_F = region.T_F_W * map.Position(v);
-    if (!((p_F.array() >= region.min.array()).all() && (p_F.array() <= region.max.array()).all())) return;
+    if (!((p_F.array() >= region.min.array()).all() && (p_F.array() <= region.max.array()).all())) continue;
     for (int i = 0; i < words_; ++i) {
       uint64_t hit = w[i] & mask[i];
       w[i] &= ~mask[i];
@@ -66,21 +66,6 @@ size_t LabelClouds::Crop(const std::vector<int>& labels, const CropRegion& regio
         hit &= hit - 1;
       }
     }
-  };
-  // Only the map's blocks under the region's world box, unless that box
-  // covers as many block positions as the map has blocks: then every voxel.
-  const Eigen::Isometry3f T_W_F = region.T_F_W.inverse();
-  Eigen::AlignedBox3f box_W;
-  for (int c = 0; c < 8; ++c) {
-    box_W.extend(T_W_F * Eigen::Vector3f(c & 1 ? region.max.x() : region.min.x(),
-                                         c & 2 ? region.max.y() : region.min.y(),
-                                         c & 4 ? region.max.z() : region.min.z()));
-  }
-  std::vector<uint32_t> near;
-  if (map.VoxelsNearBox(box_W.min(), box_W.max(), map.blocks(), near)) {
-    for (uint32_t v : near) crop(v);
-  } else {
-    for (uint32_t v = 0; v < map.size(); ++v) crop(v);
   }
   return removed;
 }

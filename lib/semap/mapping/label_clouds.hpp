@@ -39,9 +39,8 @@ class LabelClouds {
 
   /// Clears the bits of `labels` on every voxel of `map` inside `region`.
   /// Returns the number of (voxel, label) memberships removed. Labels whose
-  /// cloud is empty cost nothing; only the voxels of the map's blocks under
-  /// the region are visited (all voxels when the region spans as many block
-  /// positions as the map has blocks), never past frames.
+  /// cloud is empty cost nothing; the scan is over the map's voxels, never
+  /// over past frames.
   size_t Crop(const std::vector<int>& labels, const CropRegion& region, const VoxelMap& map);
 
   bool Contains(uint32_t voxel, int label) const;

@@ -181,29 +181,6 @@ size_t VoxelMap::MemoryBytes() const {
          voxels_.capacity() * sizeof(Voxel);
 }
 
-bool VoxelMap::VoxelsNearBox(const Eigen::Vector3f& lo_W, const Eigen::Vector3f& hi_W, size_t max_blocks,
-                             std::vector<uint32_t>& voxels) const {
-  voxels.clear();
-  if (empty() || !(lo_W.array() <= hi_W.array()).all()) return true;
-  // Clamped to the map's extent first: keys far outside it cannot overflow.
-  const VoxelKey lo = BlockOf(KeyOf(lo_W).cwiseMax(min_key_).cwiseMin(max_key_), kBlockBits);
-  const VoxelKey hi = BlockOf(KeyOf(hi_W).cwiseMax(min_key_).cwiseMin(max_key_), kBlockBits);
-  const Eigen::Array3d span = (hi - lo).cast<double>().array() + 1.0;
-  if (span.prod() > static_cast<double>(max_blocks)) return false;
-  for (int x = lo.x(); x <= hi.x(); ++x) {
-    for (int y = lo.y(); y <= hi.y(); ++y) {
-      for (int z = lo.z(); z <= hi.z(); ++z) {
-        const int32_t* block = FindBlock(VoxelKey(x, y, z));
-        if (!block) continue;
-        for (int i = 0; i < kBlockVoxels; ++i) {
-          if (block[i] >= 0) voxels.push_back(static_cast<uint32_t>(block[i]));
-        }
-      }
-    }
-  }
-  return true;
-}
-
 ColorCloud VoxelMap::ToCloud() const {
   ColorCloud cloud;
   cloud.reserve(size());

@@ -54,15 +54,6 @@ class VoxelMap {
   /// All voxels as points (mean position and color).
   ColorCloud ToCloud() const;
 
-  /// Number of 8^3 blocks holding voxels.
-  size_t blocks() const { return block_voxels_.size() / kBlockVoxels; }
-  /// The voxels of the blocks that overlap the world box [lo_W, hi_W]: every
-  /// voxel whose position lies in the box, and others near it, in no set
-  /// order. Returns false (and `voxels` empty) when the box spans more than
-  /// `max_blocks` block positions: then a scan of the map is cheaper.
-  bool VoxelsNearBox(const Eigen::Vector3f& lo_W, const Eigen::Vector3f& hi_W, size_t max_blocks,
-                     std::vector<uint32_t>& voxels) const;
-
  private:
   static constexpr int kBlockBits = 3;  ///< blocks of 8 x 8 x 8 voxels
   static constexpr int kBlockVoxels = 1 << (3 * kBlockBits);
