@@ -98,8 +98,10 @@ void HysteresisMethod::Summarize(nlohmann::json& summary, nlohmann::json& labels
     labels[l]["cycles"] = stats_[l].cycles;
     labels[l]["crops"] = stats_[l].crops;
   }
-  summary["hysteresis"] = {{"points_cropped", points_cropped_}, {"crop_calls", crop_calls_}, {"crop_ms", crop_ms_}};
+  summary["hysteresis"] = {{"points_cropped", points_cropped_}, {"crop_calls", crop_calls_}};
 }
+
+std::vector<std::pair<std::string, double>> HysteresisMethod::Timings() const { return {{"crop", crop_ms_}}; }
 
 std::unique_ptr<LabelingMethod> MakeHysteresisMethod(const MethodContext& context) {
   return std::make_unique<HysteresisMethod>(context.config.hysteresis, context.labels.ranking,

@@ -38,6 +38,7 @@ class HysteresisMethod final : public LabelingMethod {
   void WriteFiles(const OutputDir& out) const override;
   void Summarize(nlohmann::json& summary, nlohmann::json& labels) const override;
   std::string Describe() const override { return ""; }
+  std::vector<std::pair<std::string, double>> Timings() const override;
   ProfileData Profile() const override;
 
   const std::vector<LabelStats>& label_stats() const { return stats_; }

@@ -10,6 +10,7 @@
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "semap/io/atomic_file.hpp"
@@ -69,6 +70,9 @@ class LabelingMethod {
   virtual void Summarize(nlohmann::json& summary, nlohmann::json& labels) const = 0;
   /// One line of figures for the CLI to print ("" for none).
   virtual std::string Describe() const = 0;
+  /// The method's own stage times for summary.json's time_ms (name -> ms);
+  /// kept apart from Summarize, whose blocks are the same in every run.
+  virtual std::vector<std::pair<std::string, double>> Timings() const { return {}; }
   /// The method's per-frame figures for profile.png (hysteresis: each label's
   /// probability, Th1/Th2 and its open cycles; posts: detections per label).
   virtual ProfileData Profile() const { return {}; }

@@ -168,6 +168,7 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
                         {"mapping_total", result.total_ms}, {"write_outputs", write_ms},
                         {"write_labels", labels_ms},     {"write_cloud", cloud_ms},
                         {"write_tables", tables_ms},     {"write_plots", plots_ms}};
+  for (const auto& [stage, ms] : method.Timings()) summary["time_ms"][stage] = ms;
   summary["frames_per_s"] = result.total_ms > 0 ? 1000.0 * result.frames_integrated / result.total_ms : 0.0;
   if (!network.is_null()) summary["network"] = network;
   if (!objects.is_null()) {
