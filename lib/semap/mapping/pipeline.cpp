@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <mutex>
 #include <optional>
 #include <sstream>
 #include <cmath>
@@ -90,26 +89,21 @@ Mapper::Mapper(const Intrinsics& intrinsics, const MapConfig& config, std::uniqu
     : intrinsics_(intrinsics), cloud_config_(config.cloud), map_(config.voxel_m), method_(std::move(method)) {}
 
 FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const FrameLabels& labels) {
-  // Depth to cloud, placed in the world (Escalona et al. Sec. III-A).
-  Stopwatch watch;
-  BackProjectToWorld(frame.depth, frame.color, intrinsics_, cloud_config_, T_W_C.cast<float>(), cloud_);
-  return ProcessFrame(frame, T_W_C, labels, cloud_, watch.Lap());
-}
-
-FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const FrameLabels& labels,
-                                 const WorldCloud& cloud, double cloud_ms) {
   FrameReport report;
   Stopwatch watch;
-  report.points = cloud.points_W.size();
-  report.time.cloud_ms = cloud_ms;
+
+  // Depth to cloud, placed in the world (Escalona et al. Sec. III-A).
+  BackProjectToWorld(frame.depth, frame.color, intrinsics_, cloud_config_, T_W_C.cast<float>(), cloud_);
+  report.points = cloud_.points_W.size();
+  report.time.cloud_ms = watch.Lap();
 
   // Integrate into the voxel map.
-  map_.Insert(cloud.points_W, &touched_);
+  map_.Insert(cloud_.points_W, &touched_);
   report.voxels = touched_.size();
   report.time.integrate_ms = watch.Lap();
 
   // Update the labels: hysteresis label clouds (Algorithm 1) or posts (Sec. IV-B).
-  method_->AddFrame({frame, T_W_C, cloud, touched_}, labels, map_);
+  method_->AddFrame({frame, T_W_C, cloud_, touched_}, labels, map_);
   report.time.labels_ms = watch.Lap();
   return report;
 }
@@ -346,44 +340,14 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
     return frame;
   });
 
-  // Back-projection in a stage of its own too, at the resolved pose; the
-  // clouds' buffers go round between it and the loop below (a few frames).
-  struct ProjectedFrame {
-    PosedFrame posed;
-    WorldCloud cloud;
-    double cloud_ms = 0.0;
-  };
-  std::mutex spare_mutex;
-  std::vector<WorldCloud> spare_clouds;
-  AsyncStage<ProjectedFrame> project(
-      [&]() -> std::optional<ProjectedFrame> {
-        std::optional<PosedFrame> posed = localize.Next();
-        if (!posed) return std::nullopt;
-        ProjectedFrame frame{std::move(*posed), {}, 0.0};
-        {
-          std::lock_guard<std::mutex> lock(spare_mutex);
-          if (!spare_clouds.empty()) frame.cloud = std::move(spare_clouds.back()), spare_clouds.pop_back();
-        }
-        if (frame.posed.integrate) {
-          const auto start = Clock::now();
-          const RgbdImage& image = frame.posed.decoded.image;
-          BackProjectToWorld(image.depth, image.color, sequence.intrinsics, config.cloud,
-                             frame.posed.T_W_C.cast<float>(), frame.cloud);
-          frame.cloud_ms = MsSince(start);
-        }
-        return frame;
-      },
-      2);
-
   result.detected_inline = static_cast<bool>(inputs.detect);
   std::vector<bool> integrated(plan.size(), false);                 // for a second pass
   std::vector<std::vector<BoxDetection>> boxes_of(plan.size());     // ... with an inline detector
   for (int n = 0; n < total; ++n) {
     const auto wait_start = Clock::now();
-    std::optional<ProjectedFrame> projected = project.Next();
+    std::optional<PosedFrame> frame = localize.Next();
     result.time.wait_ms += MsSince(wait_start);
-    if (!projected) throw Error("internal: pipeline stopped early");
-    PosedFrame* frame = &projected->posed;
+    if (!frame) throw Error("internal: pipeline stopped early");
     const RgbdImage& image = frame->decoded.image;
     if (frame->registration) {
       result.registration.push_back(*frame->registration);
@@ -397,7 +361,7 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
     if (frame->integrate) {
       const FrameLabels frame_labels =
           inputs.detect ? FrameLabels{{}, &frame->decoded.boxes} : labels.Of(frame->index);
-      result.time += mapper.ProcessFrame(image, frame->T_W_C, frame_labels, projected->cloud, projected->cloud_ms).time;
+      result.time += mapper.ProcessFrame(image, frame->T_W_C, frame_labels).time;
       ++result.frames_integrated;
       result.poses.push_back({image.timestamp, frame->T_W_C});
       integrated[n] = true;
@@ -405,10 +369,6 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
       ++result.frames_skipped_failed;
     }
     if (inputs.detect) boxes_of[n] = std::move(frame->decoded.boxes);
-    {
-      std::lock_guard<std::mutex> lock(spare_mutex);
-      spare_clouds.push_back(std::move(projected->cloud));
-    }
     if (progress) progress(n + 1, total);
   }
   CheckSomethingWasMapped(sequence, config, result, mapper.map());

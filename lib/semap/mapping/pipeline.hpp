@@ -88,11 +88,6 @@ class Mapper {
 
   /// Integrates one frame at its resolved pose T_W_C and updates the labels.
   FrameReport ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const FrameLabels& labels);
-  /// The same with the frame's cloud back-projected at T_W_C beforehand
-  /// (BackProjectToWorld with this mapper's settings, in a pipeline stage of
-  /// its own), and the time that took [ms].
-  FrameReport ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const FrameLabels& labels,
-                           const WorldCloud& cloud, double cloud_ms);
   /// After the last frame (posts: labels every voxel by influence).
   void Finish();
 
