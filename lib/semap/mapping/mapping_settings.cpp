@@ -61,7 +61,7 @@ SettingTable Settings(MapConfig& c) {
       Real("max-dt", &c.max_dt_s, "s", "time window matching depth, labels and poses to color frames", ">= 0"),
       Integer("threads", &c.threads, "",
               "worker threads of influence labeling, and above 1 the pictures drawn while the files are written "
-              "(decoding, registration and back-projection always run in their own stages); results do not depend "
+              "(decoding and registration always run in their own stages); results do not depend "
               "on it",
               "[1, 256]"),
       Switch("no-plots", &c.no_plots, "do not draw profile.png and topdown.png"),
