@@ -58,6 +58,15 @@ std::vector<uint32_t> VoxelsIn(const VoxelMap& map, const Eigen::Vector3f& lo, c
   return voxels;
 }
 
+/// Every voxel of `map` in label 0.
+LabelClouds AllInOneLabel(const VoxelMap& map) {
+  LabelClouds clouds(1);
+  std::vector<uint32_t> all(map.size());
+  for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
+  clouds.Add(0, all, map);
+  return clouds;
+}
+
 TEST(Objects, ConnectedComponentsJoinAcrossOneCellAndSplitBeyondTwo) {
   VoxelMap map(kVoxelM);
   ColorCloud cloud;
@@ -136,10 +145,7 @@ TEST(Objects, KMeansWithAGivenCountSplitsTwoTouchingBoxes) {
   AddBoxSurface(cloud, {0.415, 0.005, 0.005}, {0.815, 0.405, 0.405});
   VoxelMap map(kVoxelM);
   map.Insert(cloud);
-  LabelClouds clouds(1);
-  std::vector<uint32_t> all(map.size());
-  for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
-  clouds.Add(0, all, map);
+  const LabelClouds clouds = AllInOneLabel(map);
   EXPECT_EQ(ExtractObjects(map, clouds, {"box"}, {}).size(), 1u);  // touching: one component
   ObjectConfig two;
   two.expect = ParseExpect("box=2");
@@ -170,10 +176,7 @@ TEST(Objects, PiecesJoinedByNearbyPostsAreOneObject) {
   AddBoxSurface(cloud, {0.365, 0.005, 0.005}, {0.405, 0.305, 0.505});
   VoxelMap map(kVoxelM);
   map.Insert(cloud);
-  LabelClouds clouds(1);
-  std::vector<uint32_t> all(map.size());
-  for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
-  clouds.Add(0, all, map);
+  const LabelClouds clouds = AllInOneLabel(map);
   EXPECT_EQ(ExtractObjects(map, clouds, {"desk"}, {}).size(), 2u);  // two pieces
   const std::vector<SupportPoint> posts = {{Eigen::Vector3f(0.305f, 0.155f, 0.305f), 0, 0.9f, 0, 0},
                                            {Eigen::Vector3f(0.405f, 0.155f, 0.305f), 0, 0.9f, 1, 0}};
@@ -196,10 +199,7 @@ TEST(Objects, PiecesStackedOverOneAnotherAreOneObject) {
     for (const auto& [lo, hi] : boxes) AddBoxSurface(cloud, lo, hi);
     VoxelMap map(kVoxelM);
     map.Insert(cloud);
-    LabelClouds clouds(1);
-    std::vector<uint32_t> all(map.size());
-    for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
-    clouds.Add(0, all, map);
+    const LabelClouds clouds = AllInOneLabel(map);
     return ExtractObjects(map, clouds, {"chair"}, {}, config);
   };
   const std::pair<Eigen::Vector3d, Eigen::Vector3d> base{{0.005, 0.005, 0.005}, {0.605, 0.605, 0.055}};
@@ -314,10 +314,7 @@ TEST(Objects, TheStepsFilesHoldEveryObject) {
   AddBoxSurface(cloud, {1.005, 0.005, 0.005}, {1.205, 0.205, 0.205});
   VoxelMap map(kVoxelM);
   map.Insert(cloud);
-  LabelClouds clouds(1);
-  std::vector<uint32_t> all(map.size());
-  for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
-  clouds.Add(0, all, map);
+  const LabelClouds clouds = AllInOneLabel(map);
   std::vector<SupportPoint> support = {{Eigen::Vector3f(0.005f, 0.105f, 0.105f), 0, 0.5f, 7, 0},
                                        {Eigen::Vector3f(0.005f, 0.055f, 0.105f), 0, 0.7f, 9, 0}};
   // With posts, a piece that holds none is no object: only the first box.
