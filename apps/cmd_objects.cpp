@@ -106,7 +106,7 @@ int RunObjects(int argc, char** argv) {
   size_t merged_points = 0;
   const nlohmann::json labels_json = WriteLabelFiles(out, saved.map, saved.label_names, labels, &merged_points);
   WriteObjectFiles(out, saved.map, r.objects, saved.label_names);
-  SavePcd(out.Path("cloud.pcd"), saved.map.ToCloud());
+  WriteMapCloud(out, saved.map);
   WriteTumTrajectory(out.Path("poses.txt"), saved.poses);
   const fs::path posts = fs::path(map_dir) / "posts.csv";
   if (fs::exists(posts)) {

@@ -1,11 +1,11 @@
 #include "semap/mapping/hysteresis_method.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
 #include "semap/base/settings.hpp"
+#include "semap/base/stopwatch.hpp"
 #include "semap/io/csv.hpp"
 #include "semap/mapping/pipeline.hpp"
 
@@ -40,9 +40,9 @@ void HysteresisMethod::AddFrame(const IntegratedFrame& frame, const FrameLabels&
   const CropRegion region = config_.crop == CropBox::kObb
                                 ? RegionOf(frame.cloud.bounds_C, frame.T_W_C.cast<float>())
                                 : RegionOf(frame.cloud.bounds_W, Eigen::Isometry3f::Identity());
-  const auto start = std::chrono::steady_clock::now();
+  Stopwatch watch;
   points_cropped_ += clouds_.Crop(to_crop, region, map);
-  crop_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  crop_ms_ += watch.Lap();
   ++crop_calls_;
   for (int l : to_crop) ++stats_[l].crops;
 }

@@ -1,11 +1,11 @@
 #include "semap/mapping/map_output.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <future>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "semap/base/stopwatch.hpp"
 #include "semap/io/cloud_file.hpp"
 #include "semap/io/csv.hpp"
 #include "semap/io/palette.hpp"
@@ -82,17 +82,16 @@ nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const 
   return labels_json;
 }
 
+void WriteMapCloud(const OutputDir& out, const VoxelMap& map) {
+  SavePcd<pcl::PointXYZRGB>(out.Path("cloud.pcd"), map.size(), [&](size_t first, size_t count, pcl::PointXYZRGB* p) {
+    for (size_t i = 0; i < count; ++i) p[i] = map.Point(static_cast<uint32_t>(first + i));
+  });
+}
+
 void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& config, const PoseConfig& poses,
                      const std::string& config_text, const nlohmann::json& network,
                      const nlohmann::json& objects, const std::vector<ObjectBox2D>& object_boxes) {
-  const auto start = std::chrono::steady_clock::now();
-  auto last = start;
-  auto lap = [&last] {
-    const auto now = std::chrono::steady_clock::now();
-    const double ms = std::chrono::duration<double, std::milli>(now - last).count();
-    last = now;
-    return ms;
-  };
+  Stopwatch total, lap;
   const MapResult& result = run.result;
   const VoxelMap& map = run.mapper.map();
   const LabelingMethod& method = run.mapper.method();
@@ -100,36 +99,32 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
   // (they only read the map and the labels); with --threads 1 after them.
   double plots_ms = 0.0;
   auto plots = [&] {
-    const auto plots_start = std::chrono::steady_clock::now();
+    Stopwatch watch;
     if (!config.no_plots) WriteMapPlots(out, run, poses, object_boxes);
-    plots_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - plots_start).count();
+    plots_ms = watch.Lap();
   };
   std::future<void> plots_done;
   if (config.threads > 1) plots_done = std::async(std::launch::async, plots);
   size_t merged_points = 0;
   nlohmann::json labels_json =
       WriteLabelFiles(out, map, method.label_names(), method.label_clouds(), &merged_points, config.formats);
-  const double labels_ms = lap();
-  // The whole registered map (every voxel, its mean color), labeled or not.
-  SavePcd<pcl::PointXYZRGB>(out.Path("cloud.pcd"), map.size(), [&](size_t first, size_t count, pcl::PointXYZRGB* p) {
-    for (size_t i = 0; i < count; ++i) p[i] = map.Point(static_cast<uint32_t>(first + i));
-  });
-  const double cloud_ms = lap();
+  const double labels_ms = lap.Lap();
+  WriteMapCloud(out, map);
+  const double cloud_ms = lap.Lap();
   WriteTumTrajectory(out.Path("poses.txt"), result.poses);
   method.WriteFiles(out);
   if (!result.registration.empty()) WriteRegistrationCsv(out.Path("registration.csv"), result.registration);
   if (result.detected_inline) {
     WriteFileAtomic(out.Path("detections.csv"), [&](std::ostream& o) { WriteDetectionsCsv(o, result.detections); });
   }
-  const double tables_ms = lap();
+  const double tables_ms = lap.Lap();
   if (plots_done.valid()) {
     plots_done.get();  // rethrows what the thread threw
   } else {
     plots();
   }
 
-  const double write_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double write_ms = total.Lap();
   nlohmann::json summary;
   summary["semap_version"] = SEMAP_VERSION;
   summary["method"] = config.method;

@@ -30,6 +30,10 @@ nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const 
                                const LabelClouds& clouds, size_t* merged_points = nullptr,
                                const CloudFormats& formats = {});
 
+/// cloud.pcd: the whole registered map (every voxel at its mean position
+/// and colour, labeled or not), written straight from the voxels.
+void WriteMapCloud(const OutputDir& out, const VoxelMap& map);
+
 /// Writes everything but the configuration file. `config_text` is the
 /// configuration as written to config.ini, embedded in summary.json;
 /// `network` (when not null) describes a network run inline and becomes

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "semap/base/error.hpp"
+#include "semap/base/stopwatch.hpp"
 #include "semap/mapping/mapping_settings.hpp"
 #include "semap/base/async_stage.hpp"
 #include "semap/registration/color_registration.hpp"
@@ -23,20 +24,6 @@ using Clock = std::chrono::steady_clock;
 double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
-
-/// Milliseconds between successive Lap() calls.
-class Stopwatch {
- public:
-  double Lap() {
-    const Clock::time_point now = Clock::now();
-    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
-    last_ = now;
-    return ms;
-  }
-
- private:
-  Clock::time_point last_ = Clock::now();
-};
 
 }  // namespace
 

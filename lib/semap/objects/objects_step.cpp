@@ -1,29 +1,12 @@
 #include "semap/objects/objects_step.hpp"
 
-#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "semap/base/error.hpp"
+#include "semap/base/stopwatch.hpp"
 #include "semap/objects/voxel_components.hpp"
 
 namespace semap {
-
-namespace {
-
-class Laps {
- public:
-  double Lap() {
-    const auto now = std::chrono::steady_clock::now();
-    const double ms = std::chrono::duration<double, std::milli>(now - last_).count();
-    last_ = now;
-    return ms;
-  }
-
- private:
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
-
-}  // namespace
 
 void Validate(const ObjectsStepConfig& c) {
   Validate(c.planes);
@@ -43,7 +26,7 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
   ObjectsStepResult r;
   if (config.skip) return r;
   r.ran = true;
-  Laps laps;
+  Stopwatch laps;
   // The labels by geometric segments (methods whose labels come from support
   // points), without the floor, walls and ceiling that join every object.
   if (config.refine.mode == RefineMode::kNone) {
