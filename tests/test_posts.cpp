@@ -74,6 +74,17 @@ ColorCloud Points(const std::vector<Eigen::Vector3f>& points) {
   return cloud;
 }
 
+// Every post of `map` with its alternatives, in the map's order.
+struct StoredPost {
+  Post post;
+  PostAlternatives alternatives;
+};
+std::vector<StoredPost> Stored(const PostMap& map) {
+  std::vector<StoredPost> out;
+  map.ForEachPost([&](const Post& p, const PostAlternatives& alts) { out.push_back({p, alts}); });
+  return out;
+}
+
 // One beam per box and no decay unless a test sets them.
 PostsConfig OneBeam() {
   PostsConfig config;
@@ -153,9 +164,10 @@ TEST(Posts, AddFramePlacesPostsByHitFallbackAndCountsMisses) {
   EXPECT_EQ(r.beams_cast, 1);
   EXPECT_EQ(r.map_hits, 1);
   ASSERT_EQ(posts.size(), 1u);
-  EXPECT_TRUE(OnLattice(posts.post(0).position_W(), Eigen::Vector3f(0.06f, 0.04f, 1.06f)));
-  EXPECT_EQ(posts.labels()[posts.post(0).label], "chair");
-  EXPECT_DOUBLE_EQ(posts.FrameTimestamp(posts.post(0)), 1.0);
+  const Post placed = Stored(posts)[0].post;
+  EXPECT_TRUE(OnLattice(placed.position_W(), Eigen::Vector3f(0.06f, 0.04f, 1.06f)));
+  EXPECT_EQ(posts.labels()[placed.label], "chair");
+  EXPECT_DOUBLE_EQ(posts.FrameTimestamp(placed), 1.0);
 
   // Miss (empty map) -> depth 1.5 m at pixel round(31.5, 23.5) = (32, 24):
   // x = y = 0.5 * 1.5 / 50 = 0.015 in C, plus the camera offset.
@@ -164,7 +176,7 @@ TEST(Posts, AddFramePlacesPostsByHitFallbackAndCountsMisses) {
   r = fallback.AddFrame(empty, Frame(1.0, 1500), CameraPose(), k, {centre});
   EXPECT_EQ(r.depth_fallbacks, 1);
   ASSERT_EQ(fallback.size(), 1u);
-  EXPECT_TRUE(OnLattice(fallback.post(0).position_W(), Eigen::Vector3f(0.065f, 0.065f, 1.5f)));
+  EXPECT_TRUE(OnLattice(Stored(fallback)[0].post.position_W(), Eigen::Vector3f(0.065f, 0.065f, 1.5f)));
 
   // Hit beyond max_range also falls back to depth.
   config.max_range_m = 0.5;
@@ -206,14 +218,14 @@ TEST(Posts, BeamsEndingFarBehindTheirBoxsObjectPlaceNoPost) {
   EXPECT_EQ(r.beams_cast, 9);
   EXPECT_EQ(r.behind_object, 3);
   EXPECT_EQ(r.posts_placed + r.merged, 6);
-  for (size_t i = 0; i < gated.size(); ++i) EXPECT_NEAR(gated.post(i).position_W().z(), 1.0, 1e-3);
+  for (const StoredPost& s : Stored(gated)) EXPECT_NEAR(s.post.position_W().z(), 1.0, 1e-3);
   config.box_depth_gate_m = 0.0;
   PostMap all(config, 0.1);
   r = all.AddFrame(empty, frame, CameraPose(), k, {box});
   EXPECT_EQ(r.behind_object, 0);
   EXPECT_EQ(r.posts_placed + r.merged, 9);
   size_t far = 0;
-  for (size_t i = 0; i < all.size(); ++i) far += all.post(i).position_W().z() > 2.9f;
+  for (const StoredPost& s : Stored(all)) far += s.post.position_W().z() > 2.9f;
   EXPECT_GT(far, 0u);
   // A gate wider than the wall's distance keeps them too.
   config.box_depth_gate_m = 2.5;
@@ -231,18 +243,18 @@ TEST(Posts, MergesSameLabelPostsCloserThanMergeDistance) {
   EXPECT_FALSE(posts.AddPost({0.02f, 0, 0}, book, 0.7f, 1));   // other label
   EXPECT_FALSE(posts.AddPost({0.08f, 0, 0}, cup, 0.7f, 2));    // 6 cm from the mean
   ASSERT_EQ(posts.size(), 3u);
-  const Post& merged = posts.post(0);
+  const Post merged = Stored(posts)[0].post;
   EXPECT_EQ(merged.count, 2);
   EXPECT_TRUE(OnLattice(merged.position_W(), Eigen::Vector3f(0.02f, 0, 0)));
   EXPECT_FLOAT_EQ(merged.score_max, 0.9f);
   EXPECT_FLOAT_EQ(merged.score_mean(), 0.7f);
   EXPECT_EQ(merged.frame(), 1u);
-  ASSERT_EQ(posts.Alternatives(0).size(), 1u);
-  EXPECT_EQ(posts.Alternatives(0)[0].first, book);
+  ASSERT_EQ(Stored(posts)[0].alternatives.size(), 1u);
+  EXPECT_EQ(Stored(posts)[0].alternatives[0].first, book);
   // The third cup merges into the nearest one (the one at 8 cm).
   EXPECT_TRUE(posts.AddPost({0.075f, 0, 0}, cup, 0.7f, 3));
-  EXPECT_EQ(posts.post(2).count, 2);
-  EXPECT_EQ(posts.post(0).count, 2);
+  EXPECT_EQ(Stored(posts)[2].post.count, 2);
+  EXPECT_EQ(Stored(posts)[0].post.count, 2);
 }
 
 // Reference merging, O(N^2): positions on the 2^-11 m lattice; the nearest
@@ -265,7 +277,9 @@ class ReferencePosts {
     float best_d2 = merge2_;
     for (size_t i = 0; i < posts.size(); ++i) {
       const float d2 = (posts[i].p - p).squaredNorm();
-      if (posts[i].label == label && d2 < best_d2) {
+      // Ties go to the lower lattice position (x, then y, then z).
+      const bool tie = best >= 0 && d2 == best_d2 && PackPostPosition(posts[i].p) < PackPostPosition(posts[best].p);
+      if (posts[i].label == label && (d2 < best_d2 || tie)) {
         best_d2 = d2;
         best = static_cast<int>(i);
       }
@@ -289,9 +303,9 @@ class ReferencePosts {
 // order differs (removal moves the last post into the hole).
 std::vector<std::tuple<int, float, float, float, int>> Sorted(const PostMap& map) {
   std::vector<std::tuple<int, float, float, float, int>> out;
-  for (size_t i = 0; i < map.size(); ++i) {
-    const Eigen::Vector3f p = map.post(i).position_W();
-    out.emplace_back(map.post(i).label, p.x(), p.y(), p.z(), map.post(i).count);
+  for (const StoredPost& s : Stored(map)) {
+    const Eigen::Vector3f p = s.post.position_W();
+    out.emplace_back(s.post.label, p.x(), p.y(), p.z(), s.post.count);
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -347,10 +361,24 @@ TEST(Posts, MergingEqualsANaiveReferenceOnRandomPosts) {
     ASSERT_EQ(posts.AddPost(p, label, 0.5f, 0), ref.Add(p, label)) << "post " << n;
   }
   ASSERT_EQ(posts.size(), ref.posts.size());
-  for (size_t i = 0; i < ref.posts.size(); ++i) {  // same order: no removals
-    EXPECT_EQ(posts.post(i).count, ref.posts[i].count);
-    EXPECT_EQ(posts.post(i).position_W(), ref.posts[i].p) << "post " << i;
+  EXPECT_EQ(Sorted(posts), Sorted(ref));
+}
+
+TEST(Posts, MergingEqualsANaiveReferenceAtExactDistancesAndRegionBorders) {
+  // Posts on a 1 cm grid around the 1 m region borders with a 2 cm merge:
+  // distances of exactly the merge distance (not merged), ties between
+  // equidistant posts, merges and moves across regions.
+  std::mt19937 rng(7);
+  PostsConfig config = OneBeam();
+  config.post_merge_m = 0.02;
+  PostMap posts(config, 0.01);
+  ReferencePosts ref(0.02f);
+  for (int n = 0; n < 4000; ++n) {
+    const Eigen::Vector3f p(0.9f + 0.01f * (rng() % 20), -0.1f + 0.01f * (rng() % 20), 0.01f * (rng() % 3));
+    const uint16_t label = static_cast<uint16_t>(rng() % 2);
+    ASSERT_EQ(posts.AddPost(p, label, 0.5f, 0), ref.Add(p, label)) << "post " << n;
   }
+  EXPECT_EQ(Sorted(posts), Sorted(ref));
 }
 
 TEST(Posts, MergeTableStaysExactThroughDecayRemovals) {
@@ -396,6 +424,30 @@ TEST(Posts, MergeTableStaysExactThroughDecayRemovals) {
   EXPECT_EQ(Sorted(posts), Sorted(ref));
 }
 
+TEST(Posts, DecayVisitsOnlyTheRegionsInView) {
+  // 100 posts in view at the frame's depth, 100 behind the camera and 100
+  // beside the view: decay projects only the first hundred (their regions
+  // meet the view) and removes exactly them.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.3f, 0.3f);
+  PostsConfig config = OneBeam();
+  config.decay = 1.0;
+  config.remove_below = 0.5;
+  config.post_merge_m = 0.001;
+  PostMap posts(config, 0.01, {"a"});
+  for (int i = 0; i < 100; ++i) {
+    posts.AddPost({u(rng), u(rng), 1.0f}, 0, 0.5f, 0);          // in view
+    posts.AddPost({u(rng), u(rng), -1.0f}, 0, 0.5f, 0);         // behind
+    posts.AddPost({5.0f + u(rng), u(rng), 1.0f}, 0, 0.5f, 0);   // beside (u > 200 px)
+  }
+  ASSERT_EQ(posts.size(), 300u);
+  const PostsReport r = posts.AddFrame(VoxelMap(0.1), Frame(1.0, 1000), CameraPose(), SmallCamera(), {});
+  EXPECT_EQ(r.decay_visited, 100);
+  EXPECT_EQ(r.removed, 100);
+  ASSERT_EQ(posts.size(), 200u);
+  for (const StoredPost& s : Stored(posts)) EXPECT_TRUE(s.post.position_W().z() < 0 || s.post.position_W().x() > 4);
+}
+
 TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
   const Intrinsics k = SmallCamera();
   const VoxelMap empty(0.1);
@@ -411,8 +463,8 @@ TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
   // Seen at the right depth, no detection: weakened to 0.5.
   PostsReport r = posts.AddFrame(empty, Frame(1.0, 1000), CameraPose(), k, {});
   EXPECT_EQ(r.weakened, 1);
-  EXPECT_FLOAT_EQ(posts.Strength(posts.post(0)), 0.5f);
-  EXPECT_FLOAT_EQ(posts.Strength(posts.post(1)), 1.0f);  // not in view
+  EXPECT_FLOAT_EQ(posts.Strength(Stored(posts)[0].post), 0.5f);
+  EXPECT_FLOAT_EQ(posts.Strength(Stored(posts)[1].post), 1.0f);  // not in view
   // Depth says the surface is elsewhere (2 m): not observed, unchanged.
   r = posts.AddFrame(empty, Frame(2.0, 2000), CameraPose(), k, {});
   EXPECT_EQ(r.weakened, 0);
@@ -420,7 +472,7 @@ TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
   r = posts.AddFrame(empty, Frame(3.0, 1000), CameraPose(), k, {chair});
   EXPECT_EQ(r.weakened, 0);
   EXPECT_EQ(r.merged, 1);
-  EXPECT_FLOAT_EQ(posts.Strength(posts.post(0)), 1.0f);
+  EXPECT_FLOAT_EQ(posts.Strength(Stored(posts)[0].post), 1.0f);
   // A cup box over it does not support the chair: 0.5, then 0.25 < 0.3: removed.
   r = posts.AddFrame(empty, Frame(4.0, 1000), CameraPose(), k, {cup});
   EXPECT_EQ(r.weakened, 1);
@@ -430,8 +482,8 @@ TEST(Posts, DecayWeakensAndRemovesUnsupportedPosts) {
   EXPECT_EQ(r.weakened, 2);  // chair and cup
   ASSERT_EQ(posts.size(), 2u);
   const uint16_t chair_label = posts.LabelIndex("chair");
-  for (size_t i = 0; i < posts.size(); ++i) {  // the 1 m chair is gone
-    EXPECT_FALSE(posts.post(i).label == chair_label && posts.post(i).position_W().z() > 0);
+  for (const StoredPost& s : Stored(posts)) {  // the 1 m chair is gone
+    EXPECT_FALSE(s.post.label == chair_label && s.post.position_W().z() > 0);
   }
   EXPECT_EQ(posts.total().removed, 1);
 

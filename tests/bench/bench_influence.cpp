@@ -314,6 +314,31 @@ int main(int argc, char** argv) {
     const semap::InfluencePosts big = MakePosts(room, n_big, rng);
     semap::PostsConfig fine;
     fine.post_merge_m = 0.001;
+    // In random order (the worst case: every insertion a cache miss) and in
+    // the order a camera places them: frames of posts from one 0.25 m cube
+    // of the room at a time, the cubes in random order.
+    std::vector<size_t> coherent(n_big);
+    {
+      std::vector<uint64_t> cube(n_big);
+      for (size_t i = 0; i < n_big; ++i) {
+        const Eigen::Vector3f& p = big.positions_W[i];
+        const uint64_t key = static_cast<uint64_t>(std::max(0.0f, p.x() + 1) * 4) * 1000000 +
+                             static_cast<uint64_t>(std::max(0.0f, p.y() + 1) * 4) * 1000 +
+                             static_cast<uint64_t>(std::max(0.0f, p.z() + 1) * 4);
+        cube[i] = (key * 0x9E3779B97F4A7C15ull) >> 16;
+        coherent[i] = i;
+      }
+      std::stable_sort(coherent.begin(), coherent.end(), [&](size_t a, size_t b) { return cube[a] < cube[b]; });
+    }
+    double t_coherent = 0.0;
+    size_t coherent_stored = 0;
+    {
+      semap::PostMap map(fine, 0.01);
+      const auto t0 = std::chrono::steady_clock::now();
+      for (size_t i : coherent) map.AddPost(big.positions_W[i], static_cast<uint16_t>(big.labels[i]), big.weights[i], 0);
+      t_coherent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      coherent_stored = map.size();
+    }
     const double rss_before = ResidentBytes();
     const auto t0 = std::chrono::steady_clock::now();
     semap::PostMap big_map(fine, 0.01);
@@ -322,23 +347,43 @@ int main(int argc, char** argv) {
     }
     const double t_add = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double rss_growth = ResidentBytes() - rss_before;
-    std::printf("[post map] %zu posts stored (of %zu added, 1 mm merge) in %.2f s (%.2f M posts/s, 1 thread): "
-                "%.1f bytes/post counted, %.1f bytes/post RSS growth\n",
+    std::printf("[post map] %zu posts stored (of %zu added, 1 mm merge) in random order in %.2f s (%.2f M posts/s, "
+                "1 thread): %.1f bytes/post counted, %.1f bytes/post RSS growth\n",
                 big_map.size(), n_big, t_add, n_big / t_add / 1e6, big_map.MemoryBytesPerPost(),
                 rss_growth / big_map.size());
-    // Per-frame cost of post decay, which projects every post into the
-    // frame: one 640x480 frame from the room centre, no detections, depth
+    std::printf("[post map] the same posts in camera order (0.25 m cubes one after another): %zu stored in %.2f s "
+                "(%.2f M posts/s, 1 thread)\n",
+                coherent_stored, t_coherent, n_big / t_coherent / 1e6);
+    // Per-frame cost of post decay: one 640x480 frame from the room centre
+    // looking along +x (a quarter of the room in view), no detections, depth
     // 20 m (so no post is weakened and the map is unchanged).
     semap::RgbdImage frame;
     frame.depth = cv::Mat(480, 640, CV_16UC1, cv::Scalar(60000));
     semap::Intrinsics k;
     k.depth_scale = 3000.0;
     Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
+    T_W_C.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // camera z = world x, camera y = world -z
     T_W_C.translation() = Eigen::Vector3d(4.0, 4.0, 1.5);
     const semap::VoxelMap empty_map(0.01);
-    const double t_decay = MedianOf(std::min(reps, 3), [&] { big_map.AddFrame(empty_map, frame, T_W_C, k, {}); });
-    std::printf("[post map] decay pass over %zu posts: %.1f ms per frame (%.1f ns per post)\n", big_map.size(),
-                1e3 * t_decay, 1e9 * t_decay / big_map.size());
+    semap::PostsReport decay;
+    const double t_decay = MedianOf(std::min(reps, 3), [&] { decay = big_map.AddFrame(empty_map, frame, T_W_C, k, {}); });
+    // The same projection test on every post (what a decay pass without
+    // regions costs): counts the posts in view, as a check.
+    const Eigen::Isometry3f T_C_W = T_W_C.inverse().cast<float>();
+    size_t in_view = 0;
+    const double t_all = MedianOf(std::min(reps, 3), [&] {
+      in_view = 0;
+      big_map.ForEachPost([&](const semap::Post& post, const semap::PostAlternatives&) {
+        const Eigen::Vector3f p_C = T_C_W * post.position_W();
+        if (p_C.z() < 0.1f) return;
+        const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
+        in_view += u >= -0.5 && v >= -0.5 && u < k.width - 0.5 && v < k.height - 0.5;
+      });
+    });
+    std::printf("[post map] decay pass: %.1f ms per frame; %lld of %zu posts visited (the regions in view; %zu "
+                "project into the image); projecting every post instead: %.1f ms (%.2fx)\n",
+                1e3 * t_decay, static_cast<long long>(decay.decay_visited), big_map.size(), in_view, 1e3 * t_all,
+                t_all / t_decay);
   }
   return 0;
 }

@@ -15,10 +15,10 @@
 #include <unordered_map>
 #include <vector>
 
-#include "semap/base/chunked.hpp"
 #include "semap/io/detections.hpp"
 #include "semap/io/rgbd.hpp"
 #include "semap/mapping/influence.hpp"
+#include "semap/mapping/post_store.hpp"
 #include "semap/mapping/voxel_map.hpp"
 
 namespace semap {
@@ -53,37 +53,6 @@ struct PostsConfig {
 /// --post-merge, --post-decay, ...). Also validates `influence`.
 void Validate(const PostsConfig& config);
 
-/// Posts are kept on a lattice of 2^-11 m (about 0.5 mm) within +-512 m of
-/// the world origin; a post outside that range is an Error.
-constexpr double kPostLatticeM = 1.0 / 2048.0;
-constexpr double kPostRangeM = 512.0;
-
-/// A stored post: 24 bytes, so that with the merge table a post costs at
-/// most 32 bytes (100 M posts in 3.2 GB). Top-k alternatives live in a side
-/// table of PostMap, the frame timestamp in its per-frame table; strength is
-/// (1 - decay)^misses (PostMap::Strength).
-struct Post {
-  uint64_t position_q = 0;     ///< lattice coordinates, 21 bits per axis (x high, z low), offset by 2^20
-  float score_max = 0.0f;      ///< max detector score of merged detections
-  float score_sum = 0.0f;      ///< sum of scores (mean = score_sum / count)
-  uint32_t frame_misses = 0;   ///< last frame that placed or merged it (low 24 bits) | misses (high 8 bits)
-  uint16_t label = 0;          ///< index into PostMap::labels()
-  uint16_t count = 1;          ///< merged posts (saturates at 65535)
-
-  /// Mean of the merged positions, on the lattice [m].
-  Eigen::Vector3f position_W() const;
-  /// Index of the last frame that placed or merged the post.
-  uint32_t frame() const { return frame_misses & 0xFFFFFFu; }
-  /// Unsupported views since the post was last supported (saturates at 255).
-  int misses() const { return static_cast<int>(frame_misses >> 24); }
-  float score_mean() const { return score_sum / count; }
-};
-static_assert(sizeof(Post) == 24, "a post must fit in 24 bytes");
-
-/// Lattice coordinates of `p_W`; throws Error when p_W is outside +-kPostRangeM.
-uint64_t PackPostPosition(const Eigen::Vector3f& p_W);
-Eigen::Vector3f UnpackPostPosition(uint64_t position_q);
-
 /// Counts of one AddFrame call or, summed, of a sequence.
 struct PostsReport {
   int64_t boxes = 0;          ///< detections processed
@@ -95,6 +64,7 @@ struct PostsReport {
   int64_t posts_placed = 0;   ///< new posts
   int64_t merged = 0;         ///< beams merged into an existing post
   int64_t weakened = 0;       ///< unsupported observations of a post
+  int64_t decay_visited = 0;  ///< posts the decay pass projected (those of the regions in view)
   int64_t removed = 0;        ///< posts removed by decay
   PostsReport& operator+=(const PostsReport& o);
 };
@@ -112,8 +82,7 @@ class PostMap {
   PostsReport AddFrame(const VoxelMap& map_W, const RgbdImage& frame, const Eigen::Isometry3d& T_W_C,
                        const Intrinsics& intrinsics, const std::vector<BoxDetection>& detections);
 
-  size_t size() const { return posts_.size(); }
-  const Post& post(size_t i) const { return posts_[i]; }
+  size_t size() const { return store_.size(); }
   const std::vector<std::string>& labels() const { return labels_; }
   /// 1 when supported, (1 - decay) per unsupported view since.
   float Strength(const Post& post) const { return strength_of_misses_[post.misses()]; }
@@ -121,49 +90,35 @@ class PostMap {
   double FrameTimestamp(const Post& post) const {
     return post.frame() < frame_timestamps_.size() ? frame_timestamps_[post.frame()] : 0.0;
   }
-  /// Top-k alternatives (label index, score) of the best detection merged into post i.
-  std::vector<std::pair<uint16_t, float>> Alternatives(size_t i) const;
+  /// Calls f(post, alternatives) for every post, always in the same order
+  /// for the same sequence of calls (region by region; alternatives: the
+  /// top-k (label index, score) of the best detection merged into it).
+  template <typename F>
+  void ForEachPost(F&& f) const {
+    store_.ForEach(f);
+  }
   const PostsConfig& config() const { return config_; }
   const PostsReport& total() const { return total_; }
-  /// Bytes held by the map: posts, merge table, alternatives, frame table [B].
+  /// Bytes held by the map: posts, merge tables, alternatives, frame table [B].
   size_t MemoryBytes() const;
-  double MemoryBytesPerPost() const { return posts_.empty() ? 0.0 : static_cast<double>(MemoryBytes()) / size(); }
+  double MemoryBytesPerPost() const { return size() == 0 ? 0.0 : static_cast<double>(MemoryBytes()) / size(); }
 
   /// Adds one post (a beam's result) and merges it; returns true when merged.
   /// `frame` < 2^24. Public for tests and tools.
   bool AddPost(const Eigen::Vector3f& position_W, uint16_t label, float score, uint32_t frame,
-               const std::vector<std::pair<uint16_t, float>>& alternatives = {});
+               const PostAlternatives& alternatives = {});
   /// Label index of `name`, added when new.
   uint16_t LabelIndex(const std::string& name);
 
  private:
-  /// Merge cell of a lattice position: cells of merge_m, packed and hashed.
-  Eigen::Vector3i CellOf(uint64_t position_q) const;
-  /// Nearest same-label post strictly closer than merge_m, or -1.
-  int64_t FindMergeTarget(uint64_t position_q, uint16_t label) const;
-  // Merge table: open addressing (linear probing) over post indices, keyed
-  // by the post's cell; an entry is (5-bit cell fingerprint << 27) | (index + 1),
-  // 0 = empty. 4 bytes per entry at a load of 0.6 .. 0.75.
-  uint64_t HashOf(uint32_t index) const;  ///< hash of the cell of post `index`
-  size_t HomeSlot(uint64_t hash) const;
-  void TableInsert(uint32_t index);
-  size_t TableFind(uint32_t index) const;
-  void TableErase(uint32_t index);
-  void TableGrow();
-  void RemovePost(uint32_t i);
   void Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& intrinsics,
              const std::vector<BoxDetection>& detections, PostsReport& report);
 
   PostsConfig config_;
-  double merge_m_;
-  double cells_per_unit_;  ///< kPostLatticeM / merge_m_
   float strength_of_misses_[256];
-  Chunked<Post, 12> posts_;  // 4096 x 24 B = 96 KB chunks
-  std::vector<uint32_t> slots_;
-  size_t slots_used_ = 0;
+  PostStore store_;
   std::vector<std::string> labels_;
   std::unordered_map<std::string, uint16_t> label_index_;
-  std::unordered_map<uint32_t, std::vector<std::pair<uint16_t, float>>> alternatives_;
   std::vector<double> frame_timestamps_;
   PostsReport total_;
 };

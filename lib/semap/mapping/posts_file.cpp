@@ -15,17 +15,15 @@ namespace semap {
 
 void WritePostsCsv(const std::string& path, const PostMap& posts) {
   size_t k = 0;
-  for (size_t i = 0; i < posts.size(); ++i) k = std::max(k, posts.Alternatives(i).size());
+  posts.ForEachPost([&](const Post&, const PostAlternatives& alts) { k = std::max(k, alts.size()); });
   WriteFileAtomic(path, [&](std::ostream& os) {
     os << "x,y,z,label,score_max,score_mean,count,strength,timestamp";
     for (size_t j = 0; j < k; ++j) os << ",label" << j + 2 << ",score" << j + 2;
     os << "\n" << std::setprecision(9);
-    for (size_t i = 0; i < posts.size(); ++i) {
-      const Post& p = posts.post(i);
+    posts.ForEachPost([&](const Post& p, const PostAlternatives& alts) {
       const Eigen::Vector3f x = p.position_W();
       os << x.x() << "," << x.y() << "," << x.z() << "," << CsvField(posts.labels()[p.label]) << "," << p.score_max << ","
          << p.score_mean() << "," << p.count << "," << posts.Strength(p) << "," << std::setprecision(17) << posts.FrameTimestamp(p) << std::setprecision(9);
-      const auto alts = posts.Alternatives(i);
       for (size_t j = 0; j < k; ++j) {
         if (j < alts.size()) {
           os << "," << CsvField(posts.labels()[alts[j].first]) << "," << alts[j].second;
@@ -34,7 +32,7 @@ void WritePostsCsv(const std::string& path, const PostMap& posts) {
         }
       }
       os << "\n";
-    }
+    });
   });
 }
 
@@ -45,12 +43,11 @@ void WritePostsPcd(const std::string& path, const PostMap& posts) {
           "SIZE 4 4 4 4 4 4\nTYPE F F F U F U\nCOUNT 1 1 1 1 1 1\nWIDTH "
        << n << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA ascii\n"
        << std::setprecision(9);
-    for (size_t i = 0; i < n; ++i) {
-      const Post& p = posts.post(i);
+    posts.ForEachPost([&](const Post& p, const PostAlternatives&) {
       const Eigen::Vector3f x = p.position_W();
       os << x.x() << " " << x.y() << " " << x.z() << " " << p.label << " "
          << p.score_mean() << " " << p.count << "\n";
-    }
+    });
   });
 }
 

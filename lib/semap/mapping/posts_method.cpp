@@ -56,10 +56,10 @@ void PostsMethod::Finish(const VoxelMap& map) {
 std::vector<SupportPoint> PostsMethod::Support() const {
   std::vector<SupportPoint> support;
   support.reserve(posts_.size());
-  for (size_t i = 0; i < posts_.size(); ++i) {
-    const Post& p = posts_.post(i);
-    support.push_back({p.position_W(), p.label, p.score_mean(), static_cast<uint32_t>(i), p.frame()});
-  }
+  uint32_t row = 0;  // the post's row in posts.csv, written in the same order
+  posts_.ForEachPost([&](const Post& p, const PostAlternatives&) {
+    support.push_back({p.position_W(), p.label, p.score_mean(), row++, p.frame()});
+  });
   return support;
 }
 

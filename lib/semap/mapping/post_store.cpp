@@ -1,0 +1,399 @@
+#include "semap/mapping/post_store.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "semap/base/error.hpp"
+
+namespace semap {
+namespace {
+
+constexpr int kLatticeBits = 21;
+constexpr int64_t kLatticeOffset = int64_t{1} << (kLatticeBits - 1);
+constexpr uint64_t kLatticeMask = (uint64_t{1} << kLatticeBits) - 1;
+constexpr int kIndexBits = 22;  ///< merge-table entries: rank + 1 below 2^22, 10 fingerprint bits
+constexpr uint32_t kIndexMask = (uint32_t{1} << kIndexBits) - 1;
+constexpr size_t kTableMinSlots = 16;
+constexpr double kRegionM = 1.0;  ///< largest region edge, in whole merge cells [m]
+
+int64_t LatticeAxis(uint64_t q, int axis) {  // axis 0 = x (high bits)
+  return static_cast<int64_t>((q >> ((2 - axis) * kLatticeBits)) & kLatticeMask) - kLatticeOffset;
+}
+
+uint64_t PackLattice(const int64_t (&c)[3]) {
+  return (static_cast<uint64_t>(c[0] + kLatticeOffset) << (2 * kLatticeBits)) |
+         (static_cast<uint64_t>(c[1] + kLatticeOffset) << kLatticeBits) | static_cast<uint64_t>(c[2] + kLatticeOffset);
+}
+
+/// 21 bits per axis; cells beyond that range wrap, which only makes hash
+/// collisions (every candidate's distance is checked).
+uint64_t PackCell(int64_t x, int64_t y, int64_t z) {
+  return ((static_cast<uint64_t>(x + kLatticeOffset) & kLatticeMask) << (2 * kLatticeBits)) |
+         ((static_cast<uint64_t>(y + kLatticeOffset) & kLatticeMask) << kLatticeBits) |
+         (static_cast<uint64_t>(z + kLatticeOffset) & kLatticeMask);
+}
+
+inline uint64_t MixKey(uint64_t key) {  // splitmix64 finalizer
+  key ^= key >> 30;
+  key *= 0xbf58476d1ce4e5b9ULL;
+  key ^= key >> 27;
+  key *= 0x94d049bb133111ebULL;
+  return key ^ (key >> 31);
+}
+
+/// Merge-table hash of a post's cell and label: posts of other labels in the
+/// same cell are neither probed nor read. Collisions only cost a probe.
+uint64_t CellHash(const Eigen::Vector3i& cell, uint16_t label) {
+  return MixKey(PackCell(cell.x(), cell.y(), cell.z()) ^ (static_cast<uint64_t>(label) * 0x9E3779B97F4A7C15ull));
+}
+uint32_t Fingerprint(uint64_t hash) { return static_cast<uint32_t>(hash & 1023u) << kIndexBits; }
+size_t HomeSlot(uint64_t hash, size_t slots) {
+  return static_cast<size_t>((static_cast<unsigned __int128>(hash) * slots) >> 64);
+}
+
+/// floor() without the libm call (x86-64 without SSE4.1 has no inline floor).
+inline int FastFloor(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<double>(i));
+}
+
+}  // namespace
+
+uint64_t PackPostPosition(const Eigen::Vector3f& p_W) {
+  int64_t c[3];
+  for (int a = 0; a < 3; ++a) {
+    const double v = std::round(p_W[a] / kPostLatticeM);
+    if (!(v >= -kLatticeOffset && v < kLatticeOffset)) {
+      std::ostringstream what;
+      what << "posts: a post at (" << p_W.x() << ", " << p_W.y() << ", " << p_W.z() << ") m lies outside +-"
+           << kPostRangeM << " m of the world origin, the range of stored posts (express the poses in a "
+                                "local frame)";
+      throw Error(what.str());
+    }
+    c[a] = static_cast<int64_t>(v);
+  }
+  return PackLattice(c);
+}
+
+Eigen::Vector3f UnpackPostPosition(uint64_t q) {
+  return Eigen::Vector3f(static_cast<float>(LatticeAxis(q, 0) * kPostLatticeM),
+                         static_cast<float>(LatticeAxis(q, 1) * kPostLatticeM),
+                         static_cast<float>(LatticeAxis(q, 2) * kPostLatticeM));
+}
+
+uint64_t MergedPosition(uint64_t mean_q, int count, uint64_t q) {
+  // round((mean * n + new) / (n + 1)) per axis, halves away from 0.
+  const double n = count;
+  int64_t c[3];
+  for (int a = 0; a < 3; ++a) {
+    c[a] = static_cast<int64_t>(std::round((LatticeAxis(mean_q, a) * n + LatticeAxis(q, a)) / (n + 1.0)));
+  }
+  return PackLattice(c);
+}
+
+Eigen::Vector3f Post::position_W() const { return UnpackPostPosition(position_q); }
+
+PostStore::PostStore(double merge_m) : merge_m_(merge_m) {
+  if (!(merge_m > 0.0) || !std::isfinite(merge_m)) throw UsageError("--post-merge", "must be > 0");
+  cells_per_unit_ = kPostLatticeM / (2.0 * merge_m_);
+  // Regions of 2^k merge cells per edge, the largest not above kRegionM (at
+  // least one cell): a cell's region is a shift.
+  region_shift_ = 0;
+  while (region_shift_ < 20 && (2 << region_shift_) * 2.0 * merge_m_ <= kRegionM) ++region_shift_;
+  region_slot_key_.assign(64, 0);
+  region_slot_index_.assign(64, 0);
+}
+
+Eigen::Vector3i PostStore::CellOf(uint64_t q) const {
+  return Eigen::Vector3i(FastFloor(static_cast<double>(LatticeAxis(q, 0)) * cells_per_unit_),
+                         FastFloor(static_cast<double>(LatticeAxis(q, 1)) * cells_per_unit_),
+                         FastFloor(static_cast<double>(LatticeAxis(q, 2)) * cells_per_unit_));
+}
+
+uint64_t PostStore::RegionKeyOf(const Eigen::Vector3i& cell) const {
+  // Arithmetic shifts floor negative cells.
+  return PackCell(cell.x() >> region_shift_, cell.y() >> region_shift_, cell.z() >> region_shift_);
+}
+
+int64_t PostStore::FindRegion(uint64_t key) const {
+  const size_t mask = region_slot_key_.size() - 1;
+  for (size_t s = MixKey(key) & mask;; s = (s + 1) & mask) {
+    if (region_slot_key_[s] == key + 1) return region_slot_index_[s];
+    if (region_slot_key_[s] == 0) return -1;
+  }
+}
+
+uint32_t PostStore::FindOrAddRegion(uint64_t key) {
+  const int64_t found = FindRegion(key);
+  if (found >= 0) return static_cast<uint32_t>(found);
+  if (regions_.size() >= UINT32_MAX / 2) throw Error("posts: too many regions");
+  if (2 * (regions_.size() + 1) > region_slot_key_.size()) {  // load below 1/2
+    std::vector<uint64_t>(2 * region_slot_key_.size(), 0).swap(region_slot_key_);
+    region_slot_index_.assign(region_slot_key_.size(), 0);
+    for (uint32_t r = 0; r < regions_.size(); ++r) {
+      size_t s = MixKey(regions_[r].key) & (region_slot_key_.size() - 1);
+      while (region_slot_key_[s] != 0) s = (s + 1) & (region_slot_key_.size() - 1);
+      region_slot_key_[s] = regions_[r].key + 1;
+      region_slot_index_[s] = r;
+    }
+  }
+  size_t s = MixKey(key) & (region_slot_key_.size() - 1);
+  while (region_slot_key_[s] != 0) s = (s + 1) & (region_slot_key_.size() - 1);
+  const uint32_t r = static_cast<uint32_t>(regions_.size());
+  region_slot_key_[s] = key + 1;
+  region_slot_index_[s] = r;
+  regions_.emplace_back();
+  regions_.back().key = key;
+  return r;
+}
+
+bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, PostId* target) const {
+  // Sec. IV-E/F: merge cells have edges of 2 merge_m, so the posts strictly
+  // closer than merge_m lie in the cell of q and in the neighbour on the
+  // nearer side of each axis: at most 8 cells, the ones farther than
+  // merge_m skipped. Their home slots are prefetched before any is probed.
+  if (size_ == 0) return false;
+  const Eigen::Vector3f p = UnpackPostPosition(q);
+  const Eigen::Vector3i cell = CellOf(q);
+  const float merge = static_cast<float>(merge_m_), merge2 = merge * merge;
+  const float edge = static_cast<float>(2.0 * merge_m_);
+  const float skip2 = merge2 * (1.0f + 1e-4f);  // a margin for rounding: an extra cell costs a probe, no result
+  float gap2[3][3];  // [axis][offset + 1]: squared distance from p to the neighbour cell on that axis
+  for (int a = 0; a < 3; ++a) {
+    const float lo = p[a] - static_cast<float>(cell[a]) * edge;
+    const float hi = static_cast<float>(cell[a] + 1) * edge - p[a];
+    gap2[a][0] = std::max(lo, 0.0f) * std::max(lo, 0.0f);
+    gap2[a][1] = 0.0f;
+    gap2[a][2] = std::max(hi, 0.0f) * std::max(hi, 0.0f);
+  }
+  struct Probe {
+    const Region* region;
+    uint64_t hash;
+    size_t slot;
+  };
+  Probe probes[27];
+  int n_probes = 0;
+  // The neighbours' regions without a division: per axis, the region index
+  // steps down (up) when the cell is the region's first (last).
+  int region_step[3][3];
+  const int last_local = (1 << region_shift_) - 1;
+  for (int a = 0; a < 3; ++a) {
+    const int local = cell[a] & last_local;
+    region_step[a][0] = local == 0 ? -1 : 0;
+    region_step[a][1] = 0;
+    region_step[a][2] = local == last_local ? 1 : 0;
+  }
+  const Eigen::Vector3i home_region(cell.x() >> region_shift_, cell.y() >> region_shift_, cell.z() >> region_shift_);
+  const int64_t home = FindRegion(PackCell(home_region.x(), home_region.y(), home_region.z()));
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (gap2[0][dx + 1] + gap2[1][dy + 1] + gap2[2][dz + 1] >= skip2) continue;
+        const int sx = region_step[0][dx + 1], sy = region_step[1][dy + 1], sz = region_step[2][dz + 1];
+        const int64_t r = (sx | sy | sz) == 0 ? home
+                                                : FindRegion(PackCell(home_region.x() + sx, home_region.y() + sy,
+                                                                      home_region.z() + sz));
+        if (r < 0 || regions_[r].slots.empty()) continue;
+        const Region& region = regions_[r];
+        const uint64_t hash = CellHash(cell + Eigen::Vector3i(dx, dy, dz), label);
+        const size_t slot = HomeSlot(hash, region.slots.size());
+        __builtin_prefetch(&region.slots[slot]);
+        probes[n_probes++] = {&region, hash, slot};
+      }
+  bool found = false;
+  float best_d2 = merge2;
+  uint64_t best_q = 0;
+  for (int i = 0; i < n_probes; ++i) {
+    const Region& region = *probes[i].region;
+    const uint32_t fingerprint = Fingerprint(probes[i].hash);
+    const size_t n = region.slots.size();
+    const uint32_t r = static_cast<uint32_t>(&region - regions_.data());
+    for (size_t slot = probes[i].slot;; slot = slot + 1 == n ? 0 : slot + 1) {
+      const uint32_t entry = region.slots[slot];
+      if (entry == 0) break;
+      if ((entry & ~kIndexMask) != fingerprint) continue;
+      const PostId id{r, (entry & kIndexMask) - 1};
+      const Post& post = at(id);
+      if (post.label != label) continue;  // a hash collision
+      const float d2 = (post.position_W() - p).squaredNorm();
+      if (d2 < best_d2 || (found && d2 == best_d2 && post.position_q < best_q)) {
+        best_d2 = d2;
+        best_q = post.position_q;
+        *target = id;
+        found = true;
+      }
+    }
+  }
+  return found;
+}
+
+PostId PostStore::Add(const Post& post) {
+  if (size_ >= (uint32_t{1} << 27)) throw Error("posts: more than 134 M posts; raise --post-merge");
+  const uint32_t r = FindOrAddRegion(RegionKeyOf(CellOf(post.position_q)));
+  Region& region = regions_[r];
+  if (region.size >= kIndexMask - 1) {
+    throw Error("posts: more than 4.2 M posts in one cubic metre; raise --post-merge");
+  }
+  if ((region.size & ((1u << kPageBits) - 1)) == 0) {
+    if (free_pages_.empty()) {
+      region.pages.push_back(static_cast<uint32_t>(store_.Append(size_t{1} << kPageBits, Post{}) >> kPageBits));
+    } else {
+      region.pages.push_back(free_pages_.back());
+      free_pages_.pop_back();
+    }
+  }
+  if (4 * (region.slots_used + 1) > 3 * region.slots.size()) TableGrow(region);
+  const PostId id{r, region.size++};
+  ++size_;
+  at(id) = post;
+  for (int a = 0; a < 3; ++a) {
+    const int32_t v = static_cast<int32_t>(LatticeAxis(post.position_q, a));
+    region.lo_q[a] = std::min(region.lo_q[a], v);
+    region.hi_q[a] = std::max(region.hi_q[a], v);
+  }
+  TableInsert(region, id.k);
+  return id;
+}
+
+PostId PostStore::Move(PostId id, uint64_t q) {
+  Post& post = at(id);
+  const Eigen::Vector3i old_cell = CellOf(post.position_q), new_cell = CellOf(q);
+  Region& region = regions_[id.region];
+  if (old_cell == new_cell) {
+    post.position_q = q;
+  } else if (RegionKeyOf(new_cell) == region.key) {
+    TableErase(region, id.k);
+    post.position_q = q;
+    TableInsert(region, id.k);
+  } else {
+    Post moved = post;
+    PostAlternatives alternatives = Alternatives(id);
+    Remove(id);
+    moved.position_q = q;
+    const PostId to = Add(moved);
+    if (!alternatives.empty()) SetAlternatives(to, std::move(alternatives));
+    return to;
+  }
+  for (int a = 0; a < 3; ++a) {
+    const int32_t v = static_cast<int32_t>(LatticeAxis(q, a));
+    region.lo_q[a] = std::min(region.lo_q[a], v);
+    region.hi_q[a] = std::max(region.hi_q[a], v);
+  }
+  return id;
+}
+
+void PostStore::Remove(PostId id) {
+  // Swap-remove inside the region: its last post takes rank k.
+  Region& region = regions_[id.region];
+  TableErase(region, id.k);
+  region.alternatives.erase(id.k);
+  const uint32_t last = region.size - 1;
+  if (id.k != last) {
+    const size_t slot = TableFind(region, last);
+    region.slots[slot] = (region.slots[slot] & ~kIndexMask) | (id.k + 1);
+    at(id) = at({id.region, last});
+    const auto alt = region.alternatives.find(last);
+    if (alt != region.alternatives.end()) {
+      region.alternatives[id.k] = std::move(alt->second);
+      region.alternatives.erase(last);
+    }
+  }
+  --region.size;
+  --size_;
+  if ((region.size & ((1u << kPageBits) - 1)) == 0) {
+    free_pages_.push_back(region.pages.back());
+    region.pages.pop_back();
+  }
+}
+
+const PostAlternatives& PostStore::Alternatives(PostId id) const {
+  static const PostAlternatives kNone;
+  const Region& region = regions_[id.region];
+  if (region.alternatives.empty()) return kNone;
+  const auto it = region.alternatives.find(id.k);
+  return it == region.alternatives.end() ? kNone : it->second;
+}
+
+void PostStore::SetAlternatives(PostId id, PostAlternatives alternatives) {
+  Region& region = regions_[id.region];
+  if (alternatives.empty()) {
+    region.alternatives.erase(id.k);
+  } else {
+    region.alternatives[id.k] = std::move(alternatives);
+  }
+}
+
+void PostStore::RegionBounds(uint32_t r, Eigen::Vector3f* lo_W, Eigen::Vector3f* hi_W) const {
+  const Region& region = regions_[r];
+  for (int a = 0; a < 3; ++a) {
+    (*lo_W)[a] = static_cast<float>(region.lo_q[a] * kPostLatticeM);
+    (*hi_W)[a] = static_cast<float>(region.hi_q[a] * kPostLatticeM);
+  }
+}
+
+void PostStore::TableGrow(Region& region) {
+  const size_t n = std::max(kTableMinSlots, region.slots.size() + region.slots.size() / 4);
+  std::vector<uint32_t>(n, 0).swap(region.slots);
+  region.slots_used = 0;
+  for (uint32_t k = 0; k < region.size; ++k) TableInsert(region, k);
+}
+
+uint64_t PostStore::HashOf(const Region& region, uint32_t k) const {
+  const Post& post = at({static_cast<uint32_t>(&region - regions_.data()), k});
+  return CellHash(CellOf(post.position_q), post.label);
+}
+
+void PostStore::TableInsert(Region& region, uint32_t k) {
+  const uint64_t hash = HashOf(region, k);
+  const size_t n = region.slots.size();
+  size_t slot = HomeSlot(hash, n);
+  while (region.slots[slot] != 0) slot = slot + 1 == n ? 0 : slot + 1;
+  region.slots[slot] = Fingerprint(hash) | (k + 1);
+  ++region.slots_used;
+}
+
+size_t PostStore::TableFind(const Region& region, uint32_t k) const {
+  const uint64_t hash = HashOf(region, k);
+  const uint32_t entry = Fingerprint(hash) | (k + 1);
+  const size_t n = region.slots.size();
+  size_t slot = HomeSlot(hash, n);
+  while (region.slots[slot] != entry) {
+    if (region.slots[slot] == 0) throw Error("posts: merge table lost post " + std::to_string(k));
+    slot = slot + 1 == n ? 0 : slot + 1;
+  }
+  return slot;
+}
+
+void PostStore::TableErase(Region& region, uint32_t k) {
+  // Backward-shift deletion: later entries of the probe run move up into the
+  // hole unless their home slot lies after the hole.
+  const size_t n = region.slots.size();
+  size_t hole = TableFind(region, k);
+  region.slots[hole] = 0;
+  --region.slots_used;
+  for (size_t slot = hole + 1 == n ? 0 : hole + 1; region.slots[slot] != 0; slot = slot + 1 == n ? 0 : slot + 1) {
+    const uint32_t j = (region.slots[slot] & kIndexMask) - 1;
+    const size_t home = HomeSlot(HashOf(region, j), n);
+    // Distance (cyclic) from home to the entry's slot and to the hole.
+    const size_t to_slot = (slot + n - home) % n, to_hole = (hole + n - home) % n;
+    if (to_hole < to_slot) {
+      region.slots[hole] = region.slots[slot];
+      region.slots[slot] = 0;
+      hole = slot;
+    }
+  }
+}
+
+size_t PostStore::MemoryBytes() const {
+  // An alternatives entry is an unordered_map node: about 48 bytes.
+  size_t bytes = store_.MemoryBytes() + free_pages_.capacity() * 4 + regions_.capacity() * sizeof(Region) +
+                 region_slot_key_.capacity() * 8 + region_slot_index_.capacity() * 4;
+  for (const Region& region : regions_) {
+    bytes += region.pages.capacity() * 4 + region.slots.capacity() * 4;
+    for (const auto& [k, v] : region.alternatives) bytes += 48 + v.capacity() * sizeof(v[0]);
+  }
+  return bytes;
+}
+
+}  // namespace semap
