@@ -4,16 +4,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <string>
 
 #include "cli.hpp"
+#include "semap/eval/map_scores.hpp"
 #include "semap/io/atomic_file.hpp"
-#include "semap/base/error.hpp"
-#include "semap/io/cloud_file.hpp"
-#include "semap/eval/map_alignment.hpp"
-#include "semap/eval/semantic_eval.hpp"
-#include "semap/io/trajectory.hpp"
 
 namespace semap::cli {
 
@@ -25,67 +20,29 @@ int RunEvalSemantic(int argc, char** argv) {
       "  semap eval semantic --pred /tmp/map --gt /tmp/seq --tolerance 0.05 --json /tmp/scores.json\n"
       "  semap eval semantic --pred /tmp/icp-map --gt /tmp/seq --align none   # score in the map's own frame\n"};
   std::string pred_dir, gt_dir, json_path, align = "auto";
-  double tolerance_m = 0.03, max_dt_s = 0.02;
+  MapScoreConfig config;
   po::options_description options("Semantic evaluation options");
   options.add_options()
       ("pred", po::value(&pred_dir)->required()->value_name("OUT_DIR"),
        "output of semap map (map.pcd + classes.txt)")
       ("gt", po::value(&gt_dir)->required()->value_name("SEQ_DIR"),
        "sequence with ground truth (gt_labels.pcd + gt_classes.txt, written by semap synth)")
-      ("tolerance", Bound(&tolerance_m),
+      ("tolerance", Bound(&config.tolerance_m),
        "voxel size of the comparison; a voxel matches within its 3x3x3 neighbourhood [m]")
       ("align", Bound(&align),
        "auto: when the map's poses.txt is in another frame than the sequence's groundtruth.txt (a pose differs by "
        "more than --tolerance), move the map by their rigid alignment first; none: never")
-      ("max-dt", Bound(&max_dt_s), "pose association window for --align [s]")
+      ("max-dt", Bound(&config.max_dt_s), "pose association window for --align [s]")
       ("json", po::value(&json_path)->value_name("FILE"), "also write the scores as JSON");
   po::positional_options_description positional;
   po::variables_map vm;
   if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
-  if (!(tolerance_m > 0.0)) throw UsageError("--tolerance", "must be positive");
-  if (!(max_dt_s > 0.0)) throw UsageError("--max-dt", "must be positive");
-  const AlignMode align_mode = ParseAlignMode(align);
+  Validate(config);
+  config.align = ParseAlignMode(align);
 
-  namespace fs = std::filesystem;
-  // The merged map: map.pcd, or map.ply for a result written with --formats ply.
-  const bool ply_only = !fs::exists(fs::path(pred_dir) / "map.pcd") && fs::exists(fs::path(pred_dir) / "map.ply");
-  const std::string pred_cloud_path = (fs::path(pred_dir) / (ply_only ? "map.ply" : "map.pcd")).string();
-  const std::string pred_classes_path = (fs::path(pred_dir) / "classes.txt").string();
-  const std::string gt_cloud_path = (fs::path(gt_dir) / "gt_labels.pcd").string();
-  const std::string gt_classes_path = (fs::path(gt_dir) / "gt_classes.txt").string();
-  const std::vector<std::string> pred_classes = ReadClassList(pred_classes_path);
-  const std::vector<std::string> gt_classes = ReadClassList(gt_classes_path);
-  pcl::PointCloud<pcl::PointXYZL> pred, gt;
-  LoadCloud(pred_cloud_path, pred);
-  LoadCloud(gt_cloud_path, gt);
-  for (const auto& [cloud, classes, path] :
-       {std::tie(pred, pred_classes, pred_cloud_path), std::tie(gt, gt_classes, gt_cloud_path)}) {
-    for (const pcl::PointXYZL& p : cloud) {
-      if (p.label >= classes.size()) {
-        throw InputError(path, "label " + std::to_string(p.label) + " has no line in the class list (" +
-                                   std::to_string(classes.size()) + " classes)");
-      }
-    }
-  }
-
-  // The map in the ground truth's frame (ICP maps start at the first camera).
-  MapAlignment alignment;
-  const std::string poses_path = (fs::path(pred_dir) / "poses.txt").string();
-  const std::string gt_poses_path = (fs::path(gt_dir) / "groundtruth.txt").string();
-  if (align_mode == AlignMode::kNone) {
-    alignment.reason = "--align none";
-  } else if (!fs::exists(poses_path) || !fs::exists(gt_poses_path)) {
-    alignment.reason = "no " + (fs::exists(poses_path) ? gt_poses_path : poses_path) + " to align by";
-  } else {
-    alignment = AlignMapToGroundtruth(ReadTumTrajectory(poses_path), ReadTumTrajectory(gt_poses_path), align_mode,
-                                      tolerance_m, max_dt_s);
-  }
-  if (alignment.applied) {
-    const Eigen::Isometry3f T = alignment.T_gt_map.cast<float>();
-    for (pcl::PointXYZL& p : pred) p.getVector3fMap() = T * p.getVector3fMap();
-  }
-
-  const SemanticScores scores = EvaluateSemantic(pred, pred_classes, gt, gt_classes, tolerance_m);
+  const MapScores result = ScoreMapDirectory(pred_dir, gt_dir, config);
+  const SemanticScores& scores = result.scores;
+  const MapAlignment& alignment = result.alignment;
 
   std::printf("%-20s %10s %10s %9s %9s %9s\n", "class", "predicted", "gt", "precision", "recall", "IoU");
   for (const ClassScore& s : scores.classes) {
