@@ -312,6 +312,28 @@ std::string WhyNotReplaceable(const std::string& dir, const std::string& command
   return "";
 }
 
+std::string WhyNotFinished(const std::string& dir, const std::string& command) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) {
+    const fs::path final_path = Resolved(dir);
+    const std::string prefix = final_path.filename().string() + ".partial-";
+    for (const auto& entry : fs::directory_iterator(final_path.parent_path(), ec)) {
+      if (entry.path().filename().string().rfind(prefix, 0) == 0) {
+        return "missing; " + entry.path().filename().string() + " beside it is a run that did not finish";
+      }
+    }
+    return "missing";
+  }
+  if (!fs::is_directory(dir, ec)) return "not a directory";
+  const std::optional<Marker> marker = ReadMarker(dir);
+  if (!marker) return "partial: no " + std::string(kOutputMarker) + " marker (the run did not finish)";
+  if (marker->command != command) return "the result of 'semap " + marker->command + "', not of 'semap " + command + "'";
+  for (const std::string& file : marker->files) {
+    if (!fs::exists(fs::path(dir) / file, ec)) return "partial: " + file + " is missing";
+  }
+  return "";
+}
+
 OutputDir::OutputDir(const std::string& final_dir, const OutputRules& rules) : given_(final_dir), rules_(rules) {
   const std::string& flag = rules_.flag;
   if (given_.empty()) throw UsageError(flag, "output directory is empty");

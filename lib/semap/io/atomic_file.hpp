@@ -53,6 +53,10 @@ struct OutputRules {
 /// empty, or every entry is listed by its marker or is itself a semap output).
 std::string WhyNotReplaceable(const std::string& dir, const std::string& command);
 
+/// Why `dir` is not a finished result of `command` ("" = it is: its marker
+/// names `command` and every file the marker lists is there). Reads only.
+std::string WhyNotFinished(const std::string& dir, const std::string& command);
+
 /// An output directory built in "<final>.partial-<pid>" beside `final` and
 /// swapped into place by Commit(). The constructor checks the rules (throws
 /// UsageError naming the flag), fails fast with Error when another run is
