@@ -96,6 +96,7 @@ int RunQuery(int argc, char** argv);
 int RunObjects(int argc, char** argv);
 int RunClassify(int argc, char** argv);
 int RunDetect(int argc, char** argv);
+int RunBatch(int argc, char** argv);
 
 }  // namespace semap::cli
 

@@ -24,6 +24,7 @@ constexpr const char* kUsage =
     "  render MAP_DIR --out F    draw the labeled map from the top, front or in perspective (PNG)\n"
     "  objects MAP_DIR --out DIR run the objects step again on a map (other settings)\n"
     "  query OUT_DIR             find a map's objects by label, place and size (objects.json)\n"
+    "  batch MANIFEST            many semap map runs in parallel, or for GNU parallel / Slurm; one summary table\n"
     "\n"
     "  semap <command> --help    options and examples of a command\n"
     "  semap --version\n";
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
     if (command == "query") return RunQuery(argc - 1, argv + 1);
     if (command == "objects") return RunObjects(argc - 1, argv + 1);
     if (command == "render") return RunRender(argc - 1, argv + 1);
+    if (command == "batch") return RunBatch(argc - 1, argv + 1);
     PrintError("unknown command '" + command + "'");
     std::cerr << kUsage;
     return kUsageError;

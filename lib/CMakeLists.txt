@@ -12,8 +12,9 @@
 #   eval          semantic, trajectory and object-instance evaluation
 #   synth         synthetic scenes, rendering and recordings (tests and benchmarks)
 #   plots         pictures: profile.png, topdown.png, point-cloud views, legends and scale bars
+#   batch         manifests of many runs, child processes, the summary table of their results
 #
-#   base <- io <- registration <- mapping <- grid;  io <- plots <- mapping;  mapping <- objects;  io <- network;  io <- eval;  io <- synth
+#   base <- io <- registration <- mapping <- grid;  io <- plots <- mapping;  mapping <- objects;  io <- network;  io <- eval;  io <- synth;  eval <- batch
 
 # -fno-trapping-math: semap never reads floating-point exception flags, and
 # without it GCC will not vectorise loops with float compares and selects
@@ -82,8 +83,11 @@ semap_subsystem(eval PUBLIC semap::io)
 semap_subsystem(synth
   PUBLIC semap::io
   PRIVATE opencv_imgcodecs)
+semap_subsystem(batch
+  PUBLIC semap::eval
+  PRIVATE nlohmann_json::nlohmann_json)
 
 # Everything an application links: every subsystem.
 add_library(semap_all INTERFACE)
 add_library(semap::all ALIAS semap_all)
-target_link_libraries(semap_all INTERFACE semap::grid semap::objects semap::network semap::eval semap::synth)
+target_link_libraries(semap_all INTERFACE semap::grid semap::objects semap::network semap::eval semap::synth semap::batch)

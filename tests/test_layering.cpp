@@ -1,7 +1,8 @@
 // The library's layering: every #include "semap/<subsystem>/..." in
 // lib/semap/<subsystem>/ names the subsystem itself or one below it, as
 // lib/CMakeLists.txt links them (base <- io <- registration <- mapping <-
-// grid; mapping <- objects; io <- plots <- mapping; io <- network; io <- eval; io <- synth). A lower subsystem including a higher one
+// grid; mapping <- objects; io <- plots <- mapping; io <- network; io <- eval; io <- synth;
+// eval <- batch). A lower subsystem including a higher one
 // fails here before it can become a link cycle.
 #include <gtest/gtest.h>
 
@@ -29,6 +30,7 @@ const std::map<std::string, std::set<std::string>>& AllowedIncludes() {
       {"network", {"base", "io", "network"}},
       {"eval", {"base", "io", "eval"}},
       {"synth", {"base", "io", "synth"}},
+      {"batch", {"base", "io", "eval", "batch"}},
   };
   return kAllowed;
 }
