@@ -4,6 +4,7 @@
 // time (--only K, a Slurm array task), and gathered into one summary table.
 #include <stdlib.h>
 
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
 #include <iostream>

@@ -4,15 +4,25 @@
 // missing and a partial output, the summary's columns with ground truth, the
 // Slurm array script run as a task would run it, and never writing over a
 // file of the user's.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdlib>
+#include <sstream>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <map>
 
 #include "semap/io/object_records.hpp"
 #include "support/batch_runs.hpp"
+
+extern char** environ;
 
 namespace semap {
 namespace {
@@ -193,6 +203,45 @@ TEST(BatchCli, SlurmArrayScriptRunsItsTaskLine) {
   // Without a task id the script refuses to guess.
   const std::string bare = "SEMAP=" + std::string(SEMAP_BINARY) + " bash " + script + " " + manifest + " > /dev/null 2>&1";
   EXPECT_NE(std::system(("env -u SLURM_ARRAY_TASK_ID " + bare).c_str()), 0);
+}
+
+
+TEST(BatchCli, SigtermStopsTheRunningChildrenAndLeavesNothingHalfWritten) {
+  test::TempDir dir("batch_sigterm");
+  std::string out, err;
+  ASSERT_EQ(test::RunSemap("synth " + dir / "walk" + " --trajectory walk --frames 120 --size 160x120 -q", &out, &err),
+            0) << err;
+  test::WriteText(dir / "runs.txt", "walk out/a -q\nwalk out/b -q\nwalk out/c -q\n");
+  const std::string manifest = dir / "runs.txt";
+  const char* argv[] = {SEMAP_BINARY, "batch", manifest.c_str(), "-j", "2", "-q", nullptr};
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, SEMAP_BINARY, nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  // Wait until both children write their staging directories.
+  const auto staging = [&] {
+    int n = 0;
+    if (fs::exists(dir / "out")) {
+      for (const auto& e : fs::directory_iterator(dir / "out")) n += e.path().string().find(".partial-") != std::string::npos;
+    }
+    return n;
+  };
+  for (int i = 0; i < 200 && staging() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(staging(), 2);
+  std::vector<pid_t> children;
+  std::istringstream list(test::ReadText("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children"));
+  for (pid_t child; list >> child;) children.push_back(child);
+  EXPECT_EQ(children.size(), 2u);
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
+  for (const pid_t child : children) EXPECT_NE(::kill(child, 0), 0) << "child " << child << " still runs";
+  // The stopped runs wrote nothing and left no staging behind; the third never started.
+  std::vector<std::string> left;
+  if (fs::exists(dir / "out")) {
+    for (const auto& e : fs::directory_iterator(dir / "out")) left.push_back(e.path().filename().string());
+  }
+  EXPECT_TRUE(left.empty()) << left.size() << " entries left, the first " << (left.empty() ? "" : left.front());
 }
 
 }  // namespace
