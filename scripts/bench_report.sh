@@ -23,6 +23,10 @@
 #   influence           bench_influence --reps 5
 #   network             bench_network --reps 5 (networks alone, inline runs, reproduced tables; 5 min)
 #   grid                semap_tests --gtest_filter='Grid.*'
+#   batch               bench_batch.sh (semap batch -j 2 against -j 1 on six sequences, 3 reps; 5 min)
+#   exp-hysteresis      exp_hysteresis.sh (Th1 x Th2 x crop box x crop-when on two synthetic rooms; 4 min)
+#   exp-methods         exp_methods.sh (hysteresis vs posts x influence x radius x beams x refinement; 5 min)
+#   exp-registration    exp_registration.sh (every ICP method and setting on every sequence; 10 min)
 # The registration and network sections need ../shared/data (and ../shared/models); without it they say
 # "skipped: ../shared/data not available".
 #
@@ -32,7 +36,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_sections=(accuracy registration registration-all registration-alone robust objects voxel-samples run write map influence network grid)
+all_sections=(accuracy registration registration-all registration-alone robust objects voxel-samples run write map influence network grid batch exp-hysteresis exp-methods exp-registration)
 build=${SEMAP_BUILD:-build}
 work=${WORK_DIR:-/tmp/semap-report}
 report=${REPORT:-scripts/benchmark-report.md}
@@ -70,6 +74,7 @@ needs() {
     influence) echo "$build/tests/bench/bench_influence" ;;
     network) echo "$semap $build/tests/bench/bench_network" ;;
     grid) echo "$build/tests/semap_tests" ;;
+    batch|exp-*) echo "$semap" ;;
   esac
 }
 needs_data() { [[ $1 == registration* || $1 == network ]]; }
@@ -211,6 +216,28 @@ section_run() {
   echo
   scripts/bench_run.sh "$w" 2> "$w.log"
 }
+
+section_batch() {
+  cmd scripts/bench_batch.sh "$work/batch" 3
+  echo "measured: $(measured_line)"
+  echo
+  scripts/bench_batch.sh "$work/batch" 3 | md_lines
+}
+
+# exp_section NAME: an experiment script's command, its table and where its CSV and plot are.
+exp_section() {
+  local name=$1 w=$work/exp-$1
+  cmd scripts/exp_$name.sh "$w"
+  echo "measured: $(measured_line)"
+  echo
+  scripts/exp_$name.sh "$w" 2> "$w.log" | md_lines
+  echo
+  grep '^# ' "$w.log" | grep -v '^# wrote' | sed 's/^# /- /' || true
+  echo "- CSV and plot: \`$w/$name.csv\`, \`$w/$name.png\`"
+}
+section_exp-hysteresis() { exp_section hysteresis; }
+section_exp-methods() { exp_section methods; }
+section_exp-registration() { exp_section registration; }
 
 section_write() {
   cmd "$build/tests/bench/bench_cloud_write" --points 5000000 --reps 5 --dir "$work/write"
@@ -354,6 +381,22 @@ benchmark with the command that produced it.
 
 <!-- begin grid: scripts/bench_report.sh rewrites this block -->
 <!-- end grid -->
+
+## Batch runs
+
+<!-- begin batch: scripts/bench_report.sh rewrites this block -->
+<!-- end batch -->
+
+## Experiments
+
+<!-- begin exp-hysteresis: scripts/bench_report.sh rewrites this block -->
+<!-- end exp-hysteresis -->
+
+<!-- begin exp-methods: scripts/bench_report.sh rewrites this block -->
+<!-- end exp-methods -->
+
+<!-- begin exp-registration: scripts/bench_report.sh rewrites this block -->
+<!-- end exp-registration -->
 EOF
 }
 
