@@ -71,12 +71,15 @@ void RequireSummaryOutside(const std::string& summary, const Manifest& manifest)
 /// Runs the selected entries; returns their rows.
 std::vector<RunResult> RunSelected(const Manifest& manifest, const std::vector<int>& selected,
                                    const std::vector<std::string>& common_args, int jobs, bool quiet) {
+  // /proc/self/exe: the children run this very binary, even when its file is
+  // replaced (rebuilt) while the batch runs.
   const std::string binary = fs::read_symlink("/proc/self/exe").string();
   const bool single = selected.size() == 1;  // its output goes straight to ours (a Slurm task's log)
   LogDir logs;
   std::vector<Job> work;
   for (const int index : selected) {
-    work.push_back({MapCommand(manifest.entries[index - 1], binary, common_args), single ? "" : logs.Log(index)});
+    work.push_back({"/proc/self/exe", MapCommand(manifest.entries[index - 1], binary, common_args),
+                    single ? "" : logs.Log(index)});
   }
   Progress progress("sequences", static_cast<int>(work.size()), quiet || single);
   JobRunnerConfig config;

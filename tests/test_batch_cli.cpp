@@ -244,5 +244,26 @@ TEST(BatchCli, SigtermStopsTheRunningChildrenAndLeavesNothingHalfWritten) {
   EXPECT_TRUE(left.empty()) << left.size() << " entries left, the first " << (left.empty() ? "" : left.front());
 }
 
+TEST(BatchCli, TheChildrenRunTheBatchsOwnBinaryEvenWhenItsFileIsReplaced) {
+  test::TempDir dir("batch_rebuilt");
+  std::string out, err;
+  ASSERT_EQ(test::RunSemap("synth " + dir / "walk" + " --trajectory walk --frames 60 --size 160x120 -q", &out, &err),
+            0) << err;
+  test::WriteText(dir / "runs.txt", "walk out/a -q\nwalk out/b -q\nwalk out/c -q\n");
+  const std::string copy = dir / "semap", manifest = dir / "runs.txt";
+  fs::copy_file(SEMAP_BINARY, copy);
+  const char* argv[] = {copy.c_str(), "batch", manifest.c_str(), "-j", "1", "-q", nullptr};
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, copy.c_str(), nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  for (int i = 0; i < 500 && !fs::exists(dir / "out"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  // As a rebuild does: the file is removed and another one takes its name.
+  fs::remove(copy);
+  test::WriteText(copy, "#!/bin/sh\nexit 3\n");
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  for (const char* run : {"a", "b", "c"}) EXPECT_TRUE(fs::exists(dir / ("out/" + std::string(run) + "/summary.json"))) << run;
+}
+
 }  // namespace
 }  // namespace semap

@@ -36,8 +36,9 @@ struct FileActions {
 
 }  // namespace
 
-ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& log_path) {
-  if (argv.empty()) throw Error("no program to run");
+ChildProcess::ChildProcess(const std::string& program, const std::vector<std::string>& argv,
+                           const std::string& log_path) {
+  if (argv.empty()) throw Error("no arguments for " + program);
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -48,7 +49,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::stri
                                      O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&files.actions, STDOUT_FILENO, STDERR_FILENO);
   }
-  const int rc = posix_spawn(&pid_, argv[0].c_str(), &files.actions, nullptr, args.data(), environ);
+  const int rc = posix_spawn(&pid_, program.c_str(), &files.actions, nullptr, args.data(), environ);
   if (rc != 0) throw Error("cannot start " + argv[0] + ": " + std::strerror(rc));
 }
 

@@ -21,10 +21,11 @@ struct ChildExit {
 
 class ChildProcess {
  public:
-  /// Starts argv[0] (a path; PATH is not searched) with `argv`. `log_path`
+  /// Starts the program at path `program` (PATH is not searched) with
+  /// `argv` (argv[0] is what the child sees as its name). `log_path`
   /// non-empty: stdout and stderr are written to it (created or truncated).
   /// Throws Error naming the program when it cannot be started.
-  ChildProcess(const std::vector<std::string>& argv, const std::string& log_path);
+  ChildProcess(const std::string& program, const std::vector<std::string>& argv, const std::string& log_path);
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

@@ -65,7 +65,7 @@ std::vector<JobOutcome> RunJobs(const std::vector<Job>& jobs, const JobRunnerCon
     while (next < jobs.size() && static_cast<int>(running.size()) < config.parallel) {
       const size_t job = next++;
       try {
-        running.push_back({job, std::make_unique<ChildProcess>(jobs[job].argv, jobs[job].log_path), Stopwatch()});
+        running.push_back({job, std::make_unique<ChildProcess>(jobs[job].program, jobs[job].argv, jobs[job].log_path), Stopwatch()});
       } catch (const Error& e) {
         outcomes[job].exit = ChildExit{127, 0};
         outcomes[job].error = e.what();

@@ -15,7 +15,8 @@
 namespace semap {
 
 struct Job {
-  std::vector<std::string> argv;  ///< argv[0] is the program's path
+  std::string program;            ///< path of the program to run
+  std::vector<std::string> argv;  ///< its arguments, argv[0] its name
   std::string log_path;           ///< "" = the child inherits stdout and stderr
 };
 
