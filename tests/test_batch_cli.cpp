@@ -205,17 +205,28 @@ TEST(BatchCli, SlurmArrayScriptRunsItsTaskLine) {
   EXPECT_NE(std::system(("env -u SLURM_ARRAY_TASK_ID " + bare).c_str()), 0);
 }
 
+/// A synthetic walk of `frames` frames and a manifest of three runs of it
+/// (out/a, out/b, out/c) in `dir`; returns the manifest's path.
+std::string WriteWalkBatch(const test::TempDir& dir, int frames) {
+  std::string out, err;
+  EXPECT_EQ(test::RunSemap("synth " + dir / "walk" + " --trajectory walk --frames " + std::to_string(frames) +
+                               " --size 160x120 -q", &out, &err), 0) << err;
+  test::WriteText(dir / "runs.txt", "walk out/a -q\nwalk out/b -q\nwalk out/c -q\n");
+  return dir / "runs.txt";
+}
+
+/// Starts `binary` batch MANIFEST -j JOBS -q in the background; returns its pid.
+pid_t StartBatch(const std::string& binary, const std::string& manifest, const char* jobs) {
+  const char* argv[] = {binary.c_str(), "batch", manifest.c_str(), "-j", jobs, "-q", nullptr};
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, binary.c_str(), nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  return pid;
+}
 
 TEST(BatchCli, SigtermStopsTheRunningChildrenAndLeavesNothingHalfWritten) {
   test::TempDir dir("batch_sigterm");
-  std::string out, err;
-  ASSERT_EQ(test::RunSemap("synth " + dir / "walk" + " --trajectory walk --frames 120 --size 160x120 -q", &out, &err),
-            0) << err;
-  test::WriteText(dir / "runs.txt", "walk out/a -q\nwalk out/b -q\nwalk out/c -q\n");
-  const std::string manifest = dir / "runs.txt";
-  const char* argv[] = {SEMAP_BINARY, "batch", manifest.c_str(), "-j", "2", "-q", nullptr};
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, SEMAP_BINARY, nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  const pid_t pid = StartBatch(SEMAP_BINARY, WriteWalkBatch(dir, 120), "2");
+  ASSERT_GT(pid, 0);
   // Wait until both children write their staging directories.
   const auto staging = [&] {
     int n = 0;
@@ -246,15 +257,10 @@ TEST(BatchCli, SigtermStopsTheRunningChildrenAndLeavesNothingHalfWritten) {
 
 TEST(BatchCli, TheChildrenRunTheBatchsOwnBinaryEvenWhenItsFileIsReplaced) {
   test::TempDir dir("batch_rebuilt");
-  std::string out, err;
-  ASSERT_EQ(test::RunSemap("synth " + dir / "walk" + " --trajectory walk --frames 60 --size 160x120 -q", &out, &err),
-            0) << err;
-  test::WriteText(dir / "runs.txt", "walk out/a -q\nwalk out/b -q\nwalk out/c -q\n");
-  const std::string copy = dir / "semap", manifest = dir / "runs.txt";
+  const std::string manifest = WriteWalkBatch(dir, 60), copy = dir / "semap";
   fs::copy_file(SEMAP_BINARY, copy);
-  const char* argv[] = {copy.c_str(), "batch", manifest.c_str(), "-j", "1", "-q", nullptr};
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, copy.c_str(), nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  const pid_t pid = StartBatch(copy, manifest, "1");
+  ASSERT_GT(pid, 0);
   for (int i = 0; i < 500 && !fs::exists(dir / "out"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   // As a rebuild does: the file is removed and another one takes its name.
   fs::remove(copy);
