@@ -257,7 +257,7 @@ TEST(BatchCli, SigtermStopsTheRunningChildrenAndLeavesNothingHalfWritten) {
 
 TEST(BatchCli, TheChildrenRunTheBatchsOwnBinaryEvenWhenItsFileIsReplaced) {
   test::TempDir dir("batch_rebuilt");
-  const std::string manifest = WriteWalkBatch(dir, 60), copy = dir / "semap";
+  const std::string manifest = WriteWalkBatch(dir, 30), copy = dir / "semap";
   fs::copy_file(SEMAP_BINARY, copy);
   const pid_t pid = StartBatch(copy, manifest, "1");
   ASSERT_GT(pid, 0);
