@@ -68,7 +68,20 @@ void RequireSummaryOutside(const std::string& summary, const Manifest& manifest)
   }
 }
 
-/// Runs the selected entries; returns their rows.
+/// True when `args` set the thread count (--threads, or a --config file that may).
+bool SetsThreads(const std::vector<std::string>& args) {
+  for (const std::string& a : args) {
+    if (a == "--threads" || a.rfind("--threads=", 0) == 0 || a == "--config" || a.rfind("--config=", 0) == 0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+/// Runs the selected entries; returns their rows. With more runs at once
+/// than half the cores, each run whose flags do not set --threads gets
+/// cores / runs-at-once threads (at least 1), so the runs do not fight for
+/// the cores (the maps do not depend on the thread count).
 std::vector<RunResult> RunSelected(const Manifest& manifest, const std::vector<int>& selected,
                                    const std::vector<std::string>& common_args, int jobs, bool quiet) {
   // /proc/self/exe: the children run this very binary, even when its file is
@@ -77,9 +90,16 @@ std::vector<RunResult> RunSelected(const Manifest& manifest, const std::vector<i
   const bool single = selected.size() == 1;  // its output goes straight to ours (a Slurm task's log)
   LogDir logs;
   std::vector<Job> work;
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int at_once = std::min(jobs, static_cast<int>(selected.size()));
+  const bool share_cores = at_once > std::max(1, cores / 2);
   for (const int index : selected) {
-    work.push_back({"/proc/self/exe", MapCommand(manifest.entries[index - 1], binary, common_args),
-                    single ? "" : logs.Log(index)});
+    std::vector<std::string> argv = MapCommand(manifest.entries[index - 1], binary, common_args);
+    if (share_cores && !SetsThreads(argv)) {
+      argv.push_back("--threads");
+      argv.push_back(std::to_string(std::max(1, cores / at_once)));
+    }
+    work.push_back({"/proc/self/exe", argv, single ? "" : logs.Log(index)});
   }
   Progress progress("sequences", static_cast<int>(work.size()), quiet || single);
   JobRunnerConfig config;
@@ -109,7 +129,9 @@ int RunBatch(int argc, char** argv) {
       ("manifest", po::value(&manifest_path)->required()->value_name("FILE|DIR"),
        "manifest: one run per line, 'SEQ_DIR OUT_DIR [semap map flags...]' (sh quoting, # comments, paths "
        "relative to the manifest); or a folder whose subdirectories are sequences (with --out-root)")
-      ("jobs,j", Bound(&jobs), "runs at once (each keeps its own threads; default: 1 per 2 cores)")
+      ("jobs,j", Bound(&jobs),
+       "runs at once (default: 1 per 2 cores, each keeping its own threads; more than that: each run without "
+       "--threads or --config gets cores / N threads)")
       ("summary", po::value(&summary_path)->value_name("FILE"),
        "write the summary table: CSV to FILE, Markdown to FILE.md")
       ("out-root", po::value(&out_root)->value_name("DIR"), "a folder of sequences: the outputs go to DIR/NAME")

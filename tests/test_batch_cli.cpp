@@ -19,6 +19,8 @@
 #include <fstream>
 #include <map>
 
+#include <nlohmann/json.hpp>
+
 #include "semap/io/object_records.hpp"
 #include "support/batch_runs.hpp"
 
@@ -81,6 +83,32 @@ TEST(BatchCli, OnlyRunsOneLineAndOutOfRangeIsAUsageError) {
   EXPECT_EQ(test::RunSemap("batch " + dir / "bad.txt", &out, &err), 1);
   EXPECT_NE(err.find("bad.txt:2: "), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir / "out/x"));
+}
+
+/// The --threads a finished run recorded in its summary.json.
+int RunThreads(const std::string& out) {
+  return nlohmann::json::parse(test::ReadText(out + "/summary.json"))["config"]["threads"].get<int>();
+}
+
+TEST(BatchCli, RunsAtOnceBeyondHalfTheCoresShareTheCores) {
+  // Three runs with -j 3: on up to 5 cores that is more than half of them,
+  // so each run gets cores / 3 threads (at least 1) unless its line sets
+  // --threads; -j 1 leaves every run its own default.
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (cores / 2 >= 3) GTEST_SKIP() << cores << " cores: three runs at once do not exceed half of them";
+  test::TempDir dir("batch_threads");
+  WriteBatch(dir.path().string(), 3);
+  test::WriteText(dir / "runs.txt", test::ReadText(dir / "runs.txt") + "seq1 out/own" + kFlags +
+                                        " --threads 3\n");
+  std::string out, err;
+  ASSERT_EQ(test::RunSemap("batch " + dir / "runs.txt" + " -j 3 -q", &out, &err), 0) << err;
+  for (const char* run : {"seq1", "seq2", "seq3"}) EXPECT_EQ(RunThreads(dir / ("out/" + std::string(run))), std::max(1, cores / 3));
+  EXPECT_EQ(RunThreads(dir / "out/own"), 3);
+  fs::remove_all(dir / "out");
+  ASSERT_EQ(test::RunSemap("batch " + dir / "runs.txt" + " -j 1 -q", &out, &err), 0) << err;
+  const int default_threads = RunThreads(dir / "out/seq1");
+  EXPECT_EQ(RunThreads(dir / "out/seq2"), default_threads);
+  EXPECT_GE(default_threads, 1);
 }
 
 TEST(BatchCli, CollectMarksMissingAndPartialOutputsFailed) {
