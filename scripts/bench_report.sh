@@ -20,6 +20,7 @@
 #   run                 bench_run.sh (the whole semap map command on spins and the recordings, 3 reps; 4 min)
 #   write               bench_cloud_write (PCD/PLY writers against PCL's on a 5 M-point cloud; 1 min)
 #   map                 bench_map.sh (spins of 63..1000 frames)
+#   integrate           bench_integrate (a 63-frame office spin into the voxel map, against a flat hash and PCL's VoxelGrid; 2 min)
 #   influence           bench_influence --reps 5
 #   network             bench_network --reps 5 (networks alone, inline runs, reproduced tables; 5 min)
 #   grid                semap_tests --gtest_filter='Grid.*'
@@ -36,7 +37,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_sections=(accuracy registration registration-all registration-alone robust objects voxel-samples run write map influence network grid batch exp-hysteresis exp-methods exp-registration)
+all_sections=(accuracy registration registration-all registration-alone robust objects voxel-samples run write map integrate influence network grid batch exp-hysteresis exp-methods exp-registration)
 build=${SEMAP_BUILD:-build}
 work=${WORK_DIR:-/tmp/semap-report}
 report=${REPORT:-scripts/benchmark-report.md}
@@ -71,6 +72,7 @@ needs() {
     run) echo "$semap" ;;
     write) echo "$build/tests/bench/bench_cloud_write" ;;
     map) echo "$semap $build/tests/bench/bench_map" ;;
+    integrate) echo "$semap $build/tests/bench/bench_integrate" ;;
     influence) echo "$build/tests/bench/bench_influence" ;;
     network) echo "$semap $build/tests/bench/bench_network" ;;
     grid) echo "$build/tests/semap_tests" ;;
@@ -265,6 +267,15 @@ section_map() {
   for n in 63 250 500 1000; do cat "$w/bench_spin$n.txt"; echo; done | fenced
   echo
   echo "</details>"
+}
+
+section_integrate() {
+  local seq=$work/integrate/spin-office
+  [ -d "$seq" ] || "$semap" synth "$seq" --trajectory spin --frames 63 > /dev/null 2>&1
+  cmd "$build/tests/bench/bench_integrate" "$seq" --reps 5
+  echo "measured: $(measured_line)"
+  echo
+  "$build/tests/bench/bench_integrate" "$seq" --reps 5 2> /dev/null | fenced
 }
 
 section_influence() {

@@ -15,7 +15,7 @@ constexpr uint64_t kLatticeMask = (uint64_t{1} << kLatticeBits) - 1;
 constexpr int kIndexBits = 22;  ///< merge-table entries: rank + 1 below 2^22, 10 fingerprint bits
 constexpr uint32_t kIndexMask = (uint32_t{1} << kIndexBits) - 1;
 constexpr size_t kTableMinSlots = 16;
-constexpr double kRegionM = 1.0;  ///< largest region edge, in whole merge cells [m]
+constexpr double kRegionM = 2.0;  ///< largest region edge, in whole merge cells [m]
 
 int64_t LatticeAxis(uint64_t q, int axis) {  // axis 0 = x (high bits)
   return static_cast<int64_t>((q >> ((2 - axis) * kLatticeBits)) & kLatticeMask) - kLatticeOffset;
@@ -233,7 +233,7 @@ PostId PostStore::Add(const Post& post) {
   const uint32_t r = FindOrAddRegion(RegionKeyOf(CellOf(post.position_q)));
   Region& region = regions_[r];
   if (region.size >= kIndexMask - 1) {
-    throw Error("posts: more than 4.2 M posts in one cubic metre; raise --post-merge");
+    throw Error("posts: more than 4.2 M posts in one region of the map (a cube of 1-2 m); raise --post-merge");
   }
   if ((region.size & ((1u << kPageBits) - 1)) == 0) {
     if (free_pages_.empty()) {

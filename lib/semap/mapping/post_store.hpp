@@ -1,5 +1,5 @@
 // The storage of the posts method's posts: 24-byte records on a lattice of
-// 2^-11 m, grouped by region (cubes of about 1 m) so that a frame's decay
+// 2^-11 m, grouped by region (cubes of 1-2 m) so that a frame's decay
 // visits only the regions in its view and a merge search touches one
 // region's small table. Each region keeps its posts in pages of 16 records
 // and a merge table keyed by merge cell (cubes of twice the merge distance, so
