@@ -110,6 +110,7 @@ void PostsMethod::Summarize(nlohmann::json& summary, nlohmann::json&) const {
                       {"posts_placed", r.posts_placed},
                       {"merged", r.merged},
                       {"weakened", r.weakened},
+                      {"decay_visited", r.decay_visited},
                       {"removed", r.removed},
                       {"posts_stored", posts_.size()},
                       {"unmatched_detection_rows", unmatched_rows_},
