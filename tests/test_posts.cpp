@@ -365,16 +365,17 @@ TEST(Posts, MergingEqualsANaiveReferenceOnRandomPosts) {
 }
 
 TEST(Posts, MergingEqualsANaiveReferenceAtExactDistancesAndRegionBorders) {
-  // Posts on a 1 cm grid around the 1 m region borders with a 2 cm merge:
-  // distances of exactly the merge distance (not merged), ties between
-  // equidistant posts, merges and moves across regions.
+  // Posts on a 1 cm grid around region borders with a 2 cm merge (regions
+  // of 32 cells of 4 cm: borders at x = 1.28 m and y = 0): distances of
+  // exactly the merge distance (not merged), ties between equidistant posts,
+  // merges and moves across regions.
   std::mt19937 rng(7);
   PostsConfig config = OneBeam();
   config.post_merge_m = 0.02;
   PostMap posts(config, 0.01);
   ReferencePosts ref(0.02f);
   for (int n = 0; n < 4000; ++n) {
-    const Eigen::Vector3f p(0.9f + 0.01f * (rng() % 20), -0.1f + 0.01f * (rng() % 20), 0.01f * (rng() % 3));
+    const Eigen::Vector3f p(1.18f + 0.01f * (rng() % 20), -0.1f + 0.01f * (rng() % 20), 0.01f * (rng() % 3));
     const uint16_t label = static_cast<uint16_t>(rng() % 2);
     ASSERT_EQ(posts.AddPost(p, label, 0.5f, 0), ref.Add(p, label)) << "post " << n;
   }
