@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "semap/base/error.hpp"
 #include "semap/mapping/mapping_settings.hpp"

@@ -185,7 +185,7 @@ bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, PostId* target) cons
     region_step[a][2] = local == last_local ? 1 : 0;
   }
   const Eigen::Vector3i home_region(cell.x() >> region_shift_, cell.y() >> region_shift_, cell.z() >> region_shift_);
-  const int64_t home = FindRegion(PackCell(home_region.x(), home_region.y(), home_region.z()));
+  const int64_t home = FindRegion(RegionKeyOf(cell));
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
