@@ -255,16 +255,16 @@ section_map() {
   echo
   local table
   table=$(scripts/bench_map.sh "$w")
-  echo "| frames | voxels | frames/s | back-projection + integration [ms/frame] | peak RSS [MB] |"
-  echo "|---|---|---|---|---|"
+  echo "| --noise-merge | frames | voxels | frames/s | back-projection + integration [ms/frame] | peak RSS [MB] |"
+  echo "|---|---|---|---|---|---|"
   # voxels in groups of three digits: 4917039 -> 4 917 039
   awk 'function group(n,  out) { while (length(n) > 3) { out = " " substr(n, length(n) - 2) out; n = substr(n, 1, length(n) - 3) }; return n out }
-       NR > 1 { printf "| %s | %s | %s | %s | %s |\n", $1, group($2), $3, $4, $5 }' <<< "$table"
+       NR > 1 { printf "| %s | %s | %s | %s | %s | %s |\n", $1, $2, group($3), $4, $5, $6 }' <<< "$table"
   echo
   echo "<details><summary>bench_map's output for each length</summary>"
   echo
   local n
-  for n in 63 250 500 1000; do cat "$w/bench_spin$n.txt"; echo; done | fenced
+  for merge in 0 2; do for n in 63 250 500 1000; do cat "$w/bench_spin$n-merge$merge.txt"; echo; done; done | fenced
   echo
   echo "</details>"
 }

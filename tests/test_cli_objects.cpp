@@ -27,6 +27,9 @@ class CliObjects : public ::testing::Test {
     const std::string map = "map " + seq + " --method posts --poses groundtruth --no-plots -q --out ";
     ASSERT_EQ(test::RunSemap(map + (*dir_ / "refined"), nullptr, &err), 0) << err;
     ASSERT_EQ(test::RunSemap(map + (*dir_ / "none") + " --refine none", nullptr, &err), 0) << err;
+    ASSERT_EQ(test::RunSemap(map + (*dir_ / "merged") + " --noise-merge 2", nullptr, &err), 0) << err;
+    ASSERT_EQ(test::RunSemap(map + (*dir_ / "merged-none") + " --noise-merge 2 --refine none", nullptr, &err), 0)
+        << err;
   }
   static void TearDownTestSuite() {
     delete dir_;
@@ -69,6 +72,27 @@ TEST_F(CliObjects, RefiningASavedMapGivesWhatTheRunGives) {
   EXPECT_TRUE(summary["objects"]["refined"].get<bool>());
   EXPECT_FALSE(summary["objects"]["input_labels_refined"].get<bool>());
   EXPECT_EQ(summary["objects"]["objects"].get<size_t>(), run.size());
+}
+
+TEST_F(CliObjects, AMapWhoseNoisyDepthJoinedItsSurfacesReloadsVoxelForVoxel) {
+  // --noise-merge moves points along their rays into voxels seen before; the
+  // saved map must hold the same voxels when read back, so refining it gives
+  // what the run gives.
+  const test::TempDir& dir = *dir_;
+  std::string err;
+  ASSERT_EQ(test::RunSemap("objects " + (dir / "merged-none") + " --out " + (dir / "merged-after") + " --no-plots -q",
+                           nullptr, &err),
+            0)
+      << err;
+  const auto merged = Json(dir / "merged/summary.json");
+  EXPECT_LT(merged["map"]["voxels"].get<size_t>(), Json(dir / "refined/summary.json")["map"]["voxels"].get<size_t>());
+  EXPECT_EQ(Json(dir / "merged-after/summary.json")["map"]["voxels"], merged["map"]["voxels"]);
+  const auto run = ReadObjectsJson(dir / "merged/objects.json");
+  const auto after = ReadObjectsJson(dir / "merged-after/objects.json");
+  ASSERT_FALSE(run.empty());
+  ASSERT_EQ(after.size(), run.size());
+  for (size_t i = 0; i < run.size(); ++i) EXPECT_EQ(after[i].points, run[i].points) << i;
+  EXPECT_EQ(test::ReadText(dir / "merged-after/map.pcd"), test::ReadText(dir / "merged/map.pcd"));
 }
 
 TEST_F(CliObjects, OtherSettingsChangeTheObjectsAndTheResultIsAMapAgain) {

@@ -54,6 +54,71 @@ TEST(VoxelMap, ManyVoxelsAcrossBlocksAndNegativeKeys) {
   }
 }
 
+/// A 20 x 20 patch of points at voxel centres (1 cm) facing a camera at the
+/// origin, at depth z.
+ColorCloud Patch(float z) {
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) points.emplace_back(i * 0.01f + 0.005f, j * 0.01f + 0.005f, z);
+  }
+  return Cloud(points);
+}
+
+TEST(VoxelMap, NoisyDepthJoinsTheSurfaceSeenBeforeAlongTheRay) {
+  SensorView view;  // at the origin, looking along +z; sigma(3 m) = 14 mm, sigma(1 m) = 1.9 mm
+  view.merge_sigmas = 2.0f;
+  {
+    // 3 m away, a second view 2 cm deeper (within 2 sigma) joins the first one's voxels.
+    VoxelMap map(0.01);
+    std::vector<uint32_t> touched;
+    map.Insert(Patch(3.005f), &touched, &view);
+    ASSERT_EQ(map.size(), 400u);
+    map.Insert(Patch(3.025f), &touched, &view);
+    EXPECT_EQ(map.size(), 400u);
+    EXPECT_EQ(touched.size(), 400u);  // the voxels the points joined
+    for (uint32_t v = 0; v < map.size(); ++v) {
+      ASSERT_EQ(map.Count(v), 2u);
+      // The deeper point was moved 2 cm along its ray into the voxel: the mean stays inside it.
+      EXPECT_NEAR(map.Position(v).z(), 3.005f, 1e-4);
+      EXPECT_EQ(map.KeyOf(map.Position(v)), map.Key(v));
+    }
+    // 5 cm deeper is beyond 2 sigma: a surface of its own.
+    map.Insert(Patch(3.055f), &touched, &view);
+    EXPECT_EQ(map.size(), 800u);
+    // Points of one call do not join each other: the voxels are those that existed before it.
+    ColorCloud two = Patch(3.205f);
+    two += Patch(3.215f);
+    map.Insert(two, &touched, &view);
+    EXPECT_EQ(map.size(), 1600u);
+  }
+  {
+    // Without a view, or with merge_sigmas 0, every point goes into the voxel it falls in.
+    VoxelMap plain(0.01), off(0.01);
+    SensorView no_search = view;
+    no_search.merge_sigmas = 0;
+    for (const float z : {3.005f, 3.025f}) {
+      plain.Insert(Patch(z));
+      off.Insert(Patch(z), nullptr, &no_search);
+    }
+    EXPECT_EQ(plain.size(), 800u);
+    EXPECT_EQ(off.size(), 800u);
+  }
+  {
+    // 1 m away the noise is below half a voxel: a surface 1 cm behind stays apart.
+    VoxelMap near(0.01);
+    near.Insert(Patch(1.005f), nullptr, &view);
+    near.Insert(Patch(1.015f), nullptr, &view);
+    EXPECT_EQ(near.size(), 800u);
+  }
+  {
+    // Behind the camera there is no depth and no search.
+    VoxelMap behind(0.01);
+    behind.Insert(Patch(-3.005f), nullptr, &view);
+    behind.Insert(Patch(-3.025f), nullptr, &view);
+    EXPECT_EQ(behind.size(), 800u);
+  }
+}
+
 TEST(LabelClouds, AddAndCropAabb) {
   VoxelMap map(0.1);
   std::vector<uint32_t> touched;

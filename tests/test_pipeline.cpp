@@ -192,6 +192,39 @@ TEST(Pipeline, FrameReportCountsPointsAndTimesEachStage) {
   EXPECT_EQ(mapper.method().label_clouds().PointCount(0), 8u);
 }
 
+TEST(Pipeline, NoiseMergeJoinsADeeperViewOfTheSameWall) {
+  // Two views from one pose of a wall 3.005 m and 3.025 m away (2 cm apart:
+  // within 2 sigma of the depth noise there, 14 mm).
+  const auto map_two_views = [](double merge_sigmas) {
+    MapConfig config;
+    config.noise_merge_sigmas = merge_sigmas;
+    Mapper mapper(TinyCamera(), config,
+                  std::make_unique<HysteresisMethod>(config.hysteresis, std::vector<LabelSummary>{},
+                                                     std::vector<std::string>{"A"}));
+    for (const uint16_t depth_mm : {3005, 3025}) {
+      RgbdImage frame = TinyFrame(0);
+      frame.depth.setTo(depth_mm);
+      FrameLabels labels;
+      labels.probabilities = Eigen::VectorXf::Constant(1, 0.1f);
+      const FrameReport report = mapper.ProcessFrame(frame, Eigen::Isometry3d::Identity(), labels);
+      EXPECT_EQ(report.voxels, 8u);
+    }
+    return mapper.map().size();
+  };
+  EXPECT_EQ(map_two_views(0), 16u);  // the default: each point into the voxel it falls in
+  EXPECT_EQ(map_two_views(2), 8u);
+}
+
+TEST(Pipeline, HysteresisRejectsFrameLabelsOfAnotherLabelCount) {
+  MapConfig config;
+  Mapper mapper(TinyCamera(), config,
+                std::make_unique<HysteresisMethod>(config.hysteresis, std::vector<LabelSummary>{},
+                                                   std::vector<std::string>{"A", "B"}));
+  FrameLabels one;
+  one.probabilities = Eigen::VectorXf::Constant(1, 0.9f);
+  EXPECT_THROW(mapper.ProcessFrame(TinyFrame(0), Eigen::Isometry3d::Identity(), one), std::invalid_argument);
+}
+
 /// A third labeling method, written only against the interface: every voxel
 /// any frame touched is "seen".
 class SeenMethod final : public LabelingMethod {

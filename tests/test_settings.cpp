@@ -103,6 +103,7 @@ TEST(Settings, MapAndGridTablesHaveUniqueDocumentedFlags) {
 std::map<std::string, std::string> NonDefaultMapValues(const std::string& seq) {
   return {{"method", "posts"},
           {"voxel", "0.0312345678901234"},
+          {"noise-merge", "2.5"},
           {"max-dt", "0.025"},
           {"threads", "1"},
           {"no-plots", "true"},

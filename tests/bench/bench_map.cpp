@@ -2,7 +2,7 @@
 // `semap map --poses groundtruth`, outputs excluded): frames/s including image
 // decoding, and the process's peak memory. Run one sequence per process so
 // that the peak RSS belongs to that sequence alone:
-//   build/tests/bench/bench_map SEQ_DIR [--reps N] [--stride S] [--voxel V]
+//   build/tests/bench/bench_map SEQ_DIR [--reps N] [--stride S] [--voxel V] [--noise-merge SIGMAS]
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -32,7 +32,7 @@ double Median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_map SEQ_DIR [--reps N] [--stride S] [--voxel V]\n");
+    std::fprintf(stderr, "usage: bench_map SEQ_DIR [--reps N] [--stride S] [--voxel V] [--noise-merge SIGMAS]\n");
     return 2;
   }
   const std::string dir = argv[1];
@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--reps")) reps = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--stride")) config.cloud.stride = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--voxel")) config.voxel_m = std::atof(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--noise-merge")) config.noise_merge_sigmas = std::atof(argv[i + 1]);
   }
   const semap::Sequence sequence = semap::OpenSequence(dir);
   const int frames = static_cast<int>(sequence.frames.size());
@@ -69,8 +70,8 @@ int main(int argc, char** argv) {
     labels_ms.push_back(result.time.labels_ms / result.frames_integrated);
     voxels = run.mapper.map().size();
   }
-  std::printf("command: bench_map %s --reps %d --stride %d --voxel %g\n", dir.c_str(), reps, config.cloud.stride,
-              config.voxel_m);
+  std::printf("command: bench_map %s --reps %d --stride %d --voxel %g --noise-merge %g\n", dir.c_str(), reps,
+              config.cloud.stride, config.voxel_m, config.noise_merge_sigmas);
   std::printf("frames=%d size=%dx%d voxels=%zu\n", frames, sequence.intrinsics.width, sequence.intrinsics.height,
               voxels);
   std::printf("decode_only_ms_per_frame=%.2f (one core)\n", decode_ms);

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <stdexcept>
+#include <string>
 
 #include "semap/base/settings.hpp"
 #include "semap/base/stopwatch.hpp"
@@ -21,6 +23,10 @@ HysteresisMethod::HysteresisMethod(const HysteresisConfig& config, std::vector<L
       stats_(names_.size()) {}
 
 void HysteresisMethod::AddFrame(const IntegratedFrame& frame, const FrameLabels& labels, const VoxelMap& map) {
+  if (labels.probabilities.size() != static_cast<Eigen::Index>(clouds_.num_labels())) {  // a caller's bug, not an input error
+    throw std::invalid_argument("HysteresisMethod::AddFrame: " + std::to_string(labels.probabilities.size()) +
+                                " probabilities for " + std::to_string(clouds_.num_labels()) + " labels");
+  }
   std::vector<int> to_crop;
   for (int l = 0; l < clouds_.num_labels(); ++l) {
     bool open = open_[l];

@@ -58,6 +58,11 @@ SettingTable Settings(MapConfig& c) {
                          [method](const std::string& name) { *method = FindLabelingMethod(name).name; }},
              "hysteresis (classifier labels.csv) or posts (detector detections.csv)"),
       Real("voxel", &c.voxel_m, "m", "voxel size of the clouds", "(0.0005, 10)"),
+      Real("noise-merge", &c.noise_merge_sigmas, "sigma",
+           "a point whose voxel is empty joins a voxel seen before on its viewing ray within this many sigma "
+           "of the depth noise (Kinect v1 model: 1.2 mm + 1.9 mm/m2 x (z - 0.4 m)^2), so views of a surface "
+           "seen again do not thicken it; 0 = every point into its own voxel",
+           "[0, 5]"),
       Real("max-dt", &c.max_dt_s, "s", "time window matching depth, labels and poses to color frames", ">= 0"),
       Integer("threads", &c.threads, "",
               "worker threads of influence labeling, and above 1 the pictures drawn while the files are written "

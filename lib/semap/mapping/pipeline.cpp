@@ -73,7 +73,9 @@ Eigen::Isometry3d ParsePoseText(const std::string& text) {
 }
 
 Mapper::Mapper(const Intrinsics& intrinsics, const MapConfig& config, std::unique_ptr<LabelingMethod> method)
-    : intrinsics_(intrinsics), cloud_config_(config.cloud), map_(config.voxel_m), method_(std::move(method)) {}
+    : intrinsics_(intrinsics), cloud_config_(config.cloud),
+      noise_merge_sigmas_(config.noise_merge_sigmas),
+      map_(config.voxel_m), method_(std::move(method)) {}
 
 FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const FrameLabels& labels) {
   FrameReport report;
@@ -84,8 +86,12 @@ FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d
   report.points = cloud_.points_W.size();
   report.time.cloud_ms = watch.Lap();
 
-  // Integrate into the voxel map.
-  map_.Insert(cloud_.points_W, &touched_);
+  // Integrate into the voxel map; depth noise does not thicken surfaces seen before.
+  SensorView view;
+  view.origin_W = T_W_C.translation().cast<float>();
+  view.axis_W = T_W_C.linear().col(2).cast<float>().normalized();
+  view.merge_sigmas = static_cast<float>(noise_merge_sigmas_);
+  map_.Insert(cloud_.points_W, &touched_, &view);
   report.voxels = touched_.size();
   report.time.integrate_ms = watch.Lap();
 

@@ -28,6 +28,10 @@ namespace semap {
 struct MapConfig {
   std::string method = "hysteresis";  ///< a labeling method of LabelingMethods()
   double voxel_m = 0.01;          ///< voxel size of the map and label clouds [m]
+  /// A point whose voxel is empty joins an existing voxel on its viewing ray
+  /// within this many sigma of the sensor's depth noise (VoxelMap::Insert);
+  /// 0 = every point into the voxel it falls in [sigma]
+  double noise_merge_sigmas = 0.0;
   double max_dt_s = 0.02;         ///< label/detection/pose time matching window [s]
   int threads = 2;                ///< worker threads of the parallel steps (influence labeling)
   BackProjectConfig cloud;        ///< depth to cloud
@@ -98,6 +102,7 @@ class Mapper {
  private:
   Intrinsics intrinsics_;
   BackProjectConfig cloud_config_;
+  double noise_merge_sigmas_;
   VoxelMap map_;
   std::unique_ptr<LabelingMethod> method_;
   WorldCloud cloud_;               // reused buffers

@@ -1,5 +1,6 @@
 #include "semap/mapping/voxel_map.hpp"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 
@@ -102,6 +103,7 @@ int32_t* VoxelMap::FindOrAddBlock(const VoxelKey& block) {
   }
   slots_key_[i] = packed;
   slots_block_[i] = static_cast<uint32_t>(blocks);
+  if (block == ray_block_key_) ray_block_ = nullptr, ray_block_key_ = VoxelKey::Constant(INT32_MIN);
   // A chunk holds a whole number of blocks, so a block's slots are contiguous.
   return &block_voxels_[block_voxels_.Append(kBlockVoxels, -1)];
 }
@@ -111,27 +113,73 @@ int64_t VoxelMap::Find(const VoxelKey& key) const {
   return block ? block[LocalOf(key, kBlockBits)] : -1;
 }
 
-void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched) {
+int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& view, Eigen::Vector3f* moved_W) {
+  const Eigen::Vector3f ray = p_W - view.origin_W;
+  const float z = ray.dot(view.axis_W);
+  const float range = ray.norm();
+  if (!(z > 0) || !(range > 0)) return nullptr;
+  const float sigma = view.sigma_base_m + view.sigma_quad_per_m * (z - view.sigma_offset_m) * (z - view.sigma_offset_m);
+  constexpr int kMaxSteps = 16;  // bounds the search whatever the model says
+  const int steps = std::min(kMaxSteps, static_cast<int>(view.merge_sigmas * sigma * inv_voxel_));
+  const Eigen::Vector3f step = ray * (static_cast<float>(voxel_m_) / range);  // one voxel along the ray
+  for (int j = 1; j <= steps; ++j) {
+    for (const float side : {-1.0f, 1.0f}) {  // the nearer side first: a tie goes to the camera's side
+      const Eigen::Vector3f q = p_W + (side * static_cast<float>(j)) * step;
+      const VoxelKey key = KeyOf(q);
+      const VoxelKey block_key = BlockOf(key, kBlockBits);
+      if (block_key != ray_block_key_) {
+        ray_block_key_ = block_key;
+        ray_block_ = const_cast<int32_t*>(FindBlock(block_key));
+      }
+      if (!ray_block_) continue;
+      int32_t* slot = ray_block_ + LocalOf(key, kBlockBits);
+      if (*slot >= 0) {
+        *moved_W = q;
+        return slot;
+      }
+    }
+  }
+  return nullptr;
+}
+
+void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched, const SensorView* view) {
   if (touched) touched->clear();
   ++insert_stamp_;
+  ray_block_key_ = VoxelKey::Constant(INT32_MIN), ray_block_ = nullptr;  // the cache may belong to a copy's source
   const size_t n = points_W.size();
   // Pass 1: the voxel slot of every point. Consecutive pixels mostly fall
   // into the same block, so most points need no hashing.
   slot_of_point_.resize(n);
   VoxelKey last_block(INT32_MIN, INT32_MIN, INT32_MIN);
-  int32_t* last_slots = nullptr;  // stable: chunks never move
+  int32_t* last_slots = nullptr;  // stable: chunks never move; nullptr = block absent
+  const bool search = view && view->merge_sigmas > 0;
+  moved_.clear();
   for (size_t i = 0; i < n; ++i) {
-    const VoxelKey key = KeyOf(points_W.points[i].getVector3fMap());
+    const Eigen::Vector3f p = points_W.points[i].getVector3fMap();
+    const VoxelKey key = KeyOf(p);
     const VoxelKey block = BlockOf(key, kBlockBits);
     if (block != last_block) {
-      last_slots = FindOrAddBlock(block);
+      last_slots = search ? const_cast<int32_t*>(FindBlock(block)) : FindOrAddBlock(block);
       last_block = block;
     }
-    slot_of_point_[i] = last_slots + LocalOf(key, kBlockBits);
+    int32_t* slot = last_slots ? last_slots + LocalOf(key, kBlockBits) : nullptr;
+    if (search && (!slot || *slot < 0)) {
+      Eigen::Vector3f moved;
+      if (int32_t* along = SlotAlongRay(p, *view, &moved)) {
+        slot = along;
+        moved_.push_back({static_cast<uint32_t>(i), moved});
+      }
+    }
+    if (!slot) {  // a new block, made only for a point that starts a voxel in it
+      last_slots = FindOrAddBlock(block);
+      slot = last_slots + LocalOf(key, kBlockBits);
+    }
+    slot_of_point_[i] = slot;
   }
   // Pass 2: accumulate. The voxels are scattered in memory, so their cache
   // lines are prefetched a few points ahead (slot first, then voxel).
   constexpr size_t kSlotAhead = 24, kVoxelAhead = 12;
+  size_t next_moved = 0;
   for (size_t i = 0; i < n; ++i) {
     if (i + kSlotAhead < n) __builtin_prefetch(slot_of_point_[i + kSlotAhead]);
     if (i + kVoxelAhead < n) {
@@ -154,7 +202,11 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
       voxel.stamp = insert_stamp_;
       touched->push_back(static_cast<uint32_t>(slot));
     }
-    voxel.sum += p.getVector3fMap();
+    if (next_moved < moved_.size() && moved_[next_moved].first == i) {
+      voxel.sum += moved_[next_moved++].second;  // moved along its ray into the voxel: the mean stays inside
+    } else {
+      voxel.sum += p.getVector3fMap();
+    }
     voxel.rgb_sum += Eigen::Vector3f(p.r, p.g, p.b);
     ++voxel.count;
   }

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "semap/base/chunked.hpp"
@@ -17,6 +18,19 @@
 namespace semap {
 
 using VoxelKey = Eigen::Vector3i;
+
+/// Where the points of one Insert() were seen from, and how noisy their depth
+/// is: the axial noise model sigma(z) = base + quad (z - offset)^2 of a
+/// Kinect v1-like sensor (Nguyen et al. 2012; the defaults), z along the
+/// optical axis.
+struct SensorView {
+  Eigen::Vector3f origin_W = Eigen::Vector3f::Zero();  ///< camera centre [m]
+  Eigen::Vector3f axis_W = Eigen::Vector3f::UnitZ();   ///< optical axis, unit
+  float merge_sigmas = 0.0f;       ///< search depth along the ray [sigma]; 0 = no search
+  float sigma_base_m = 0.0012f;    ///< [m]
+  float sigma_quad_per_m = 0.0019f;  ///< [1/m]
+  float sigma_offset_m = 0.4f;     ///< [m]
+};
 
 class VoxelMap {
  public:
@@ -35,7 +49,14 @@ class VoxelMap {
 
   /// Adds points given in the world frame. When `touched` is given, it
   /// receives the index of every voxel the points fell into, each once.
-  void Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched = nullptr);
+  /// With a `view`, a point whose voxel is empty joins the nearest voxel that
+  /// existed before this call on its viewing ray within merge_sigmas x
+  /// sigma(z) (searched in steps of one voxel), moved along the ray into it,
+  /// so repeated views of a surface do not thicken it by the depth noise and
+  /// every voxel's mean stays inside the voxel; only where no such voxel
+  /// exists does the point start a voxel of its own.
+  void Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched = nullptr,
+              const SensorView* view = nullptr);
 
   /// Index of the voxel or -1.
   int64_t Find(const VoxelKey& key) const;
@@ -68,6 +89,10 @@ class VoxelMap {
 
   int32_t* FindOrAddBlock(const VoxelKey& block);
   const int32_t* FindBlock(const VoxelKey& block) const;
+  /// The slot of an existing voxel on the ray of p_W within the view's
+  /// noise band (nearest first), or nullptr; `moved_W` receives the point
+  /// moved along its ray into that voxel.
+  int32_t* SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& view, Eigen::Vector3f* moved_W);
 
   double voxel_m_;
   float inv_voxel_;
@@ -81,6 +106,9 @@ class VoxelMap {
   uint32_t insert_stamp_ = 0;
   VoxelKey min_key_ = VoxelKey::Constant(INT32_MAX), max_key_ = VoxelKey::Constant(INT32_MIN);
   std::vector<int32_t*> slot_of_point_;  ///< Insert() scratch
+  std::vector<std::pair<uint32_t, Eigen::Vector3f>> moved_;  ///< Insert() scratch: points moved along their ray
+  VoxelKey ray_block_key_ = VoxelKey::Constant(INT32_MIN);  ///< SlotAlongRay()'s last block (cache)
+  int32_t* ray_block_ = nullptr;
 };
 
 }  // namespace semap
