@@ -17,6 +17,7 @@
 #                       PCL GICP, Open3D odometry; about 40 min, Open3D most of it)
 #   objects             bench_objects.sh (posts labels point by point vs by segments, instances; 5 min)
 #   voxel-samples       bench_voxel_samples.sh (--min-voxel-samples 0..8 on five rooms; 15 min)
+#   noise-merge         bench_noise_merge.sh (--noise-merge 0 against 2 on four rooms; 2 min)
 #   run                 bench_run.sh (the whole semap map command on spins and the recordings, 3 reps; 4 min)
 #   write               bench_cloud_write (PCD/PLY writers against PCL's on a 5 M-point cloud; 1 min)
 #   map                 bench_map.sh (spins of 63..1000 frames)
@@ -37,7 +38,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_sections=(accuracy registration registration-all registration-alone robust objects voxel-samples run write map integrate influence network grid batch exp-hysteresis exp-methods exp-registration)
+all_sections=(accuracy registration registration-all registration-alone robust objects voxel-samples noise-merge run write map integrate influence network grid batch exp-hysteresis exp-methods exp-registration)
 build=${SEMAP_BUILD:-build}
 work=${WORK_DIR:-/tmp/semap-report}
 report=${REPORT:-scripts/benchmark-report.md}
@@ -68,7 +69,7 @@ needs() {
   case $1 in
     accuracy|registration|registration-all) echo "$semap" ;;
     registration-alone) echo "$build/tests/bench/bench_registration" ;;
-    robust|objects|voxel-samples) echo "$semap" ;;
+    robust|objects|voxel-samples|noise-merge) echo "$semap" ;;
     run) echo "$semap" ;;
     write) echo "$build/tests/bench/bench_cloud_write" ;;
     map) echo "$semap $build/tests/bench/bench_map" ;;
@@ -202,6 +203,13 @@ section_objects() {
   echo "measured: $(measured_line)"
   echo
   scripts/bench_objects.sh "$work/objects" | md_lines
+}
+
+section_noise-merge() {
+  cmd scripts/bench_noise_merge.sh "$work/noise-merge"
+  echo "measured: $(measured_line)"
+  echo
+  scripts/bench_noise_merge.sh "$work/noise-merge" | md_lines
 }
 
 section_voxel-samples() {
@@ -362,6 +370,11 @@ benchmark with the command that produced it.
 
 <!-- begin voxel-samples: scripts/bench_report.sh rewrites this block -->
 <!-- end voxel-samples -->
+
+## Noisy depth joining the surface seen before
+
+<!-- begin noise-merge: scripts/bench_report.sh rewrites this block -->
+<!-- end noise-merge -->
 
 ## The whole command
 
