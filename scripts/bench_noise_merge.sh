@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # --noise-merge 0 (every point into its own voxel, the default) against 2
 # (a point whose voxel is empty joins a voxel seen before on its ray within
-# 2 sigma of the depth noise): the whole `semap map` command with the posts
-# method on ground-truth poses, on `semap synth` rooms at 640x480 and 5 Hz.
-# Prints one Markdown table: voxels, mean IoU (eval semantic), wall time and
-# peak RSS of the command, per setting.
+# 2 sigma of the depth noise), and 2 with --min-voxel-samples 6 (merged
+# voxels gather more samples, so the noise filter's default of 3 passes more
+# spill): the whole `semap map` command with the posts method on ground-truth
+# poses, on `semap synth` rooms at 640x480 and 5 Hz. Prints one Markdown
+# table: voxels, mean IoU (eval semantic), wall time and peak RSS of the
+# command, per setting.
 #   scripts/bench_noise_merge.sh [WORK_DIR]      (default /tmp/semap-noise-merge)
-# Nothing was tuned on these rooms: 2 sigma was set from the noise model, and
-# the only alternative tried (half-voxel steps along the ray) was compared on
-# all four.
+# Tuned on all four (none is held out): 2 sigma was set from the noise model,
+# half-voxel steps along the ray were tried and dropped, and 6 samples was the
+# best of 4 / 6 / 8 / 12 with --noise-merge 2.
 # SEMAP_BUILD=DIR: the build directory to run (default build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,19 +24,29 @@ seqs=(
   "$(synth open-office-spin --scene open-office)"
   "$(synth classroom-walk --scene classroom --trajectory walk --frames 90 --rate 5)"
 )
-echo "| sequence | voxels (0 / 2) | mean IoU (0 / 2) | wall [s] (0 / 2) | peak RSS [MB] (0 / 2) |"
+settings=("--noise-merge 0" "--noise-merge 2" "--noise-merge 2 --min-voxel-samples 6")
+echo "Each cell: ${settings[0]} / ${settings[1]} / ${settings[2]}."
+echo
+echo "| sequence | voxels | mean IoU | wall [s] | peak RSS [MB] |"
 echo "|---|---|---|---|---|"
+join() { local IFS=/; echo "$*" | sed 's|/| / |g'; }  # "a / b / c"
+sums=(0 0 0)
 for seq in "${seqs[@]}"; do
   name=$(basename "$seq")
   voxels=() iou=() wall=() rss=()
-  for k in 0 2; do
+  for k in 0 1 2; do
     out="$work/out-$name-$k"
-    echo "    semap map $seq --method posts --poses groundtruth --noise-merge $k --out $out" >&2
+    echo "    semap map $seq --method posts --poses groundtruth ${settings[$k]} --out $out" >&2
+    # shellcheck disable=SC2086
     read -r w m < <({ /usr/bin/time -f '%e %M' "$semap" map "$seq" --method posts --poses groundtruth \
-      --noise-merge "$k" --out "$out" -q > /dev/null; } 2>&1 | tail -1)
+      ${settings[$k]} --out "$out" -q > /dev/null; } 2>&1 | tail -1)
     wall+=("$w") rss+=("$((m / 1024))")
     iou+=("$("$semap" eval semantic --pred "$out" --gt "$seq" | sed -n 's/^mean IoU \([0-9.]*\).*/\1/p')")
     voxels+=("$(python3 -c "import json, sys; print(json.load(open(sys.argv[1]))['map']['voxels'])" "$out/summary.json")")
   done
-  echo "| $name | ${voxels[0]} / ${voxels[1]} | ${iou[0]} / ${iou[1]} | ${wall[0]} / ${wall[1]} | ${rss[0]} / ${rss[1]} |"
+  for k in 0 1 2; do sums[k]=$(awk -v a="${sums[k]}" -v b="${iou[k]}" 'BEGIN { print a + b }'); done
+  echo "| $name | $(join "${voxels[@]}") | $(join "${iou[@]}") | $(join "${wall[@]}") | $(join "${rss[@]}") |"
 done
+means=()
+for k in 0 1 2; do means+=("$(awk -v a="${sums[k]}" -v n=${#seqs[@]} 'BEGIN { printf "%.3f", a / n }')"); done
+echo "| mean of the ${#seqs[@]} | | $(join "${means[@]}") | | |"
