@@ -47,7 +47,9 @@ void HysteresisMethod::AddFrame(const IntegratedFrame& frame, const FrameLabels&
                                 ? RegionOf(frame.cloud.bounds_C, frame.T_W_C.cast<float>())
                                 : RegionOf(frame.cloud.bounds_W, Eigen::Isometry3f::Identity());
   Stopwatch watch;
-  points_cropped_ += clouds_.Crop(to_crop, region, map);
+  CropReport report;
+  points_cropped_ += clouds_.Crop(to_crop, region, map, &report);
+  crop_voxels_checked_ += report.voxels_checked;
   crop_ms_ += watch.Lap();
   ++crop_calls_;
   for (int l : to_crop) ++stats_[l].crops;
@@ -104,7 +106,8 @@ void HysteresisMethod::Summarize(nlohmann::json& summary, nlohmann::json& labels
     labels[l]["cycles"] = stats_[l].cycles;
     labels[l]["crops"] = stats_[l].crops;
   }
-  summary["hysteresis"] = {{"points_cropped", points_cropped_}, {"crop_calls", crop_calls_}};
+  summary["hysteresis"] = {
+      {"points_cropped", points_cropped_}, {"crop_calls", crop_calls_}, {"crop_voxels_checked", crop_voxels_checked_}};
 }
 
 std::vector<std::pair<std::string, double>> HysteresisMethod::Timings() const { return {{"crop", crop_ms_}}; }

@@ -38,7 +38,8 @@ void LabelClouds::Add(int label, const std::vector<uint32_t>& voxels, const Voxe
   counts_[label] += added;
 }
 
-size_t LabelClouds::Crop(const std::vector<int>& labels, const CropRegion& region, const VoxelMap& map) {
+size_t LabelClouds::Crop(const std::vector<int>& labels, const CropRegion& region, const VoxelMap& map,
+                         CropReport* report) {
   Grow(map.size());
   std::vector<uint64_t> mask(static_cast<size_t>(words_), 0);
   bool any = false;
@@ -47,26 +48,56 @@ size_t LabelClouds::Crop(const std::vector<int>& labels, const CropRegion& regio
     mask[l / 64] |= uint64_t{1} << (l % 64);
     any = true;
   }
-  if (!any || !(region.min.array() <= region.max.array()).all()) return 0;
+  CropReport r;
+  if (!any || !(region.min.array() <= region.max.array()).all()) {
+    if (report) *report = r;
+    return 0;
+  }
+  const Eigen::Matrix3f abs_R = region.T_F_W.linear().cwiseAbs();
+  const float voxel = static_cast<float>(map.voxel_m());
   size_t removed = 0;
-  for (uint32_t v = 0; v < map.size(); ++v) {
-    uint64_t* w = &bits_[static_cast<size_t>(v) * words_];
-    bool member = false;
-    for (int i = 0; i < words_; ++i) member |= (w[i] & mask[i]) != 0;
-    if (!member) continue;
-    const Eigen::Vector3f p_F = region.T_F_W * map.Position(v);
-    if (!((p_F.array() >= region.min.array()).all() && (p_F.array() <= region.max.array()).all())) continue;
-    for (int i = 0; i < words_; ++i) {
-      uint64_t hit = w[i] & mask[i];
-      w[i] &= ~mask[i];
-      while (hit) {
-        const int l = i * 64 + __builtin_ctzll(hit);
-        --counts_[l];
-        ++removed;
-        hit &= hit - 1;
+  for (size_t run = 0; run < map.ranges(); ++run) {
+    // The run's key box in the world, seen from the region's frame F: its
+    // centre and the half extents of its rotated box, widened by a margin
+    // for rounding (a wider box only sends more voxels to the exact test).
+    const Eigen::Vector3f lo_W = map.range_lo(run).cast<float>() * voxel;
+    const Eigen::Vector3f hi_W = (map.range_hi(run) + VoxelKey::Ones()).cast<float>() * voxel;
+    const float margin = 1e-3f + 1e-5f * std::max(lo_W.cwiseAbs().maxCoeff(), hi_W.cwiseAbs().maxCoeff());
+    const Eigen::Vector3f centre_F = region.T_F_W * (0.5f * (lo_W + hi_W));
+    const Eigen::Vector3f half_F = abs_R * (0.5f * (hi_W - lo_W) + Eigen::Vector3f::Constant(margin));
+    if (((centre_F + half_F).array() < region.min.array()).any() ||
+        ((centre_F - half_F).array() > region.max.array()).any()) {
+      ++r.runs_skipped;
+      continue;
+    }
+    const bool whole = ((centre_F - half_F).array() >= region.min.array()).all() &&
+                       ((centre_F + half_F).array() <= region.max.array()).all();
+    r.runs_whole += whole;
+    const uint32_t begin = static_cast<uint32_t>(run << VoxelMap::kRangeBits);
+    const uint32_t end = static_cast<uint32_t>(std::min(map.size(), (run + 1) << VoxelMap::kRangeBits));
+    for (uint32_t v = begin; v < end; ++v) {
+      uint64_t* w = &bits_[static_cast<size_t>(v) * words_];
+      bool member = false;
+      for (int i = 0; i < words_; ++i) member |= (w[i] & mask[i]) != 0;
+      if (!member) continue;
+      if (!whole) {
+        ++r.voxels_checked;
+        const Eigen::Vector3f p_F = region.T_F_W * map.Position(v);
+        if (!((p_F.array() >= region.min.array()).all() && (p_F.array() <= region.max.array()).all())) continue;
+      }
+      for (int i = 0; i < words_; ++i) {
+        uint64_t hit = w[i] & mask[i];
+        w[i] &= ~mask[i];
+        while (hit) {
+          const int l = i * 64 + __builtin_ctzll(hit);
+          --counts_[l];
+          ++removed;
+          hit &= hit - 1;
+        }
       }
     }
   }
+  if (report) *report = r;
   return removed;
 }
 

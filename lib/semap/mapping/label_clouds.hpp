@@ -28,6 +28,13 @@ CropRegion RegionOf(const Eigen::AlignedBox3f& box_F, const Eigen::Isometry3f& T
 /// The bounding box of `points_F` as a region.
 CropRegion BoundingRegion(const ColorCloud& points_F, const Eigen::Isometry3f& T_W_F);
 
+/// What one Crop() looked at.
+struct CropReport {
+  size_t runs_skipped = 0;     ///< runs of voxels (VoxelMap::kRangeBits) wholly outside the region
+  size_t runs_whole = 0;       ///< ... wholly inside it: their members cleared without a position test
+  size_t voxels_checked = 0;   ///< member voxels whose position was tested
+};
+
 class LabelClouds {
  public:
   explicit LabelClouds(int num_labels);
@@ -40,8 +47,11 @@ class LabelClouds {
   /// Clears the bits of `labels` on every voxel of `map` inside `region`.
   /// Returns the number of (voxel, label) memberships removed. Labels whose
   /// cloud is empty cost nothing; the scan is over the map's voxels, never
-  /// over past frames.
-  size_t Crop(const std::vector<int>& labels, const CropRegion& region, const VoxelMap& map);
+  /// over past frames, and skips (or takes whole) each run of voxels whose
+  /// key box lies wholly outside (inside) the region: a voxel's position
+  /// lies in its voxel.
+  size_t Crop(const std::vector<int>& labels, const CropRegion& region, const VoxelMap& map,
+              CropReport* report = nullptr);
 
   bool Contains(uint32_t voxel, int label) const;
   size_t PointCount(int label) const { return counts_[label]; }

@@ -194,6 +194,14 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
       min_key_ = min_key_.cwiseMin(fresh.key);
       max_key_ = max_key_.cwiseMax(fresh.key);
       slot = static_cast<int32_t>(voxels_.Append(1, fresh));
+      const size_t range = static_cast<size_t>(slot) >> kRangeBits;
+      if (range == range_lo_.size()) {
+        range_lo_.push_back(fresh.key);
+        range_hi_.push_back(fresh.key);
+      } else {
+        range_lo_[range] = range_lo_[range].cwiseMin(fresh.key);
+        range_hi_[range] = range_hi_[range].cwiseMax(fresh.key);
+      }
     }
     Voxel& voxel = voxels_[static_cast<size_t>(slot)];
     // A per-voxel stamp marks voxels already reported in this call, so the
@@ -230,7 +238,7 @@ pcl::PointXYZRGB VoxelMap::Point(uint32_t index) const {
 
 size_t VoxelMap::MemoryBytes() const {
   return slots_key_.size() * (sizeof(uint64_t) + sizeof(uint32_t)) + block_voxels_.capacity() * sizeof(int32_t) +
-         voxels_.capacity() * sizeof(Voxel);
+         voxels_.capacity() * sizeof(Voxel) + 2 * range_lo_.capacity() * sizeof(VoxelKey);
 }
 
 ColorCloud VoxelMap::ToCloud() const {

@@ -75,6 +75,15 @@ class VoxelMap {
   /// All voxels as points (mean position and color).
   ColorCloud ToCloud() const;
 
+  /// Voxels numbered in insertion order come in runs of 2^kRangeBits
+  /// consecutive indices (the last one shorter); each run keeps the smallest
+  /// and largest key of its voxels, so a query over a region can skip or
+  /// take a whole run without looking at its voxels (LabelClouds::Crop).
+  static constexpr int kRangeBits = 12;
+  size_t ranges() const { return range_lo_.size(); }
+  const VoxelKey& range_lo(size_t r) const { return range_lo_[r]; }
+  const VoxelKey& range_hi(size_t r) const { return range_hi_[r]; }
+
  private:
   static constexpr int kBlockBits = 3;  ///< blocks of 8 x 8 x 8 voxels
   static constexpr int kBlockVoxels = 1 << (3 * kBlockBits);
@@ -105,6 +114,7 @@ class VoxelMap {
   Chunked<Voxel, 17, true> voxels_;  // 2^17 x 44 B = 5.8 MB: 4 % lost to 2 MB pages
   uint32_t insert_stamp_ = 0;
   VoxelKey min_key_ = VoxelKey::Constant(INT32_MAX), max_key_ = VoxelKey::Constant(INT32_MIN);
+  std::vector<VoxelKey> range_lo_, range_hi_;  ///< key box of each run of 2^kRangeBits voxels
   std::vector<int32_t*> slot_of_point_;  ///< Insert() scratch
   std::vector<std::pair<uint32_t, Eigen::Vector3f>> moved_;  ///< Insert() scratch: points moved along their ray
   VoxelKey ray_block_key_ = VoxelKey::Constant(INT32_MIN);  ///< SlotAlongRay()'s last block (cache)
