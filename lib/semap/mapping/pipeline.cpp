@@ -242,14 +242,15 @@ struct PosedFrame {
 };
 
 /// The second pass of loop closure: the integrated frames decoded again and
-/// integrated at their optimized poses (rows of result.registration) into a
-/// new mapper; result.poses holds those poses afterwards.
-Mapper Reintegrate(const Sequence& sequence, const std::vector<FramePlan>& plan, const std::vector<bool>& integrated,
-                   const std::vector<std::vector<BoxDetection>>& boxes_of, const SequenceLabels& labels,
-                   MapResult& result, const MapInputs& inputs, const MapConfig& config,
-                   const std::function<void(int, int)>& progress) {
+/// integrated at their optimized poses (rows of result.registration) into
+/// `mapper`, emptied first (so one map is in memory at a time, not two);
+/// result.poses holds those poses afterwards.
+void Reintegrate(const Sequence& sequence, const std::vector<FramePlan>& plan, const std::vector<bool>& integrated,
+                 const std::vector<std::vector<BoxDetection>>& boxes_of, const SequenceLabels& labels,
+                 MapResult& result, const MapInputs& inputs, const MapConfig& config,
+                 const std::function<void(int, int)>& progress, Mapper& mapper) {
   const LabelingMethodInfo& method = FindLabelingMethod(config.method);
-  Mapper mapper(sequence.intrinsics, config, method.make({sequence.intrinsics, config, labels}));
+  mapper = Mapper(sequence.intrinsics, config, method.make({sequence.intrinsics, config, labels}));
   const int total = static_cast<int>(plan.size());
   AsyncStage<RgbdImage> decode([&, n = 0]() mutable -> std::optional<RgbdImage> {
     while (n < total && !integrated[n]) ++n;
@@ -267,7 +268,6 @@ Mapper Reintegrate(const Sequence& sequence, const std::vector<FramePlan>& plan,
     result.poses.push_back({image->timestamp, T_W_C});
     if (progress) progress(n + 1, total);
   }
-  return mapper;
 }
 
 }  // namespace
@@ -371,7 +371,7 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
     result.loop_closure = CloseLoops(result.registration, tracker->loops(), poses.registration.loop);
     if (result.loop_closure.optimized) {
       const auto start = Clock::now();
-      mapper = Reintegrate(sequence, plan, integrated, boxes_of, labels, result, inputs, config, progress);
+      Reintegrate(sequence, plan, integrated, boxes_of, labels, result, inputs, config, progress, mapper);
       result.reintegrated = true;
       result.reintegrate_ms = MsSince(start);
     }
