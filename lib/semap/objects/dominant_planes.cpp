@@ -60,11 +60,14 @@ DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
   DominantPlanes out;
   out.plane_of.assign(map.size(), -1);
   if (map.empty() || config.max_planes == 0) return out;
-  // An even sample: every step-th voxel.
+  // Every voxel's position once (12 bytes each, read by every round), and an
+  // even sample of them: every step-th voxel.
+  std::vector<Eigen::Vector3f> position(map.size());
+  for (uint32_t i = 0; i < map.size(); ++i) position[i] = map.Position(i);
   const size_t step = std::max<size_t>(1, map.size() / config.sample_voxels);
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample(new pcl::PointCloud<pcl::PointXYZ>);
   for (size_t i = 0; i < map.size(); i += step) {
-    const Eigen::Vector3f p = map.Position(static_cast<uint32_t>(i));
+    const Eigen::Vector3f& p = position[i];
     sample->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   }
   const size_t min_inliers = std::max<size_t>(3, static_cast<size_t>(config.min_share * sample->size()));
@@ -93,7 +96,7 @@ DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
     std::vector<uint32_t> near;
     for (uint32_t i = 0; may_be_dominant && i < map.size(); ++i) {
       if (out.plane_of[i] < 0 &&
-          std::abs(plane.head<3>().dot(map.Position(i)) + plane[3]) <= static_cast<float>(config.distance_m)) {
+          std::abs(plane.head<3>().dot(position[i]) + plane[3]) <= static_cast<float>(config.distance_m)) {
         near.push_back(i);
       }
     }
@@ -105,7 +108,7 @@ DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
     std::vector<std::vector<Eigen::Vector3f>> points(pieces.count());
     for (size_t k = 0; k < near.size(); ++k) {
       const int c = pieces.component_of[k];
-      if (pieces.sizes[c] >= min_voxels) points[c].push_back(map.Position(near[k]));
+      if (pieces.sizes[c] >= min_voxels) points[c].push_back(position[near[k]]);
     }
     std::vector<uint8_t> dominant(pieces.count(), 0);
     for (size_t c = 0; c < pieces.count(); ++c) {
