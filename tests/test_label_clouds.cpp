@@ -171,54 +171,13 @@ TEST(LabelClouds, CropObbInCameraFrame) {
   EXPECT_TRUE(clouds.Contains(14, 0));
 }
 
-/// On a random map (negative keys included) and random oriented regions,
-/// small and larger than the map, Crop removes exactly the memberships of
-/// the voxels inside the region, of the labels asked for and no other.
+/// On maps whose voxels came in random order and sorted along x (negative
+/// keys included), and on random oriented regions small and larger than the
+/// map, Crop removes exactly the memberships of the voxels inside the
+/// region (a check of every voxel's position), of the labels asked for and
+/// no other; and it skips or takes whole the runs of voxels whose key box
+/// lies outside or inside the region, many more of them in the sorted map.
 TEST(LabelClouds, CropRemovesExactlyTheVoxelsInsideOrientedRegions) {
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<float> pos(-2.0f, 2.0f), unit(-1.0f, 1.0f), size(0.05f, 3.0f);
-  std::vector<Eigen::Vector3f> points;
-  for (int i = 0; i < 40000; ++i) points.emplace_back(pos(rng), pos(rng), 0.5f * pos(rng));
-  VoxelMap map(0.02);
-  map.Insert(Cloud(points));
-  for (int trial = 0; trial < 40; ++trial) {
-    LabelClouds clouds(70);  // two words of bits
-    std::vector<uint32_t> all(map.size());
-    for (uint32_t i = 0; i < map.size(); ++i) all[i] = i;
-    clouds.Add(3, all, map);
-    std::vector<uint32_t> half;
-    for (uint32_t i = 0; i < map.size(); i += 2) half.push_back(i);
-    clouds.Add(66, half, map);
-    const Eigen::Quaternionf q = Eigen::Quaternionf(unit(rng), unit(rng), unit(rng), unit(rng)).normalized();
-    Eigen::Isometry3f T_W_F = Eigen::Isometry3f::Identity();
-    T_W_F.linear() = q.toRotationMatrix();
-    T_W_F.translation() = Eigen::Vector3f(pos(rng), pos(rng), pos(rng));
-    const float scale = trial < 30 ? 0.3f : 3.0f;  // the last ten cover most of the map or more
-    const Eigen::Vector3f half_size(scale * size(rng), scale * size(rng), scale * size(rng));
-    const CropRegion region = RegionOf(Eigen::AlignedBox3f(-half_size, half_size), T_W_F);
-    // The reference: every voxel of the map checked.
-    size_t expected = 0;
-    std::vector<uint8_t> inside(map.size(), 0);
-    for (uint32_t v = 0; v < map.size(); ++v) {
-      const Eigen::Vector3f p_F = region.T_F_W * map.Position(v);
-      inside[v] = (p_F.array() >= region.min.array()).all() && (p_F.array() <= region.max.array()).all();
-      expected += inside[v] * (1 + (v % 2 == 0));
-    }
-    EXPECT_EQ(clouds.Crop({3, 66}, region, map), expected) << "trial " << trial;
-    for (uint32_t v = 0; v < map.size(); ++v) {
-      ASSERT_EQ(clouds.Contains(v, 3), !inside[v]) << "trial " << trial << " voxel " << v;
-      ASSERT_EQ(clouds.Contains(v, 66), v % 2 == 0 && !inside[v]) << "trial " << trial << " voxel " << v;
-    }
-    EXPECT_EQ(clouds.PointCount(3), map.size() - std::count(inside.begin(), inside.end(), 1));
-  }
-}
-
-/// Crop skips or takes whole the runs of voxels whose key box lies outside
-/// or inside the region: on maps whose voxels came in random order (no run
-/// can be skipped) and sorted along x (runs are slabs), negative keys
-/// included, and on random oriented regions small and larger than the map,
-/// it removes exactly what a check of every voxel's position removes.
-TEST(LabelClouds, CropByRunsEqualsACheckOfEveryVoxel) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> pos(-2.0f, 2.0f), unit(-1.0f, 1.0f), size(0.05f, 3.0f);
   std::vector<Eigen::Vector3f> points;
@@ -259,6 +218,7 @@ TEST(LabelClouds, CropByRunsEqualsACheckOfEveryVoxel) {
         ASSERT_EQ(clouds.Contains(v, 3), !inside[v]) << "trial " << trial << " voxel " << v;
         ASSERT_EQ(clouds.Contains(v, 66), v % 2 == 0 && !inside[v]) << "trial " << trial << " voxel " << v;
       }
+      EXPECT_EQ(clouds.PointCount(3), map.size() - std::count(inside.begin(), inside.end(), 1));
       total.runs_skipped += report.runs_skipped;
       total.runs_whole += report.runs_whole;
       total.voxels_checked += report.voxels_checked;

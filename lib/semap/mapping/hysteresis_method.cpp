@@ -23,7 +23,8 @@ HysteresisMethod::HysteresisMethod(const HysteresisConfig& config, std::vector<L
       stats_(names_.size()) {}
 
 void HysteresisMethod::AddFrame(const IntegratedFrame& frame, const FrameLabels& labels, const VoxelMap& map) {
-  if (labels.probabilities.size() != static_cast<Eigen::Index>(clouds_.num_labels())) {  // a caller's bug, not an input error
+  // One probability per label, or a caller's bug (not an input error).
+  if (labels.probabilities.size() != static_cast<Eigen::Index>(clouds_.num_labels())) {
     throw std::invalid_argument("HysteresisMethod::AddFrame: " + std::to_string(labels.probabilities.size()) +
                                 " probabilities for " + std::to_string(clouds_.num_labels()) + " labels");
   }

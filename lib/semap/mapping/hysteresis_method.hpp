@@ -56,7 +56,7 @@ class HysteresisMethod final : public LabelingMethod {
   std::vector<ProfileRow> profile_;
   size_t points_cropped_ = 0;  ///< label-cloud memberships removed by crops
   size_t crop_calls_ = 0;      ///< crops run (frames where a label left the view)
-  size_t crop_voxels_checked_ = 0;  ///< member voxels whose position a crop tested (the others' runs lay wholly in or out)
+  size_t crop_voxels_checked_ = 0;  ///< member voxels whose position a crop tested (CropReport)
   double crop_ms_ = 0.0;       ///< time spent in them [ms]
 };
 
