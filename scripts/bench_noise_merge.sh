@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # --noise-merge 0 (every point into its own voxel, the default) against 2
 # (a point whose voxel is empty joins a voxel seen before on its ray within
-# 2 sigma of the depth noise), and 2 with --min-voxel-samples 6 (merged
-# voxels gather more samples, so the noise filter's default of 3 passes more
-# spill): the whole `semap map` command with the posts method on ground-truth
-# poses, on `semap synth` rooms at 640x480 and 5 Hz. Prints one Markdown
-# table: voxels, mean IoU (eval semantic), wall time and peak RSS of the
-# command, per setting.
+# 2 sigma of the depth noise), 2 with --min-voxel-samples 6 (merged voxels
+# gather more samples, so the noise filter's default of 3 passes more
+# spill), and that with --segment-post-share 0.25 (a segment holding a
+# second label's posts is not labeled whole): the whole `semap map` command
+# with the posts method on ground-truth poses, on `semap synth` rooms at
+# 640x480 and 5 Hz. Prints one Markdown table: voxels, mean IoU (eval
+# semantic), wall time and peak RSS of the command, per setting.
 #   scripts/bench_noise_merge.sh [WORK_DIR]      (default /tmp/semap-noise-merge)
-# Tuned on all four (none is held out): 2 sigma was set from the noise model,
+# Tuned on the first four rooms: 2 sigma was set from the noise model,
 # half-voxel steps along the ray were tried and dropped, and 6 samples was the
-# best of 4 / 6 / 8 / 12 with --noise-merge 2.
+# best of 4 / 6 / 8 / 12 with --noise-merge 2. The post share 0.25 was the
+# better of 0.25 / 0.5 on the first eight. The last three (other seeds) are
+# held out from every choice.
 # SEMAP_BUILD=DIR: the build directory to run (default build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,18 +26,27 @@ seqs=(
   "$(synth kitchen-spin --scene kitchen)"
   "$(synth open-office-spin --scene open-office)"
   "$(synth classroom-walk --scene classroom --trajectory walk --frames 90 --rate 5)"
+  "$(synth office-walk-s5 --scene office --trajectory walk --frames 90 --rate 5 --seed 5)"
+  "$(synth kitchen-walk-s3 --scene kitchen --trajectory walk --frames 90 --rate 5 --seed 3)"
+  "$(synth open-office-walk --scene open-office --trajectory walk --frames 90 --rate 5)"
+  "$(synth classroom-spin-s2 --scene classroom --seed 2)"
+  "$(synth kitchen-walk-s8 --scene kitchen --trajectory walk --frames 90 --rate 5 --seed 8)"
+  "$(synth office-spin-s7 --scene office --seed 7)"
+  "$(synth open-office-walk-s9 --scene open-office --trajectory walk --frames 90 --rate 5 --seed 9)"
 )
-settings=("--noise-merge 0" "--noise-merge 2" "--noise-merge 2 --min-voxel-samples 6")
-echo "Each cell: ${settings[0]} / ${settings[1]} / ${settings[2]}."
+settings=("--noise-merge 0" "--noise-merge 2" "--noise-merge 2 --min-voxel-samples 6"
+          "--noise-merge 2 --min-voxel-samples 6 --segment-post-share 0.25")
+echo "Each cell: ${settings[0]} / ${settings[1]} / ${settings[2]} / ${settings[3]}."
+echo "Rows 1-4 chose the merge settings, rows 1-8 the post share; rows 9-11 are held out from both."
 echo
 echo "| sequence | voxels | mean IoU | wall [s] | peak RSS [MB] |"
 echo "|---|---|---|---|---|"
 join() { local IFS=/; echo "$*" | sed 's|/| / |g'; }  # "a / b / c"
-sums=(0 0 0)
+sums=(0 0 0 0)
 for seq in "${seqs[@]}"; do
   name=$(basename "$seq")
   voxels=() iou=() wall=() rss=()
-  for k in 0 1 2; do
+  for k in 0 1 2 3; do
     out="$work/out-$name-$k"
     echo "    semap map $seq --method posts --poses groundtruth ${settings[$k]} --out $out" >&2
     # shellcheck disable=SC2086
@@ -44,9 +56,9 @@ for seq in "${seqs[@]}"; do
     iou+=("$("$semap" eval semantic --pred "$out" --gt "$seq" | sed -n 's/^mean IoU \([0-9.]*\).*/\1/p')")
     voxels+=("$(python3 -c "import json, sys; print(json.load(open(sys.argv[1]))['map']['voxels'])" "$out/summary.json")")
   done
-  for k in 0 1 2; do sums[k]=$(awk -v a="${sums[k]}" -v b="${iou[k]}" 'BEGIN { print a + b }'); done
+  for k in 0 1 2 3; do sums[k]=$(awk -v a="${sums[k]}" -v b="${iou[k]}" 'BEGIN { print a + b }'); done
   echo "| $name | $(join "${voxels[@]}") | $(join "${iou[@]}") | $(join "${wall[@]}") | $(join "${rss[@]}") |"
 done
 means=()
-for k in 0 1 2; do means+=("$(awk -v a="${sums[k]}" -v n=${#seqs[@]} 'BEGIN { printf "%.3f", a / n }')"); done
+for k in 0 1 2 3; do means+=("$(awk -v a="${sums[k]}" -v n=${#seqs[@]} 'BEGIN { printf "%.3f", a / n }')"); done
 echo "| mean of the ${#seqs[@]} | | $(join "${means[@]}") | | |"

@@ -17,7 +17,7 @@
 #                       PCL GICP, Open3D odometry; about 40 min, Open3D most of it)
 #   objects             bench_objects.sh (posts labels point by point vs by segments, instances; 5 min)
 #   voxel-samples       bench_voxel_samples.sh (--min-voxel-samples 0..8 on five rooms; 15 min)
-#   noise-merge         bench_noise_merge.sh (--noise-merge 0 against 2 on four rooms; 2 min)
+#   noise-merge         bench_noise_merge.sh (--noise-merge and --segment-post-share on eleven rooms; 6 min)
 #   run                 bench_run.sh (the whole semap map command on spins and the recordings, 3 reps; 4 min)
 #   write               bench_cloud_write (PCD/PLY writers against PCL's on a 5 M-point cloud; 1 min)
 #   map                 bench_map.sh (spins of 63..1000 frames)

@@ -308,6 +308,58 @@ TEST(Objects, SegmentVotingKeepsADoorInAWallAndLabelsAWholeBox) {
   EXPECT_TRUE(on_floor.Contains(static_cast<uint32_t>(floor_voxel), kBox));
 }
 
+TEST(Objects, AnObjectOnAnotherWithPostsOfItsOwnKeepsItsLabels) {
+  // A table top (1.2 x 0.8 m, a 2 cm slab) with a microwave box on it: one
+  // segment. Most of it is labeled table, the microwave's voxels microwave,
+  // and each has its posts.
+  ColorCloud cloud;
+  AddBoxSurface(cloud, {0.505, 0.505, 0.705}, {1.705, 1.305, 0.725});
+  AddBoxSurface(cloud, {0.805, 0.805, 0.735}, {1.105, 1.005, 0.895});
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  const int kTable = 0, kMicrowave = 1;
+  LabelClouds clouds(2);
+  const std::vector<uint32_t> microwave = VoxelsIn(map, {0.8f, 0.8f, 0.73f}, {1.11f, 1.01f, 0.9f});
+  std::vector<uint8_t> is_microwave(map.size(), 0);
+  for (uint32_t v : microwave) is_microwave[v] = 1;
+  std::vector<uint32_t> table;
+  for (uint32_t i = 0; i < map.size(); ++i) {
+    if (!is_microwave[i]) table.push_back(i);
+  }
+  clouds.Add(kTable, table, map);
+  clouds.Add(kMicrowave, microwave, map);
+  std::vector<SupportPoint> support;
+  uint32_t id = 0;
+  for (double x = 0.6; x < 1.7; x += 0.1) {
+    for (double y = 0.6; y < 1.3; y += 0.1) support.push_back({Eigen::Vector3f(x, y, 0.725f), kTable, 0.9f, id++, 0});
+  }
+  for (double x = 0.85; x < 1.1; x += 0.1) {
+    for (double y = 0.85; y < 1.0; y += 0.1) {
+      support.push_back({Eigen::Vector3f(x, y, 0.895f), kMicrowave, 0.8f, id++, 0});
+    }
+  }
+  ASSERT_EQ(support.size(), 77u + 6u);
+  DominantPlanes planes;  // none: the whole scene is off the planes
+  planes.plane_of.assign(map.size(), -1);
+  const VoxelComponents segments = ConnectedComponents(map, std::vector<uint8_t>(map.size(), 1), 3);
+  ASSERT_EQ(segments.count(), 1u);
+  ASSERT_GT(table.size(), (1 - 0.2) * map.size());  // table holds all but a fifth: the vote takes it whole
+  RefineConfig config;
+  const LabelClouds paper = RefineBySegments(map, clouds, planes, segments, support, config);
+  EXPECT_EQ(paper.PointCount(kTable), map.size());
+  EXPECT_EQ(paper.PointCount(kMicrowave), 0u);
+  config.post_share = 0.1;  // the microwave's 6 posts against the table's 77: 0.078, below it
+  EXPECT_EQ(RefineBySegments(map, clouds, planes, segments, support, config).PointCount(kMicrowave), 0u);
+  config.post_share = 0.05;
+  const LabelClouds kept = RefineBySegments(map, clouds, planes, segments, support, config);
+  EXPECT_EQ(kept.PointCount(kMicrowave), microwave.size());
+  EXPECT_EQ(kept.PointCount(kTable), table.size());
+  // Two posts of another label are spill, whatever their share.
+  config.post_share = 0.01;
+  support.resize(support.size() - 4);
+  EXPECT_EQ(RefineBySegments(map, clouds, planes, segments, support, config).PointCount(kMicrowave), 0u);
+}
+
 TEST(Objects, TheStepsFilesHoldEveryObject) {
   ColorCloud cloud;
   AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {0.205, 0.205, 0.205});

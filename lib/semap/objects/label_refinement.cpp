@@ -134,6 +134,7 @@ const char* ToString(RefineMode mode) { return mode == RefineMode::kSegments ? "
 void Validate(const RefineConfig& c) {
   if (!(c.min_share > 0 && c.min_share <= 1)) throw UsageError("--segment-share", "must be in (0, 1]");
   if (!(c.plane_support_m > 0 && c.plane_support_m < 10)) throw UsageError("--plane-support", "must be in (0, 10) m");
+  if (!(c.post_share >= 0 && c.post_share <= 1)) throw UsageError("--segment-post-share", "must be in [0, 1]");
 }
 
 LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, const DominantPlanes& planes,
@@ -158,6 +159,17 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
     const int s = segments.component_of[i];
     if (s >= 0) ++votes[s * (labels + 1) + (own[i] < 0 ? labels : own[i])];
   }
+  // Support points (posts) per segment and label: a second object inside a
+  // segment (a microwave on its table) has posts of its own; spill has few.
+  std::vector<uint32_t> posts_in(config.post_share > 0 ? segments.count() * labels : 0, 0);
+  for (size_t i = 0; i < support.size() && config.post_share > 0; ++i) {
+    const SupportPoint& p = support[i];
+    if (p.label < 0 || p.label >= labels) continue;
+    const int64_t v = map.Find(map.KeyOf(p.position_W));
+    if (v < 0) continue;
+    const int s = segments.component_of[static_cast<size_t>(v)];
+    if (s >= 0) ++posts_in[static_cast<size_t>(s) * labels + p.label];
+  }
   // The label a segment takes whole: the only one present in it (-1: none,
   // or several: its voxels keep their own).
   std::vector<int> whole(segments.count(), -1);
@@ -171,6 +183,16 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
     // The best label must hold min_share of the segment and all but
     // min_share of its labeled voxels (the others' spill onto it).
     if (best < config.min_share * segments.sizes[s] || best < (1 - config.min_share) * labeled) whole[s] = -1;
+    // Another label with posts of its own in the segment is an object on
+    // it or against it, not spill: the segment is not taken whole.
+    if (whole[s] >= 0 && config.post_share > 0) {
+      const int best_label = whole[s];
+      const double own_posts = posts_in[s * labels + best_label];
+      for (int l = 0; l < labels; ++l) {
+        const uint32_t n = posts_in[s * labels + l];
+        if (l != best_label && n >= 3 && n >= config.post_share * own_posts) whole[s] = -1;
+      }
+    }
   }
   LabelClouds refined(labels);
   std::vector<std::vector<uint32_t>> members(labels);

@@ -35,6 +35,11 @@ struct RefineConfig {
   RefineMode mode = RefineMode::kSegments;
   double min_share = 0.2;         ///< see the top [-] (--segment-share)
   double plane_support_m = 0.1;   ///< a plane voxel keeps its label within this of a same-label post [m] (--plane-support)
+  /// A segment is not taken whole when a second label has at least 3 posts
+  /// in it and this share of the best label's (an object on another: a
+  /// microwave on its table); its voxels keep their own labels. 0 = off, as
+  /// the paper's vote [-] (--segment-post-share)
+  double post_share = 0.0;
   /// Voxels on horizontal dominant planes (the floor, the ceiling: normal
   /// within 30 deg of vertical) keep no label even near posts: a box around
   /// a standing object always holds floor, and its posts there are spill;

@@ -9,6 +9,10 @@ SettingTable Settings(ObjectsStepConfig& c) {
              "segments (default): label whole geometric segments by the posts' votes; none: point by point"),
       Real("segment-share", &c.refine.min_share, "", "a label with this share of a segment is present in it",
            "(0, 1]"),
+      Real("segment-post-share", &c.refine.post_share, "",
+           "a segment is not labeled whole when a second label has 3 posts and this share of the best "
+           "label's posts in it (an object on another); 0 = off",
+           "[0, 1]"),
       Real("plane-support", &c.refine.plane_support_m, "m",
            "a voxel on a floor or wall keeps its label within this of a same-label post", "> 0"),
       Switch("labels-on-floor", &c.refine.labels_on_floor,
