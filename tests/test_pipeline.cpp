@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "semap/base/error.hpp"
 #include "semap/mapping/hysteresis_method.hpp"
 #include "semap/mapping/map_output.hpp"
 #include "semap/mapping/pipeline.hpp"
@@ -222,7 +223,7 @@ TEST(Pipeline, HysteresisRejectsFrameLabelsOfAnotherLabelCount) {
                                                    std::vector<std::string>{"A", "B"}));
   FrameLabels one;
   one.probabilities = Eigen::VectorXf::Constant(1, 0.9f);
-  EXPECT_THROW(mapper.ProcessFrame(TinyFrame(0), Eigen::Isometry3d::Identity(), one), std::invalid_argument);
+  EXPECT_THROW(mapper.ProcessFrame(TinyFrame(0), Eigen::Isometry3d::Identity(), one), Error);
 }
 
 /// A third labeling method, written only against the interface: every voxel

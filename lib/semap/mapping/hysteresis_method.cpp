@@ -3,9 +3,9 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <ostream>
-#include <stdexcept>
 #include <string>
 
+#include "semap/base/error.hpp"
 #include "semap/base/settings.hpp"
 #include "semap/base/stopwatch.hpp"
 #include "semap/io/csv.hpp"
@@ -25,7 +25,7 @@ HysteresisMethod::HysteresisMethod(const HysteresisConfig& config, std::vector<L
 void HysteresisMethod::AddFrame(const IntegratedFrame& frame, const FrameLabels& labels, const VoxelMap& map) {
   // One probability per label, or a caller's bug (not an input error).
   if (labels.probabilities.size() != static_cast<Eigen::Index>(clouds_.num_labels())) {
-    throw std::invalid_argument("HysteresisMethod::AddFrame: " + std::to_string(labels.probabilities.size()) +
+    throw Error("HysteresisMethod::AddFrame: " + std::to_string(labels.probabilities.size()) +
                                 " probabilities for " + std::to_string(clouds_.num_labels()) + " labels");
   }
   std::vector<int> to_crop;

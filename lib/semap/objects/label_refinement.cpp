@@ -162,13 +162,14 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
   // Support points (posts) per segment and label: a second object inside a
   // segment (a microwave on its table) has posts of its own; spill has few.
   std::vector<uint32_t> posts_in(config.post_share > 0 ? segments.count() * labels : 0, 0);
-  for (size_t i = 0; i < support.size() && config.post_share > 0; ++i) {
-    const SupportPoint& p = support[i];
-    if (p.label < 0 || p.label >= labels) continue;
-    const int64_t v = map.Find(map.KeyOf(p.position_W));
-    if (v < 0) continue;
-    const int s = segments.component_of[static_cast<size_t>(v)];
-    if (s >= 0) ++posts_in[static_cast<size_t>(s) * labels + p.label];
+  if (config.post_share > 0) {
+    for (const SupportPoint& p : support) {
+      if (p.label < 0 || p.label >= labels) continue;
+      const int64_t v = map.Find(map.KeyOf(p.position_W));
+      if (v < 0) continue;
+      const int s = segments.component_of[static_cast<size_t>(v)];
+      if (s >= 0) ++posts_in[static_cast<size_t>(s) * labels + p.label];
+    }
   }
   // The label a segment takes whole: the only one present in it (-1: none,
   // or several: its voxels keep their own).
