@@ -3,8 +3,9 @@
 // without mapping the sequence again. Reads MAP_DIR (never writes there) and
 // writes a new result to --out: the objects (objects.json, objects.csv,
 // objects/), the labels they came from (labels/, map.pcd, map.ply,
-// classes.txt), topdown.png, and cloud.pcd, poses.txt and posts.csv, so that
-// the result is itself a map that semap objects, query, render and grid read.
+// classes.txt), topdown.png, and cloud.pcd, poses.txt, posts.csv and
+// beam_ends.csv, so that the result is itself a map that semap objects,
+// query, render and grid read.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -96,10 +97,14 @@ int RunObjects(int argc, char** argv) {
     PrintNote("the labels of " + map_dir + " were refined by its run already; they are refined again");
   }
 
+  if (!quiet && !saved.support.empty() && !saved.footprints) {
+    PrintNote(map_dir + " has no beam_ends.csv (a result of an older semap): its pieces are joined by their posts only");
+  }
+
   std::vector<Eigen::Isometry3d> poses_T_W_C;
   for (const StampedPose& p : saved.poses) poses_T_W_C.push_back(p.T_W_C);
   const ObjectsStepResult r = RunObjectsStep(saved.map, saved.label_names, saved.clouds, saved.support, poses_T_W_C,
-                                             saved.intrinsics, config);
+                                             saved.intrinsics, config, saved.footprints ? &*saved.footprints : nullptr);
   const LabelClouds& labels = r.refined_clouds ? *r.refined_clouds : saved.clouds;
 
   const auto write_start = std::chrono::steady_clock::now();
@@ -108,9 +113,9 @@ int RunObjects(int argc, char** argv) {
   WriteObjectFiles(out, saved.map, r.objects, saved.label_names);
   WriteMapCloud(out, saved.map);
   WriteTumTrajectory(out.Path("poses.txt"), saved.poses);
-  const fs::path posts = fs::path(map_dir) / "posts.csv";
-  if (fs::exists(posts)) {
-    WriteViaTempFile(out.Path("posts.csv"), [&](const std::string& tmp) { fs::copy_file(posts, tmp); });
+  for (const char* name : {"posts.csv", "beam_ends.csv"}) {
+    const fs::path from = fs::path(map_dir) / name;
+    if (fs::exists(from)) WriteViaTempFile(out.Path(name), [&](const std::string& tmp) { fs::copy_file(from, tmp); });
   }
   if (!no_plots) {
     std::vector<ObjectBox2D> boxes;

@@ -64,7 +64,8 @@ TEST_F(CliObjects, RefiningASavedMapGivesWhatTheRunGives) {
     EXPECT_EQ(after[i].score, run[i].score);
     EXPECT_LT((after[i].centroid_W - run[i].centroid_W).norm(), 1e-6);
   }
-  for (const std::string file : {"map.pcd", "labels/index.csv", "objects.csv", "cloud.pcd", "posts.csv", "poses.txt"}) {
+  for (const std::string file :
+       {"map.pcd", "labels/index.csv", "objects.csv", "cloud.pcd", "posts.csv", "beam_ends.csv", "poses.txt"}) {
     EXPECT_EQ(test::ReadText(dir / ("after/" + file)), test::ReadText(dir / ("refined/" + file))) << file;
   }
   const auto summary = Json(dir / "after/summary.json");

@@ -180,12 +180,103 @@ TEST(Objects, PiecesJoinedByNearbyPostsAreOneObject) {
   EXPECT_EQ(ExtractObjects(map, clouds, {"desk"}, {}).size(), 2u);  // two pieces
   const std::vector<SupportPoint> posts = {{Eigen::Vector3f(0.305f, 0.155f, 0.305f), 0, 0.9f, 0, 0},
                                            {Eigen::Vector3f(0.405f, 0.155f, 0.305f), 0, 0.9f, 1, 0}};
-  const std::vector<MapObject> joined = ExtractObjects(map, clouds, {"desk"}, posts);
+  ObjectConfig wide;
+  wide.post_merge_m = 0.2;
+  const std::vector<MapObject> joined = ExtractObjects(map, clouds, {"desk"}, posts, wide);
   ASSERT_EQ(joined.size(), 1u);
   EXPECT_EQ(joined[0].voxels.size(), map.size());
   ObjectConfig near_only;
   near_only.post_merge_m = 0.05;  // the posts are 10 cm apart
   EXPECT_EQ(ExtractObjects(map, clouds, {"desk"}, posts, near_only).size(), 2u);
+}
+
+namespace {
+
+// Three pieces of one label in a row along x, 40 cm apart (no distance rule
+// joins them), each with a post at its top's centre.
+struct ThreePieces {
+  VoxelMap map{kVoxelM};
+  std::vector<Eigen::Vector3f> top;  // a point on each piece's top
+  std::vector<SupportPoint> posts;
+  ThreePieces() {
+    ColorCloud cloud;
+    for (int k = 0; k < 3; ++k) {
+      const double x0 = 0.005 + 0.7 * k;
+      AddBoxSurface(cloud, {x0, 0.005, 0.005}, {x0 + 0.3, 0.305, 0.405});
+      top.emplace_back(static_cast<float>(x0 + 0.15), 0.155f, 0.405f);
+      posts.push_back({top.back(), 0, 0.9f, static_cast<uint32_t>(k), 0});
+    }
+    map.Insert(cloud);
+  }
+  // A box of `frame` with `ends` beam ends on each of `pieces`.
+  void AddBox(DetectionFootprints& fp, uint32_t frame, const std::vector<int>& pieces, int ends = 4) const {
+    fp.BeginBox(0, frame);
+    for (int k : pieces) {
+      for (int e = 0; e < ends; ++e) fp.AddEnd(top[k] + Eigen::Vector3f(0.02f * e, 0, 0));
+    }
+  }
+};
+
+}  // namespace
+
+/// Pieces of one object that no distance joins (a desk's top on both sides
+/// of the chair in front of it) are one object when the same boxes reached
+/// them: at least --object-box-share of the boxes that reached the one, each
+/// box with 2 or more beam ends on both.
+TEST(Objects, PiecesTheSameBoxesReachedAreOneObject) {
+  const ThreePieces s;
+  const LabelClouds clouds = AllInOneLabel(s.map);
+  EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts).size(), 3u);  // no footprints
+  DetectionFootprints fp;
+  for (uint32_t f = 0; f < 4; ++f) s.AddBox(fp, f, {0, 1});  // 4 boxes on pieces 0 and 1
+  s.AddBox(fp, 4, {1});                                         // 1 more on piece 1: 4 of its 5
+  for (uint32_t f : {5u, 7u}) s.AddBox(fp, f, {0});            // 2 more on piece 0: 4 of its 6
+  s.AddBox(fp, 5, {2});
+  s.AddBox(fp, 6, {1, 2}, 1);  // one end each: too few to reach them
+  std::vector<MapObject> objects = ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &fp);
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_NEAR(objects[0].centroid_W.x(), 0.5, 0.02);  // pieces 0 and 1
+  EXPECT_NEAR(objects[1].centroid_W.x(), 1.555, 0.02);
+  ObjectConfig strict;
+  strict.box_share = 0.9;  // 4 of the 5 boxes that reached piece 1 (the fewer) are too few
+  EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, strict, &fp).size(), 3u);
+  ObjectConfig off;
+  off.box_share = 0;
+  EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, off, &fp).size(), 3u);
+  // Boxes of another label join nothing.
+  DetectionFootprints other;
+  for (uint32_t f = 0; f < 4; ++f) {
+    other.BeginBox(1, f);
+    for (int k : {0, 1}) other.AddEnd(s.top[k]), other.AddEnd(s.top[k]);
+  }
+  EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &other).size(), 3u);
+}
+
+/// Two chairs side by side: seen obliquely, one box reaches both; but a
+/// frame with a box mostly on each shows two objects, and they stay two,
+/// even when a third piece that boxes share with both would bridge them.
+TEST(Objects, TwoBoxesOfOneFrameOnTwoPiecesKeepThemApart) {
+  const ThreePieces s;
+  const LabelClouds clouds = AllInOneLabel(s.map);
+  DetectionFootprints shared;
+  for (uint32_t f = 0; f < 3; ++f) s.AddBox(shared, f, {0, 1});
+  EXPECT_EQ(ExtractObjects(s.map, clouds, {"chair"}, s.posts, {}, &shared).size(), 2u);  // 0 and 1 joined
+  DetectionFootprints apart = shared;
+  s.AddBox(apart, 3, {0});
+  s.AddBox(apart, 3, {1});  // frame 3: one box on each
+  EXPECT_EQ(ExtractObjects(s.map, clouds, {"chair"}, s.posts, {}, &apart).size(), 3u);
+  // Piece 2 shares boxes with 0 and with 1; 0 and 1 are still two objects.
+  DetectionFootprints bridged = apart;
+  for (uint32_t f = 4; f < 7; ++f) s.AddBox(bridged, f, {0, 2});
+  for (uint32_t f = 7; f < 10; ++f) s.AddBox(bridged, f, {1, 2});
+  const std::vector<MapObject> objects = ExtractObjects(s.map, clouds, {"chair"}, s.posts, {}, &bridged);
+  ASSERT_EQ(objects.size(), 2u);
+  for (const MapObject& o : objects) {
+    const bool has0 = std::any_of(o.voxels.begin(), o.voxels.end(), [&](uint32_t v) { return s.map.Position(v).x() < 0.4; });
+    const bool has1 = std::any_of(o.voxels.begin(), o.voxels.end(),
+                                  [&](uint32_t v) { return std::abs(s.map.Position(v).x() - 0.855) < 0.2; });
+    EXPECT_FALSE(has0 && has1);
+  }
 }
 
 /// A chair's seat and back over its base, the column between them hidden

@@ -233,6 +233,55 @@ TEST(Posts, BeamsEndingFarBehindTheirBoxsObjectPlaceNoPost) {
   EXPECT_EQ(wide.AddFrame(empty, frame, CameraPose(), k, {box}).behind_object, 0);
 }
 
+/// Each box keeps the beam ends that placed or merged its posts (the gated
+/// ones not), with its label and frame; beam_ends.csv reads back to the same
+/// footprints, and a malformed row is named by its line.
+TEST(Posts, BoxesKeepTheirBeamEndsAndTheyReadBack) {
+  const Intrinsics k = SmallCamera();
+  RgbdImage frame = Frame(1.0, 1000);
+  frame.depth.colRange(45, 64).setTo(cv::Scalar(3000));
+  PostsConfig config = OneBeam();
+  config.beams = 3;
+  const VoxelMap empty(0.1);
+  PostMap posts(config, 0.1);
+  posts.AddFrame(empty, frame, CameraPose(), k, {Box("chair", 0.8f, 0, 0, 64, 48)});
+  posts.AddFrame(empty, frame, CameraPose(), k, {Box("door", 0.8f, 0, 0, 30, 48), Box("chair", 0.8f, 0, 0, 64, 48)});
+  const DetectionFootprints& fp = posts.footprints();
+  ASSERT_EQ(fp.boxes(), 3u);
+  EXPECT_EQ(fp.end(0) - fp.begin(0), 6u);  // 9 beams, 3 behind the chair
+  EXPECT_EQ(fp.end(1) - fp.begin(1), 9u);  // the door's box does not reach the far columns
+  EXPECT_EQ(fp.label(1), posts.LabelIndex("door"));
+  EXPECT_EQ(fp.frame(0), 0u);
+  EXPECT_EQ(fp.frame(2), 1u);
+  for (size_t e = fp.begin(0); e < fp.end(0); ++e) EXPECT_NEAR(fp.ends()[e].z(), 1.0, 1e-3);
+
+  const test::TempDir dir("beam_ends");
+  WriteBeamEndsCsv(dir / "beam_ends.csv", posts);
+  const DetectionFootprints back = ReadBeamEndsCsv(dir / "beam_ends.csv", posts.labels());
+  ASSERT_EQ(back.boxes(), fp.boxes());
+  for (size_t b = 0; b < fp.boxes(); ++b) {
+    EXPECT_EQ(back.label(b), fp.label(b));
+    EXPECT_EQ(back.frame(b), fp.frame(b));
+    ASSERT_EQ(back.end(b) - back.begin(b), fp.end(b) - fp.begin(b));
+    for (size_t e = 0; e < fp.end(b) - fp.begin(b); ++e) EXPECT_EQ(back.ends()[back.begin(b) + e], fp.ends()[fp.begin(b) + e]);
+  }
+  const std::string header = "box,frame,label,x,y,z\n";
+  for (const auto& [rows, line] : std::vector<std::pair<std::string, int>>{{"0,0,chair,1,2,3\n2,0,chair,1,2,3\n", 3},
+                                                                            {"0,0,sofa,1,2,3\n", 2},
+                                                                            {"0,1,chair,1,2,3\n1,0,chair,1,2,3\n", 3},
+                                                                            {"0,0,chair,1,2,3\n0,0,door,1,2,3\n", 3},
+                                                                            {"0,0.5,chair,1,2,3\n", 2},
+                                                                            {"0,0,chair,1,2\n", 2}}) {
+    test::WriteText(dir / "bad.csv", header + rows);
+    try {
+      ReadBeamEndsCsv(dir / "bad.csv", posts.labels());
+      ADD_FAILURE() << rows;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), line) << rows << e.what();
+    }
+  }
+}
+
 TEST(Posts, MergesSameLabelPostsCloserThanMergeDistance) {
   PostsConfig config = OneBeam();
   config.post_merge_m = 0.05;
@@ -633,7 +682,7 @@ TEST(PostsEndToEnd, SynthMapEvalAndGrid) {
             0)
       << stderr_text;
   EXPECT_NE(stdout_text.find("beams"), std::string::npos);
-  for (const char* f : {"map.pcd", "map.ply", "classes.txt", "poses.txt", "posts.pcd", "posts.csv", "cloud.pcd",
+  for (const char* f : {"map.pcd", "map.ply", "classes.txt", "poses.txt", "posts.pcd", "posts.csv", "beam_ends.csv", "cloud.pcd",
                         "summary.json", "config.ini", "labels/door.pcd"}) {
     EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
   }

@@ -16,6 +16,7 @@
 #include "semap/io/atomic_file.hpp"
 #include "semap/io/camera.hpp"
 #include "semap/io/rgbd.hpp"
+#include "semap/mapping/detection_footprints.hpp"
 #include "semap/mapping/frame_labels.hpp"
 #include "semap/mapping/label_clouds.hpp"
 #include "semap/mapping/voxel_map.hpp"
@@ -62,6 +63,8 @@ class LabelingMethod {
   virtual void ReplaceLabelClouds(LabelClouds clouds) = 0;
   /// The points that support the labels (posts); none for a method without.
   virtual std::vector<SupportPoint> Support() const { return {}; }
+  /// Where each detector box's beams ended (label indices of label_names()); null when the method casts none.
+  virtual const DetectionFootprints* Footprints() const { return nullptr; }
 
   /// Writes the method's own files into `out` (labels_selected.csv, posts.pcd, ...).
   virtual void WriteFiles(const OutputDir& out) const = 0;

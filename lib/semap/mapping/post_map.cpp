@@ -232,11 +232,13 @@ PostsReport PostMap::AddFrame(const VoxelMap& map_W, const RgbdImage& frame, con
       std::nth_element(depths.begin(), median, depths.end());
       max_depth = *median + config_.box_depth_gate_m;
     }
+    footprints_.BeginBox(label, frame_index);
     for (const auto& [p_W, depth] : ends) {
       if (depth > max_depth) {
         ++report.behind_object;
         continue;
       }
+      footprints_.AddEnd(p_W);
       if (AddPost(p_W, label, d.score, frame_index, alternatives)) {
         ++report.merged;
       } else {
@@ -249,7 +251,7 @@ PostsReport PostMap::AddFrame(const VoxelMap& map_W, const RgbdImage& frame, con
 }
 
 size_t PostMap::MemoryBytes() const {
-  return store_.MemoryBytes() + frame_timestamps_.capacity() * sizeof(double);
+  return store_.MemoryBytes() + frame_timestamps_.capacity() * sizeof(double) + footprints_.MemoryBytes();
 }
 
 InfluencePosts ToInfluencePosts(const PostMap& posts) {

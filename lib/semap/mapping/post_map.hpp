@@ -17,6 +17,7 @@
 
 #include "semap/io/detections.hpp"
 #include "semap/io/rgbd.hpp"
+#include "semap/mapping/detection_footprints.hpp"
 #include "semap/mapping/influence.hpp"
 #include "semap/mapping/post_store.hpp"
 #include "semap/mapping/voxel_map.hpp"
@@ -97,6 +98,9 @@ class PostMap {
   void ForEachPost(F&& f) const {
     store_.ForEach(f);
   }
+  /// Each box's beam ends that placed or merged a post, box by box in the
+  /// order AddFrame saw them.
+  const DetectionFootprints& footprints() const { return footprints_; }
   const PostsConfig& config() const { return config_; }
   const PostsReport& total() const { return total_; }
   /// Bytes held by the map: posts, merge tables, alternatives, frame table [B].
@@ -120,6 +124,7 @@ class PostMap {
   std::vector<std::string> labels_;
   std::unordered_map<std::string, uint16_t> label_index_;
   std::vector<double> frame_timestamps_;
+  DetectionFootprints footprints_;
   PostsReport total_;
 };
 

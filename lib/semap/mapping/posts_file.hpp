@@ -1,5 +1,6 @@
 // posts.csv and posts.pcd, the files of a post map (written by `semap map
-// --method posts`, read back by `semap grid`). Label names in posts.csv are
+// --method posts`, read back by `semap grid` and `semap objects`), and
+// beam_ends.csv, its boxes' beam ends (read back by `semap objects`). Label names in posts.csv are
 // CSV fields (quoted when they hold a comma or a quote, see csv.hpp).
 #pragma once
 
@@ -27,5 +28,14 @@ struct PostRecord {
 };
 /// Throws InputError with file and line on malformed rows.
 std::vector<PostRecord> ReadPostsCsv(const std::string& path);
+
+/// beam_ends.csv: header "box,frame,label,x,y,z", one row per beam end of
+/// posts.footprints(); box counts from 0 in the order the boxes came, frame
+/// is the integrated frame's index (its row in poses.txt, from 0).
+void WriteBeamEndsCsv(const std::string& path, const PostMap& posts);
+/// The footprints of beam_ends.csv, labels as indices of `label_names`.
+/// Throws InputError with file and line on malformed rows, a label not in
+/// label_names, or boxes out of order.
+DetectionFootprints ReadBeamEndsCsv(const std::string& path, const std::vector<std::string>& label_names);
 
 }  // namespace semap

@@ -97,6 +97,7 @@ ProfileData PostsMethod::Profile() const {
 void PostsMethod::WriteFiles(const OutputDir& out) const {
   WritePostsPcd(out.Path("posts.pcd"), posts_);
   WritePostsCsv(out.Path("posts.csv"), posts_);
+  WriteBeamEndsCsv(out.Path("beam_ends.csv"), posts_);
 }
 
 void PostsMethod::Summarize(nlohmann::json& summary, nlohmann::json&) const {

@@ -27,6 +27,7 @@ class PostsMethod final : public LabelingMethod {
   const LabelClouds& label_clouds() const override { return clouds_; }
   void ReplaceLabelClouds(LabelClouds clouds) override { clouds_ = std::move(clouds); }
   std::vector<SupportPoint> Support() const override;
+  const DetectionFootprints* Footprints() const override { return &posts_.footprints(); }
   void WriteFiles(const OutputDir& out) const override;
   void Summarize(nlohmann::json& summary, nlohmann::json& labels) const override;
   std::string Describe() const override;

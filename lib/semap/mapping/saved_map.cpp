@@ -130,7 +130,7 @@ void ReadSupport(const std::string& path, SavedMap& m) {
 std::vector<std::string> SavedMapFiles(const std::string& dir) {
   const fs::path d(dir);
   return {(d / "summary.json").string(), (d / "cloud.pcd").string(), (d / "labels").string(),
-          (d / "posts.csv").string(), (d / "poses.txt").string()};
+          (d / "posts.csv").string(), (d / "beam_ends.csv").string(), (d / "poses.txt").string()};
 }
 
 SavedMap ReadSavedMap(const std::string& dir) {
@@ -145,6 +145,7 @@ SavedMap ReadSavedMap(const std::string& dir) {
   ReadLabels(d, m);
   m.poses = ReadTumTrajectory((d / "poses.txt").string());
   if (fs::exists(d / "posts.csv")) ReadSupport((d / "posts.csv").string(), m);
+  if (fs::exists(d / "beam_ends.csv")) m.footprints = ReadBeamEndsCsv((d / "beam_ends.csv").string(), m.label_names);
   return m;
 }
 

@@ -2,15 +2,18 @@
 // that run again on it (`semap objects`): the voxel map from cloud.pcd (each
 // voxel's mean position and colour, in the map's order), the label clouds
 // from labels/index.csv and labels/<file>.pcd, the posts from posts.csv
-// (posts method only), the poses from poses.txt and the camera and voxel size
+// and their boxes' beam ends from beam_ends.csv (posts method only; older
+// results have no beam_ends.csv), the poses from poses.txt and the camera and voxel size
 // from summary.json. Every voxel of a label file must be a voxel of cloud.pcd.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "semap/io/camera.hpp"
 #include "semap/io/trajectory.hpp"
+#include "semap/mapping/detection_footprints.hpp"
 #include "semap/mapping/label_clouds.hpp"
 #include "semap/mapping/labeling_method.hpp"
 #include "semap/mapping/voxel_map.hpp"
@@ -27,6 +30,7 @@ struct SavedMap {
   std::vector<std::string> label_names;   ///< labels/index.csv order (label l = index l)
   LabelClouds clouds{0};
   std::vector<SupportPoint> support;      ///< posts.csv rows (id = row, 0-based); none without the file
+  std::optional<DetectionFootprints> footprints;  ///< beam_ends.csv; none without the file
   Trajectory poses;                       ///< poses.txt
 };
 

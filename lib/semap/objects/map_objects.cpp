@@ -9,6 +9,7 @@
 #include <sstream>
 #include <opencv2/core.hpp>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "semap/base/error.hpp"
 #include "semap/base/text.hpp"
@@ -210,6 +211,101 @@ void JoinStacked(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
   }
 }
 
+// Joins the groups of label `label` that the same boxes reached
+// (ObjectConfig::box_share): a box reaches a group with box_min_ends of its
+// beam ends in the group's voxels. Two groups that two boxes of one frame
+// each reached mostly are two objects (a detector gives one box per object
+// in a frame): they are never joined, not through a third either. Only the
+// voxels of beam ends are hashed.
+void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
+                 uint16_t label, const ObjectConfig& config) {
+  std::unordered_map<uint32_t, int> group_at;  // voxel of a beam end -> group
+  for (size_t b = 0; b < fp.boxes(); ++b) {
+    if (fp.label(b) != label) continue;
+    for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
+      const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
+      if (v >= 0) group_at.emplace(static_cast<uint32_t>(v), -1);
+    }
+  }
+  if (group_at.empty()) return;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    for (uint32_t v : groups[g]) {
+      const auto it = group_at.find(v);
+      if (it != group_at.end()) it->second = static_cast<int>(g);
+    }
+  }
+  auto pair_key = [](int a, int b) {
+    return (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
+  };
+  std::vector<int> reached(groups.size(), 0);  // boxes per group
+  std::unordered_map<uint64_t, int> together;   // pair -> boxes that reached both
+  std::unordered_set<uint64_t> apart;           // pairs two boxes of a frame each reached mostly
+  std::vector<int> ends_in(groups.size(), 0);   // this box's ends per group
+  std::vector<int> touched, hit, dominant_of_frame;
+  uint32_t frame = std::numeric_limits<uint32_t>::max();
+  for (size_t b = 0; b < fp.boxes(); ++b) {
+    if (fp.label(b) != label) continue;
+    if (fp.frame(b) != frame) frame = fp.frame(b), dominant_of_frame.clear();
+    touched.clear();
+    int in_groups = 0;
+    for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
+      const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
+      if (v < 0) continue;
+      const int g = group_at[static_cast<uint32_t>(v)];
+      if (g < 0) continue;
+      ++in_groups;
+      if (ends_in[g]++ == 0) touched.push_back(g);
+    }
+    hit.clear();
+    int dominant = -1;
+    for (int g : touched) {
+      if (ends_in[g] >= config.box_min_ends) hit.push_back(g);
+      if (2 * ends_in[g] > in_groups && ends_in[g] >= config.box_min_ends) dominant = g;
+      ends_in[g] = 0;
+    }
+    if (dominant >= 0) {
+      for (int other : dominant_of_frame) {
+        if (other != dominant) apart.insert(pair_key(other, dominant));
+      }
+      dominant_of_frame.push_back(dominant);
+    }
+    std::sort(hit.begin(), hit.end());
+    for (size_t i = 0; i < hit.size(); ++i) {
+      ++reached[hit[i]];
+      for (size_t j = i + 1; j < hit.size(); ++j) ++together[pair_key(hit[i], hit[j])];
+    }
+  }
+  // Joins in key order (independent of the hash's order), each only when no
+  // member of the one set is apart from a member of the other.
+  std::vector<std::vector<int>> members(groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) members[g] = {static_cast<int>(g)};
+  std::vector<int> set_of(groups.size());
+  std::iota(set_of.begin(), set_of.end(), 0);
+  std::vector<std::pair<uint64_t, int>> pairs(together.begin(), together.end());
+  std::sort(pairs.begin(), pairs.end());
+  for (const auto& [key, boxes] : pairs) {
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xFFFFFFFFu);
+    if (boxes < 2 || boxes < config.box_share * std::min(reached[a], reached[b])) continue;
+    const int sa = set_of[a], sb = set_of[b];
+    if (sa == sb) continue;
+    bool separate = false;
+    for (int x : members[sa]) {
+      for (int y : members[sb]) separate = separate || apart.count(pair_key(x, y));
+    }
+    if (separate) continue;
+    const int keep = std::min(sa, sb), gone = std::max(sa, sb);
+    for (int y : members[gone]) set_of[y] = keep;
+    members[keep].insert(members[keep].end(), members[gone].begin(), members[gone].end());
+    members[gone].clear();
+  }
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const int s = set_of[g];
+    if (s == static_cast<int>(g)) continue;
+    groups[s].insert(groups[s].end(), groups[g].begin(), groups[g].end());
+    groups[g].clear();
+  }
+}
+
 }  // namespace
 
 void Validate(const ObjectConfig& c) {
@@ -223,6 +319,8 @@ void Validate(const ObjectConfig& c) {
   if (!(c.stack_gap_m >= 0 && c.stack_gap_m < 10)) throw UsageError("object stack gap", "must be in [0, 10) m");
   if (!(c.stack_overlap > 0 && c.stack_overlap <= 1)) throw UsageError("object stack overlap", "must be in (0, 1]");
   if (!(c.stack_cell_m > 0.001 && c.stack_cell_m < 10)) throw UsageError("object stack cell", "must be in (0.001, 10) m");
+  if (!(c.box_share >= 0 && c.box_share <= 1)) throw UsageError("--object-box-share", "must be in [0, 1]");
+  if (c.box_min_ends < 1) throw UsageError("object box min ends", "must be at least 1");
 }
 
 std::map<std::string, int> ParseExpect(const std::string& text) {
@@ -251,7 +349,8 @@ std::map<std::string, int> ParseExpect(const std::string& text) {
 
 std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
                                       const std::vector<std::string>& label_names,
-                                      const std::vector<SupportPoint>& support, const ObjectConfig& config) {
+                                      const std::vector<SupportPoint>& support, const ObjectConfig& config,
+                                      const DetectionFootprints* footprints) {
   Validate(config);
   if (static_cast<int>(label_names.size()) != clouds.num_labels()) {
     throw Error("ExtractObjects: label names do not match the label clouds");
@@ -288,6 +387,7 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
         if (g >= 0) groups[g].push_back(voxels[k]);
       }
       JoinStacked(map, groups, config);
+      if (footprints && config.box_share > 0) JoinByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config);
     }
     for (auto& g : groups) {
       if (static_cast<int>(g.size()) < config.min_points) continue;

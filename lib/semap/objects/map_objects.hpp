@@ -1,8 +1,9 @@
 // Object instances of a labeled map: each label's voxels split into
 // connected components (voxel_components.hpp: parts more than two cells
 // apart are separate), joined where their support points (posts) lie within
-// post_merge_m of each other (the distance rule of the posts paper) and
-// where one stands on another (stacked pieces, see ObjectConfig), or into
+// post_merge_m of each other (the distance rule of the posts paper), where
+// one stands on another (stacked pieces) and where the same detector boxes
+// reached them (ObjectConfig::box_share), or into
 // the expected number of instances by k-means (OpenCV) when the user gives
 // it; instances under min_points are dropped. Each object gets its boxes,
 // the support points (posts) inside it and the frames that saw it. Frames:
@@ -16,6 +17,7 @@
 
 #include "semap/io/camera.hpp"
 #include "semap/io/object_records.hpp"
+#include "semap/mapping/detection_footprints.hpp"
 #include "semap/mapping/label_clouds.hpp"
 #include "semap/mapping/labeling_method.hpp"
 
@@ -29,7 +31,7 @@ struct ObjectConfig {
   /// With support points (posts): posts of a label closer than this are one
   /// object, and so are the voxel components that hold them; components
   /// without a post are no object [m] (--object-merge)
-  double post_merge_m = 0.2;
+  double post_merge_m = 0.05;
   /// Pieces of a label stacked one over the other are one object: their
   /// footprints (cells of stack_cell_m seen from above) share stack_overlap
   /// of the smaller one and their heights are at most stack_gap_m apart (a
@@ -37,6 +39,12 @@ struct ObjectConfig {
   double stack_gap_m = 0.5;
   double stack_overlap = 0.3;
   double stack_cell_m = 0.1;
+  /// With detection footprints: two pieces of a label are one object when
+  /// at least this share of the boxes that reached the one (of the two, the
+  /// one fewer boxes reached) reached the other too, each with
+  /// box_min_ends beam ends; 0 = off [-] (--object-box-share)
+  double box_share = 0.5;
+  int box_min_ends = 2;
 };
 
 /// Throws UsageError naming the flag.
@@ -59,9 +67,12 @@ struct MapObject {
 
 /// The objects of `clouds` over `map`, label by label, ids in that order.
 /// Support points are assigned to the object that holds their voxel.
+/// `footprints` (label indices of label_names; may be null) join the pieces
+/// that the same boxes reached (ObjectConfig::box_share).
 std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
                                       const std::vector<std::string>& label_names,
-                                      const std::vector<SupportPoint>& support, const ObjectConfig& config = {});
+                                      const std::vector<SupportPoint>& support, const ObjectConfig& config = {},
+                                      const DetectionFootprints* footprints = nullptr);
 
 /// Sets each object's frames: those whose camera T_W_C (poses[f]) sees its
 /// centroid inside the image, in front and within max_view_depth_m

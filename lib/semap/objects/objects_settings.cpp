@@ -27,6 +27,10 @@ SettingTable Settings(ObjectsStepConfig& c) {
       Real("stack-gap", &c.objects.stack_gap_m, "m",
            "same-label pieces over one another (footprints shared) at most this far apart in height are one object",
            ">= 0"),
+      Real("object-box-share", &c.objects.box_share, "",
+           "two pieces of a label are one object when this share of the boxes that reached one reached the "
+           "other too (a desk behind a chair); 0 = off",
+           "[0, 1]"),
       Text("expect", &c.expect, "LABEL=N,...", "expected instances per label: split by k-means (chair=4,desk=3)"),
   };
 }

@@ -21,7 +21,7 @@ void Validate(const ObjectsStepConfig& c) {
 ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::string>& label_names,
                                  const LabelClouds& labels, const std::vector<SupportPoint>& support,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
-                                 const ObjectsStepConfig& config) {
+                                 const ObjectsStepConfig& config, const DetectionFootprints* footprints) {
   Validate(config);
   ObjectsStepResult r;
   if (config.skip) return r;
@@ -49,7 +49,8 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
   // The instances of the final labels.
   ObjectConfig objects = config.objects;
   if (!config.expect.empty()) objects.expect = ParseExpect(config.expect);
-  r.objects = ExtractObjects(map, r.refined_clouds ? *r.refined_clouds : labels, label_names, support, objects);
+  r.objects = ExtractObjects(map, r.refined_clouds ? *r.refined_clouds : labels, label_names, support, objects,
+                             footprints);
   AddViewingFrames(r.objects, poses_T_W_C, intrinsics, objects);
   r.objects_ms = laps.Lap();
   return r;
@@ -59,7 +60,7 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
                                  const ObjectsStepConfig& config) {
   ObjectsStepResult r = RunObjectsStep(map, method.label_names(), method.label_clouds(), method.Support(),
-                                       poses_T_W_C, intrinsics, config);
+                                       poses_T_W_C, intrinsics, config, method.Footprints());
   if (r.refined_clouds) {
     method.ReplaceLabelClouds(std::move(*r.refined_clouds));
     r.refined_clouds.reset();

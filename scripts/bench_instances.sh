@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# How the objects step joins a label's pieces into instances, side by side:
+# posts within --object-merge (the posts paper's distance rule) with and
+# without --object-box-share (pieces reached by the same detector boxes are
+# one object, unless two boxes of one frame each reached one of them). The
+# posts method with ground-truth poses, default refinement, on `semap synth`
+# multi-instance rooms. Prints one Markdown table: per setting the sum of
+# |count error| over the labels, instances matched / ground truth, the mean
+# centroid error of the matched ones and how many of those are within 0.1 m
+# (eval objects: ground-truth instances of >= 500 voxels, matched within 0.5 m).
+#   scripts/bench_instances.sh [WORK_DIR]      (default /tmp/semap-instances)
+# Tuned on the office walk and the classroom walk (rows 1-2); the rest is
+# held out. SEMAP_BUILD=DIR: the build directory to run (default build).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+work=${1:-/tmp/semap-instances}
+semap=${SEMAP_BUILD:-build}/apps/semap
+py=/usr/bin/python3
+mkdir -p "$work"
+source scripts/bench_lib.sh
+seqs=(
+  "$(synth office-walk --trajectory walk --frames 90 --rate 5)"
+  "$(synth classroom-walk --scene classroom --trajectory walk --frames 90 --rate 5)"
+  "$(synth open-office-walk --scene open-office --trajectory walk --frames 90 --rate 5)"
+  "$(synth kitchen-walk --scene kitchen --seed 3 --trajectory walk --frames 90 --rate 5)"
+  "$(synth open-office-spin --scene open-office --rate 5)"
+  "$(synth classroom-spin --scene classroom --rate 5)"
+  "$(synth classroom-walk-s4 --scene classroom --seed 4 --trajectory walk --frames 90 --rate 5)"
+  "$(synth open-office-walk-s6 --scene open-office --seed 6 --trajectory walk --frames 90 --rate 5)"
+  "$(synth office-walk-s5 --seed 5 --trajectory walk --frames 90 --rate 5)"
+)
+settings=(
+  "--object-merge 0.2 --object-box-share 0"
+  "--object-merge 0.2 --object-box-share 0.5"
+  "--object-merge 0.05 --object-box-share 0.5"
+  "--object-merge 0.05 --object-box-share 0.8"
+)
+echo "Each cell: sum of |count error| ; matched / ground truth ; mean centroid error [m] ; matched within 0.1 m."
+echo
+header="| sequence |" rule="|---|"
+for s in "${settings[@]}"; do header+=" \`$s\` |" rule+="---|"; done
+echo "$header"
+echo "$rule"
+totals=()
+for seq in "${seqs[@]}"; do
+  name=$(basename "$seq")
+  row="| $name |"
+  for i in "${!settings[@]}"; do
+    out="$work/out-$name-$i"
+    # shellcheck disable=SC2086  # the settings are words
+    echo "    semap map $seq --method posts --poses groundtruth ${settings[$i]} --out $out" >&2
+    # shellcheck disable=SC2086
+    $semap map "$seq" --method posts --poses groundtruth ${settings[$i]} --no-plots --out "$out" -q > /dev/null
+    $semap eval objects --pred "$out" --gt "$seq" --json "$out.eval.json" > /dev/null
+    cell=$($py - "$out.eval.json" <<'PY'
+import json, sys
+e = json.load(open(sys.argv[1]))
+errors = [m["centroid_error_m"] for label in e["labels"] for m in label["matches"]]
+near = sum(1 for x in errors if x < 0.1)
+mean = sum(errors) / len(errors) if errors else float("nan")
+print(f"{e['abs_count_error']};{e['total']['matched']};{e['total']['gt']};{mean:.3f};{near}")
+PY
+)
+    IFS=';' read -r count matched gt mean near <<< "$cell"
+    row+=" $count ; $matched / $gt ; $mean ; $near |"
+    totals[$i]="${totals[$i]:-0 0 0 0} $count $matched $gt $near"
+    rm -rf "$out"
+  done
+  echo "$row"
+done
+row="| all |"
+for i in "${!settings[@]}"; do
+  row+=" $(echo "${totals[$i]}" | awk '{ c = m = g = n = 0; for (k = 5; k <= NF; k += 4) { c += $k; m += $(k+1); g += $(k+2); n += $(k+3) }
+                                          printf "%d ; %d / %d ; ; %d", c, m, g, n }') |"
+done
+echo "$row"
