@@ -31,6 +31,7 @@ seqs=(
 )
 settings=(
   "--object-merge 0.2 --object-box-share 0"
+  "--object-merge 0.05 --object-box-share 0"
   "--object-merge 0.2 --object-box-share 0.5"
   "--object-merge 0.05 --object-box-share 0.5"
   "--object-merge 0.05 --object-box-share 0.8"

@@ -252,6 +252,25 @@ TEST(Objects, PiecesTheSameBoxesReachedAreOneObject) {
   EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &other).size(), 3u);
 }
 
+/// The wall behind a desk, reached by a few beams of boxes that reached the
+/// desk mostly: no object of its own (and too few boxes to join the desk).
+TEST(Objects, APieceThatNoBoxReachedMostlyIsNoObject) {
+  const ThreePieces s;
+  const LabelClouds clouds = AllInOneLabel(s.map);
+  DetectionFootprints fp;
+  for (uint32_t f = 0; f < 4; ++f) s.AddBox(fp, f, {0}, 8);
+  fp.BeginBox(0, 4);
+  for (int e = 0; e < 8; ++e) fp.AddEnd(s.top[0]);
+  for (int e = 0; e < 2; ++e) fp.AddEnd(s.top[2]);  // 2 of the box's 10 ends
+  const std::vector<MapObject> objects = ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &fp);
+  ASSERT_EQ(objects.size(), 2u);  // piece 1, which no box reached, keeps its post's object
+  EXPECT_LT(objects[0].centroid_W.x(), 0.4);
+  EXPECT_NEAR(objects[1].centroid_W.x(), 0.855, 0.02);
+  // One box of its own makes it an object again.
+  s.AddBox(fp, 5, {2});
+  EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &fp).size(), 3u);
+}
+
 /// Two chairs side by side: seen obliquely, one box reaches both; but a
 /// frame with a box mostly on each shows two objects, and they stay two,
 /// even when a third piece that boxes share with both would bridge them.

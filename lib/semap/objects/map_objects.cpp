@@ -214,9 +214,11 @@ void JoinStacked(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
 // Joins the groups of label `label` that the same boxes reached
 // (ObjectConfig::box_share): a box reaches a group with box_min_ends of its
 // beam ends in the group's voxels. Two groups that two boxes of one frame
-// each reached mostly are two objects (a detector gives one box per object
-// in a frame): they are never joined, not through a third either. Only the
-// voxels of beam ends are hashed.
+// each reached mostly (more than half of the box's ends on this label's
+// groups) are two objects (a detector gives one box per object in a frame):
+// they are never joined, not through a third either. A group that boxes
+// reached but none mostly is dropped: the spill of other objects' boxes (the
+// wall behind a desk). Only the voxels of beam ends are hashed.
 void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
                  uint16_t label, const ObjectConfig& config) {
   std::unordered_map<uint32_t, int> group_at;  // voxel of a beam end -> group
@@ -234,45 +236,55 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
       if (it != group_at.end()) it->second = static_cast<int>(g);
     }
   }
+  // Each box of the label: its frame and its ends per group (in_groups: its
+  // ends on any group), gathered once.
+  struct Reach {
+    uint32_t frame;
+    int in_groups;
+    std::vector<std::pair<int, int>> ends;  // (group, ends)
+  };
+  std::vector<Reach> boxes;
+  std::vector<int> ends_in(groups.size(), 0);
+  std::vector<int> touched;
+  for (size_t b = 0; b < fp.boxes(); ++b) {
+    if (fp.label(b) != label) continue;
+    Reach r{fp.frame(b), 0, {}};
+    touched.clear();
+    for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
+      const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
+      const int g = v < 0 ? -1 : group_at[static_cast<uint32_t>(v)];
+      if (g < 0) continue;
+      ++r.in_groups;
+      if (ends_in[g]++ == 0) touched.push_back(g);
+    }
+    std::sort(touched.begin(), touched.end());
+    for (int g : touched) r.ends.emplace_back(g, ends_in[g]), ends_in[g] = 0;
+    if (r.in_groups > 0) boxes.push_back(std::move(r));
+  }
   auto pair_key = [](int a, int b) {
     return (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
   };
   std::vector<int> reached(groups.size(), 0);  // boxes per group
   std::unordered_map<uint64_t, int> together;   // pair -> boxes that reached both
   std::unordered_set<uint64_t> apart;           // pairs two boxes of a frame each reached mostly
-  std::vector<int> ends_in(groups.size(), 0);   // this box's ends per group
-  std::vector<int> touched, hit, dominant_of_frame;
-  uint32_t frame = std::numeric_limits<uint32_t>::max();
-  for (size_t b = 0; b < fp.boxes(); ++b) {
-    if (fp.label(b) != label) continue;
-    if (fp.frame(b) != frame) frame = fp.frame(b), dominant_of_frame.clear();
-    touched.clear();
-    int in_groups = 0;
-    for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
-      const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
-      if (v < 0) continue;
-      const int g = group_at[static_cast<uint32_t>(v)];
-      if (g < 0) continue;
-      ++in_groups;
-      if (ends_in[g]++ == 0) touched.push_back(g);
-    }
+  std::vector<int> hit, led_in_frame;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    const Reach& r = boxes[i];
+    if (i == 0 || r.frame != boxes[i - 1].frame) led_in_frame.clear();
     hit.clear();
-    int dominant = -1;
-    for (int g : touched) {
-      if (ends_in[g] >= config.box_min_ends) hit.push_back(g);
-      if (2 * ends_in[g] > in_groups && ends_in[g] >= config.box_min_ends) dominant = g;
-      ends_in[g] = 0;
-    }
-    if (dominant >= 0) {
-      for (int other : dominant_of_frame) {
-        if (other != dominant) apart.insert(pair_key(other, dominant));
+    for (const auto& [g, ends] : r.ends) {
+      if (ends < config.box_min_ends) continue;
+      hit.push_back(g);
+      if (2 * ends > r.in_groups) {
+        for (int other : led_in_frame) {
+          if (other != g) apart.insert(pair_key(other, g));
+        }
+        led_in_frame.push_back(g);
       }
-      dominant_of_frame.push_back(dominant);
     }
-    std::sort(hit.begin(), hit.end());
-    for (size_t i = 0; i < hit.size(); ++i) {
-      ++reached[hit[i]];
-      for (size_t j = i + 1; j < hit.size(); ++j) ++together[pair_key(hit[i], hit[j])];
+    for (size_t a = 0; a < hit.size(); ++a) {
+      ++reached[hit[a]];
+      for (size_t c = a + 1; c < hit.size(); ++c) ++together[pair_key(hit[a], hit[c])];
     }
   }
   // Joins in key order (independent of the hash's order), each only when no
@@ -283,9 +295,9 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
   std::iota(set_of.begin(), set_of.end(), 0);
   std::vector<std::pair<uint64_t, int>> pairs(together.begin(), together.end());
   std::sort(pairs.begin(), pairs.end());
-  for (const auto& [key, boxes] : pairs) {
+  for (const auto& [key, both] : pairs) {
     const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xFFFFFFFFu);
-    if (boxes < 2 || boxes < config.box_share * std::min(reached[a], reached[b])) continue;
+    if (both < 2 || both < config.box_share * std::min(reached[a], reached[b])) continue;
     const int sa = set_of[a], sb = set_of[b];
     if (sa == sb) continue;
     bool separate = false;
@@ -298,11 +310,25 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
     members[keep].insert(members[keep].end(), members[gone].begin(), members[gone].end());
     members[gone].clear();
   }
+  // A joined set that boxes reached but none mostly is other objects' spill.
+  std::vector<uint8_t> reached_any(groups.size(), 0), led(groups.size(), 0);
+  std::vector<int> ends_in_set(groups.size(), 0);
+  for (const Reach& r : boxes) {
+    for (const auto& [g, ends] : r.ends) ends_in_set[set_of[g]] += ends, reached_any[set_of[g]] = 1;
+    for (const auto& [g, ends] : r.ends) {
+      if (2 * ends_in_set[set_of[g]] > r.in_groups) led[set_of[g]] = 1;
+    }
+    for (const auto& [g, ends] : r.ends) ends_in_set[set_of[g]] = 0;
+  }
   for (size_t g = 0; g < groups.size(); ++g) {
     const int s = set_of[g];
-    if (s == static_cast<int>(g)) continue;
-    groups[s].insert(groups[s].end(), groups[g].begin(), groups[g].end());
-    groups[g].clear();
+    if (s != static_cast<int>(g)) {
+      groups[s].insert(groups[s].end(), groups[g].begin(), groups[g].end());
+      groups[g].clear();
+    }
+  }
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (reached_any[g] && !led[g]) groups[g].clear();
   }
 }
 

@@ -42,7 +42,9 @@ struct ObjectConfig {
   /// With detection footprints: two pieces of a label are one object when
   /// at least this share of the boxes that reached the one (of the two, the
   /// one fewer boxes reached) reached the other too, each with
-  /// box_min_ends beam ends; 0 = off [-] (--object-box-share)
+  /// box_min_ends beam ends, unless two boxes of one frame each reached one
+  /// of them mostly; a piece that boxes reached but none mostly is no
+  /// object; 0 = off [-] (--object-box-share)
   double box_share = 0.5;
   int box_min_ends = 2;
 };
