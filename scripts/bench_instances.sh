@@ -2,7 +2,8 @@
 # How the objects step joins a label's pieces into instances, side by side:
 # posts within --object-merge (the posts paper's distance rule) with and
 # without --object-box-share (pieces reached by the same detector boxes are
-# one object, unless two boxes of one frame each reached one of them). The
+# one object, unless two boxes of one frame each reached one of them) and
+# --object-split (a piece two boxes of one frame reached is split). The
 # posts method with ground-truth poses, default refinement, on `semap synth`
 # multi-instance rooms. Prints one Markdown table: per setting the sum of
 # |count error| over the labels, instances matched / ground truth, the mean
@@ -32,9 +33,10 @@ seqs=(
 settings=(
   "--object-merge 0.2 --object-box-share 0"
   "--object-merge 0.05 --object-box-share 0"
-  "--object-merge 0.2 --object-box-share 0.5"
-  "--object-merge 0.05 --object-box-share 0.5"
-  "--object-merge 0.05 --object-box-share 0.8"
+  "--object-merge 0.2 --object-box-share 0.5 --object-split 0"
+  "--object-merge 0.05 --object-box-share 0.5 --object-split 0"
+  "--object-merge 0.05 --object-box-share 0.5 --object-split 0.3"
+  "--object-merge 0.05 --object-box-share 0.5 --object-split 0.5"
 )
 echo "Each cell: sum of |count error| ; matched / ground truth ; mean centroid error [m] ; matched within 0.1 m."
 echo

@@ -16,6 +16,7 @@
 #   robust              bench_robust.sh (5 Hz synthetic spins and walks + the recordings, each part on/off,
 #                       PCL GICP, Open3D odometry; about 40 min, Open3D most of it)
 #   objects             bench_objects.sh (posts labels point by point vs by segments, instances; 5 min)
+#   instances           bench_instances.sh (how pieces are joined into instances, five settings on nine rooms; 2 min)
 #   voxel-samples       bench_voxel_samples.sh (--min-voxel-samples 0..8 on five rooms; 15 min)
 #   noise-merge         bench_noise_merge.sh (--noise-merge and --segment-post-share on eleven rooms; 6 min)
 #   run                 bench_run.sh (the whole semap map command on spins and the recordings, 3 reps; 4 min)
@@ -38,7 +39,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_sections=(accuracy registration registration-all registration-alone robust objects voxel-samples noise-merge run write map integrate influence network grid batch exp-hysteresis exp-methods exp-registration)
+all_sections=(accuracy registration registration-all registration-alone robust objects instances voxel-samples noise-merge run write map integrate influence network grid batch exp-hysteresis exp-methods exp-registration)
 build=${SEMAP_BUILD:-build}
 work=${WORK_DIR:-/tmp/semap-report}
 report=${REPORT:-scripts/benchmark-report.md}
@@ -69,7 +70,7 @@ needs() {
   case $1 in
     accuracy|registration|registration-all) echo "$semap" ;;
     registration-alone) echo "$build/tests/bench/bench_registration" ;;
-    robust|objects|voxel-samples|noise-merge) echo "$semap" ;;
+    robust|objects|instances|voxel-samples|noise-merge) echo "$semap" ;;
     run) echo "$semap" ;;
     write) echo "$build/tests/bench/bench_cloud_write" ;;
     map) echo "$semap $build/tests/bench/bench_map" ;;
@@ -203,6 +204,13 @@ section_objects() {
   echo "measured: $(measured_line)"
   echo
   scripts/bench_objects.sh "$work/objects" | md_lines
+}
+
+section_instances() {
+  cmd scripts/bench_instances.sh "$work/instances"
+  echo "measured: $(measured_line)"
+  echo
+  scripts/bench_instances.sh "$work/instances" | md_lines
 }
 
 section_noise-merge() {
@@ -365,6 +373,11 @@ benchmark with the command that produced it.
 
 <!-- begin objects: scripts/bench_report.sh rewrites this block -->
 <!-- end objects -->
+
+### Instances: posts near each other, pieces the same boxes reached
+
+<!-- begin instances: scripts/bench_report.sh rewrites this block -->
+<!-- end instances -->
 
 ## Depth samples a labeled voxel needs
 

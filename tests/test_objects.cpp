@@ -271,6 +271,41 @@ TEST(Objects, APieceThatNoBoxReachedMostlyIsNoObject) {
   EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &fp).size(), 3u);
 }
 
+/// Two bookcases side by side are one piece of voxels; two boxes of one
+/// frame, each with its ends on one of them, in two frames, split it in two
+/// (k-means). One such frame, or two boxes whose ends lie close together
+/// (a box hidden behind the object reaching it), split nothing.
+TEST(Objects, APieceTwoBoxesOfAFrameReachedInTwoFramesIsSplit) {
+  ColorCloud cloud;
+  AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {1.605, 0.305, 0.805});
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  const LabelClouds clouds = AllInOneLabel(map);
+  const Eigen::Vector3f left(0.4f, 0.155f, 0.805f), right(1.2f, 0.155f, 0.805f), near(0.6f, 0.155f, 0.805f);
+  const std::vector<SupportPoint> posts = {{left, 0, 0.9f, 0, 0}, {right, 0, 0.9f, 1, 0}};
+  auto box = [](DetectionFootprints& fp, uint32_t frame, const Eigen::Vector3f& at) {
+    fp.BeginBox(0, frame);
+    for (int e = 0; e < 4; ++e) fp.AddEnd(at + Eigen::Vector3f(0.02f * e, 0, 0));
+  };
+  DetectionFootprints one_frame;
+  box(one_frame, 0, left), box(one_frame, 0, right), box(one_frame, 1, left);
+  EXPECT_EQ(ExtractObjects(map, clouds, {"bookcase"}, posts, {}, &one_frame).size(), 1u);
+  DetectionFootprints two_frames = one_frame;
+  box(two_frames, 1, right);
+  std::vector<MapObject> objects = ExtractObjects(map, clouds, {"bookcase"}, posts, {}, &two_frames);
+  ASSERT_EQ(objects.size(), 2u);
+  std::sort(objects.begin(), objects.end(),
+            [](const MapObject& a, const MapObject& b) { return a.centroid_W.x() < b.centroid_W.x(); });
+  EXPECT_NEAR(objects[0].centroid_W.x(), 0.4, 0.1);
+  EXPECT_NEAR(objects[1].centroid_W.x(), 1.2, 0.1);
+  ObjectConfig off;
+  off.split_m = 0;
+  EXPECT_EQ(ExtractObjects(map, clouds, {"bookcase"}, posts, off, &two_frames).size(), 1u);
+  DetectionFootprints close;
+  for (uint32_t f = 0; f < 2; ++f) box(close, f, left), box(close, f, near);  // 0.2 m apart
+  EXPECT_EQ(ExtractObjects(map, clouds, {"bookcase"}, posts, {}, &close).size(), 1u);
+}
+
 /// Two chairs side by side: seen obliquely, one box reaches both; but a
 /// frame with a box mostly on each shows two objects, and they stay two,
 /// even when a third piece that boxes share with both would bridge them.

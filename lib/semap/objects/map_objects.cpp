@@ -211,16 +211,19 @@ void JoinStacked(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
   }
 }
 
-// Joins the groups of label `label` that the same boxes reached
-// (ObjectConfig::box_share): a box reaches a group with box_min_ends of its
-// beam ends in the group's voxels. Two groups that two boxes of one frame
-// each reached mostly (more than half of the box's ends on this label's
-// groups) are two objects (a detector gives one box per object in a frame):
-// they are never joined, not through a third either. A group that boxes
-// reached but none mostly is dropped: the spill of other objects' boxes (the
-// wall behind a desk). Only the voxels of beam ends are hashed.
-void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
-                 uint16_t label, const ObjectConfig& config) {
+// One detector box of a label as it reached the label's groups: its frame,
+// its ends on each group it reached (by group) and on any group.
+struct BoxReach {
+  uint32_t frame = 0;
+  int in_groups = 0;
+  std::vector<std::pair<int, int>> ends;  // (group, ends)
+  std::vector<Eigen::Vector3f> mean_W;    // per entry of ends: their mean position [m]
+};
+
+// The boxes of `label` that reached any of `groups`, in the footprints'
+// order (frame by frame). Only the voxels of beam ends are hashed.
+std::vector<BoxReach> ReachOfBoxes(const VoxelMap& map, const std::vector<std::vector<uint32_t>>& groups,
+                                   const DetectionFootprints& fp, uint16_t label) {
   std::unordered_map<uint32_t, int> group_at;  // voxel of a beam end -> group
   for (size_t b = 0; b < fp.boxes(); ++b) {
     if (fp.label(b) != label) continue;
@@ -229,26 +232,20 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
       if (v >= 0) group_at.emplace(static_cast<uint32_t>(v), -1);
     }
   }
-  if (group_at.empty()) return;
+  std::vector<BoxReach> boxes;
+  if (group_at.empty()) return boxes;
   for (size_t g = 0; g < groups.size(); ++g) {
     for (uint32_t v : groups[g]) {
       const auto it = group_at.find(v);
       if (it != group_at.end()) it->second = static_cast<int>(g);
     }
   }
-  // Each box of the label: its frame and its ends per group (in_groups: its
-  // ends on any group), gathered once.
-  struct Reach {
-    uint32_t frame;
-    int in_groups;
-    std::vector<std::pair<int, int>> ends;  // (group, ends)
-  };
-  std::vector<Reach> boxes;
-  std::vector<int> ends_in(groups.size(), 0);
-  std::vector<int> touched;
+  std::vector<int> ends_in(groups.size(), 0), touched;
+  std::vector<Eigen::Vector3f> sum(groups.size(), Eigen::Vector3f::Zero());
   for (size_t b = 0; b < fp.boxes(); ++b) {
     if (fp.label(b) != label) continue;
-    Reach r{fp.frame(b), 0, {}};
+    BoxReach r;
+    r.frame = fp.frame(b);
     touched.clear();
     for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
       const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
@@ -256,11 +253,31 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
       if (g < 0) continue;
       ++r.in_groups;
       if (ends_in[g]++ == 0) touched.push_back(g);
+      sum[g] += fp.ends()[e];
     }
     std::sort(touched.begin(), touched.end());
-    for (int g : touched) r.ends.emplace_back(g, ends_in[g]), ends_in[g] = 0;
+    for (int g : touched) {
+      r.ends.emplace_back(g, ends_in[g]);
+      r.mean_W.push_back(sum[g] / static_cast<float>(ends_in[g]));
+      ends_in[g] = 0, sum[g].setZero();
+    }
     if (r.in_groups > 0) boxes.push_back(std::move(r));
   }
+  return boxes;
+}
+
+// Joins the groups of label `label` that the same boxes reached
+// (ObjectConfig::box_share): a box reaches a group with box_min_ends of its
+// beam ends in the group's voxels. Two groups that two boxes of one frame
+// each reached mostly (more than half of the box's ends on this label's
+// groups) are two objects (a detector gives one box per object in a frame):
+// they are never joined, not through a third either. A group that boxes
+// reached but none mostly is dropped: the spill of other objects' boxes (the
+// wall behind a desk).
+void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
+                 uint16_t label, const ObjectConfig& config) {
+  const std::vector<BoxReach> boxes = ReachOfBoxes(map, groups, fp, label);
+  if (boxes.empty()) return;
   auto pair_key = [](int a, int b) {
     return (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
   };
@@ -269,7 +286,7 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
   std::unordered_set<uint64_t> apart;           // pairs two boxes of a frame each reached mostly
   std::vector<int> hit, led_in_frame;
   for (size_t i = 0; i < boxes.size(); ++i) {
-    const Reach& r = boxes[i];
+    const BoxReach& r = boxes[i];
     if (i == 0 || r.frame != boxes[i - 1].frame) led_in_frame.clear();
     hit.clear();
     for (const auto& [g, ends] : r.ends) {
@@ -313,7 +330,7 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
   // A joined set that boxes reached but none mostly is other objects' spill.
   std::vector<uint8_t> reached_any(groups.size(), 0), led(groups.size(), 0);
   std::vector<int> ends_in_set(groups.size(), 0);
-  for (const Reach& r : boxes) {
+  for (const BoxReach& r : boxes) {
     for (const auto& [g, ends] : r.ends) ends_in_set[set_of[g]] += ends, reached_any[set_of[g]] = 1;
     for (const auto& [g, ends] : r.ends) {
       if (2 * ends_in_set[set_of[g]] > r.in_groups) led[set_of[g]] = 1;
@@ -332,6 +349,53 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
   }
 }
 
+// Splits each group that two or more boxes of one frame reached mostly, in
+// at least two frames, their ends split_m apart: it holds as many objects as
+// the most such boxes of a frame (two bookcases side by side, one piece of
+// voxels), split by k-means (the posts paper, Sec. IV-E: viable once the
+// number of objects is known).
+void SplitByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
+                  uint16_t label, const ObjectConfig& config) {
+  const std::vector<BoxReach> boxes = ReachOfBoxes(map, groups, fp, label);
+  // Per group and frame, the boxes that reached it mostly with their ends'
+  // means at least split_m apart (a box hidden behind another object reaches
+  // that object mostly, near where the object's own box does);
+  // frames_with[g][n - 1] = the frames with n or more.
+  std::vector<std::vector<int>> frames_with(groups.size());
+  std::vector<std::vector<Eigen::Vector3f>> leaders(groups.size());
+  std::vector<int> led_groups;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    for (size_t j = 0; j < boxes[i].ends.size(); ++j) {
+      const auto [g, ends] = boxes[i].ends[j];
+      if (ends < config.box_min_ends || 2 * ends <= boxes[i].in_groups) continue;
+      const Eigen::Vector3f& m = boxes[i].mean_W[j];
+      const bool apart = std::all_of(leaders[g].begin(), leaders[g].end(), [&](const Eigen::Vector3f& o) {
+        return (o - m).norm() >= config.split_m;
+      });
+      if (!apart) continue;
+      if (leaders[g].empty()) led_groups.push_back(g);
+      leaders[g].push_back(m);
+    }
+    if (i + 1 < boxes.size() && boxes[i + 1].frame == boxes[i].frame) continue;
+    for (int g : led_groups) {
+      const int n = static_cast<int>(leaders[g].size());
+      if (static_cast<int>(frames_with[g].size()) < n) frames_with[g].resize(n, 0);
+      for (int k = 0; k < n; ++k) ++frames_with[g][k];
+      leaders[g].clear();
+    }
+    led_groups.clear();
+  }
+  const size_t before = groups.size();
+  for (size_t g = 0; g < before; ++g) {
+    int k = 1;
+    while (k < static_cast<int>(frames_with[g].size()) && frames_with[g][k] >= 2) ++k;
+    if (k < 2 || groups[g].size() < static_cast<size_t>(k) * config.min_points) continue;
+    std::vector<std::vector<uint32_t>> parts = KMeansGroups(map, groups[g], k);
+    groups[g] = std::move(parts[0]);
+    for (int p = 1; p < k; ++p) groups.push_back(std::move(parts[p]));
+  }
+}
+
 }  // namespace
 
 void Validate(const ObjectConfig& c) {
@@ -347,6 +411,7 @@ void Validate(const ObjectConfig& c) {
   if (!(c.stack_cell_m > 0.001 && c.stack_cell_m < 10)) throw UsageError("object stack cell", "must be in (0.001, 10) m");
   if (!(c.box_share >= 0 && c.box_share <= 1)) throw UsageError("--object-box-share", "must be in [0, 1]");
   if (c.box_min_ends < 1) throw UsageError("object box min ends", "must be at least 1");
+  if (!(c.split_m >= 0 && c.split_m < 100)) throw UsageError("--object-split", "must be in [0, 100) m");
 }
 
 std::map<std::string, int> ParseExpect(const std::string& text) {
@@ -413,7 +478,10 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
         if (g >= 0) groups[g].push_back(voxels[k]);
       }
       JoinStacked(map, groups, config);
-      if (footprints && config.box_share > 0) JoinByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config);
+      if (footprints && config.box_share > 0) {
+        JoinByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config);
+        if (config.split_m > 0) SplitByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config);
+      }
     }
     for (auto& g : groups) {
       if (static_cast<int>(g.size()) < config.min_points) continue;

@@ -47,6 +47,10 @@ struct ObjectConfig {
   /// object; 0 = off [-] (--object-box-share)
   double box_share = 0.5;
   int box_min_ends = 2;
+  /// A piece that, in two frames, two boxes reached mostly with their ends'
+  /// means this far apart holds two objects (and so on): split by k-means;
+  /// 0 = off [m] (--object-split)
+  double split_m = 0.5;
 };
 
 /// Throws UsageError naming the flag.

@@ -31,6 +31,10 @@ SettingTable Settings(ObjectsStepConfig& c) {
            "two pieces of a label are one object when this share of the boxes that reached one reached the "
            "other too (a desk behind a chair); 0 = off",
            "[0, 1]"),
+      Real("object-split", &c.objects.split_m, "m",
+           "a piece that two boxes of one frame reached mostly, their beam ends this far apart, in two frames, "
+           "holds two objects (and so on): split by k-means; 0 = off",
+           ">= 0"),
       Text("expect", &c.expect, "LABEL=N,...", "expected instances per label: split by k-means (chair=4,desk=3)"),
   };
 }
