@@ -1,0 +1,184 @@
+#include "semap/objects/box_instances.hpp"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <numeric>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace semap {
+
+namespace {
+
+// One detector box of a label as it reached the label's groups: its frame,
+// its ends on each group it reached (by group) and on any group.
+struct BoxReach {
+  uint32_t frame = 0;
+  int in_groups = 0;
+  std::vector<std::pair<int, int>> ends;  // (group, ends)
+  std::vector<Eigen::Vector3f> mean_W;    // per entry of ends: their mean position [m]
+};
+
+// The boxes of `label` that reached any of `groups`, in the footprints'
+// order (frame by frame). Only the voxels of beam ends are hashed.
+std::vector<BoxReach> ReachOfBoxes(const VoxelMap& map, const std::vector<std::vector<uint32_t>>& groups,
+                                   const DetectionFootprints& fp, uint16_t label) {
+  std::unordered_map<uint32_t, int> group_at;  // voxel of a beam end -> group
+  for (size_t b = 0; b < fp.boxes(); ++b) {
+    if (fp.label(b) != label) continue;
+    for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
+      const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
+      if (v >= 0) group_at.emplace(static_cast<uint32_t>(v), -1);
+    }
+  }
+  std::vector<BoxReach> boxes;
+  if (group_at.empty()) return boxes;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    for (uint32_t v : groups[g]) {
+      const auto it = group_at.find(v);
+      if (it != group_at.end()) it->second = static_cast<int>(g);
+    }
+  }
+  std::vector<int> ends_in(groups.size(), 0), touched;
+  std::vector<Eigen::Vector3f> sum(groups.size(), Eigen::Vector3f::Zero());
+  for (size_t b = 0; b < fp.boxes(); ++b) {
+    if (fp.label(b) != label) continue;
+    BoxReach r;
+    r.frame = fp.frame(b);
+    touched.clear();
+    for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
+      const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
+      const int g = v < 0 ? -1 : group_at[static_cast<uint32_t>(v)];
+      if (g < 0) continue;
+      ++r.in_groups;
+      if (ends_in[g]++ == 0) touched.push_back(g);
+      sum[g] += fp.ends()[e];
+    }
+    std::sort(touched.begin(), touched.end());
+    for (int g : touched) {
+      r.ends.emplace_back(g, ends_in[g]);
+      r.mean_W.push_back(sum[g] / static_cast<float>(ends_in[g]));
+      ends_in[g] = 0, sum[g].setZero();
+    }
+    if (r.in_groups > 0) boxes.push_back(std::move(r));
+  }
+  return boxes;
+}
+
+}  // namespace
+
+void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
+                 uint16_t label, const ObjectConfig& config) {
+  const std::vector<BoxReach> boxes = ReachOfBoxes(map, groups, fp, label);
+  if (boxes.empty()) return;
+  auto pair_key = [](int a, int b) {
+    return (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
+  };
+  std::vector<int> reached(groups.size(), 0);  // boxes per group
+  std::unordered_map<uint64_t, int> together;   // pair -> boxes that reached both
+  std::unordered_set<uint64_t> apart;           // pairs two boxes of a frame each reached mostly
+  std::vector<int> hit, led_in_frame;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    const BoxReach& r = boxes[i];
+    if (i == 0 || r.frame != boxes[i - 1].frame) led_in_frame.clear();
+    hit.clear();
+    for (const auto& [g, ends] : r.ends) {
+      if (ends < config.box_min_ends) continue;
+      hit.push_back(g);
+      if (2 * ends > r.in_groups) {
+        for (int other : led_in_frame) {
+          if (other != g) apart.insert(pair_key(other, g));
+        }
+        led_in_frame.push_back(g);
+      }
+    }
+    for (size_t a = 0; a < hit.size(); ++a) {
+      ++reached[hit[a]];
+      for (size_t c = a + 1; c < hit.size(); ++c) ++together[pair_key(hit[a], hit[c])];
+    }
+  }
+  // Joins in key order (independent of the hash's order), each only when no
+  // member of the one set is apart from a member of the other.
+  std::vector<std::vector<int>> members(groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) members[g] = {static_cast<int>(g)};
+  std::vector<int> set_of(groups.size());
+  std::iota(set_of.begin(), set_of.end(), 0);
+  std::vector<std::pair<uint64_t, int>> pairs(together.begin(), together.end());
+  std::sort(pairs.begin(), pairs.end());
+  for (const auto& [key, both] : pairs) {
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xFFFFFFFFu);
+    if (both < 2 || both < config.box_share * std::min(reached[a], reached[b])) continue;
+    const int sa = set_of[a], sb = set_of[b];
+    if (sa == sb) continue;
+    bool separate = false;
+    for (int x : members[sa]) {
+      for (int y : members[sb]) separate = separate || apart.count(pair_key(x, y));
+    }
+    if (separate) continue;
+    const int keep = std::min(sa, sb), gone = std::max(sa, sb);
+    for (int y : members[gone]) set_of[y] = keep;
+    members[keep].insert(members[keep].end(), members[gone].begin(), members[gone].end());
+    members[gone].clear();
+  }
+  // A joined set that boxes reached but none mostly is other objects' spill.
+  std::vector<uint8_t> reached_any(groups.size(), 0), led(groups.size(), 0);
+  std::vector<int> ends_in_set(groups.size(), 0);
+  for (const BoxReach& r : boxes) {
+    for (const auto& [g, ends] : r.ends) ends_in_set[set_of[g]] += ends, reached_any[set_of[g]] = 1;
+    for (const auto& [g, ends] : r.ends) {
+      if (2 * ends_in_set[set_of[g]] > r.in_groups) led[set_of[g]] = 1;
+    }
+    for (const auto& [g, ends] : r.ends) ends_in_set[set_of[g]] = 0;
+  }
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const int s = set_of[g];
+    if (s != static_cast<int>(g)) {
+      groups[s].insert(groups[s].end(), groups[g].begin(), groups[g].end());
+      groups[g].clear();
+    }
+  }
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (reached_any[g] && !led[g]) groups[g].clear();
+  }
+}
+
+std::vector<int> ObjectsPerGroupByBoxes(const VoxelMap& map, const std::vector<std::vector<uint32_t>>& groups,
+                                        const DetectionFootprints& fp, uint16_t label, const ObjectConfig& config) {
+  const std::vector<BoxReach> boxes = ReachOfBoxes(map, groups, fp, label);
+  // Per group and frame, the boxes that reached it mostly with their ends'
+  // means at least split_m apart (a box hidden behind another object reaches
+  // that object mostly, near where the object's own box does);
+  // frames_with[g][n - 1] = the frames with n or more.
+  std::vector<std::vector<int>> frames_with(groups.size());
+  std::vector<std::vector<Eigen::Vector3f>> leaders(groups.size());
+  std::vector<int> led_groups;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    for (size_t j = 0; j < boxes[i].ends.size(); ++j) {
+      const auto [g, ends] = boxes[i].ends[j];
+      if (ends < config.box_min_ends || 2 * ends <= boxes[i].in_groups) continue;
+      const Eigen::Vector3f& m = boxes[i].mean_W[j];
+      const bool apart = std::all_of(leaders[g].begin(), leaders[g].end(), [&](const Eigen::Vector3f& o) {
+        return (o - m).norm() >= config.split_m;
+      });
+      if (!apart) continue;
+      if (leaders[g].empty()) led_groups.push_back(g);
+      leaders[g].push_back(m);
+    }
+    if (i + 1 < boxes.size() && boxes[i + 1].frame == boxes[i].frame) continue;
+    for (int g : led_groups) {
+      const int n = static_cast<int>(leaders[g].size());
+      if (static_cast<int>(frames_with[g].size()) < n) frames_with[g].resize(n, 0);
+      for (int k = 0; k < n; ++k) ++frames_with[g][k];
+      leaders[g].clear();
+    }
+    led_groups.clear();
+  }
+  std::vector<int> objects(groups.size(), 1);
+  for (size_t g = 0; g < groups.size(); ++g) {
+    while (objects[g] < static_cast<int>(frames_with[g].size()) && frames_with[g][objects[g]] >= 2) ++objects[g];
+  }
+  return objects;
+}
+
+
+}  // namespace semap

@@ -1,0 +1,36 @@
+// Object instances told by the detector's boxes (the beam ends each box
+// left, DetectionFootprints): pieces of a label that the same boxes reached
+// are one object, and a piece that two boxes of one frame reached holds two,
+// since a detector gives one box per object and frame. A box reaches a
+// piece with ObjectConfig::box_min_ends of its beam ends in the piece's
+// voxels, and reaches it mostly with more than half of its ends on the
+// label's pieces. Pieces are lists of map voxels; frame W [m].
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "semap/mapping/detection_footprints.hpp"
+#include "semap/mapping/voxel_map.hpp"
+#include "semap/objects/map_objects.hpp"
+
+namespace semap {
+
+/// Joins the pieces (`groups`) of label `label` that the same boxes reached
+/// (ObjectConfig::box_share of the boxes that reached the one that fewer
+/// reached), in the order of the pairs, never two pieces that two boxes of
+/// one frame each reached mostly, not through a third either. Joined pieces
+/// move into the first; the others are left empty. A piece that boxes
+/// reached but none mostly is emptied: the spill of other objects' boxes
+/// (the wall behind a desk).
+void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
+                 uint16_t label, const ObjectConfig& config);
+
+/// The objects each piece holds by the boxes: the most boxes of one frame
+/// that reached it mostly with their ends' means ObjectConfig::split_m
+/// apart, in at least two frames (1 when none); a box hidden behind an
+/// object reaches it near where the object's own box does.
+std::vector<int> ObjectsPerGroupByBoxes(const VoxelMap& map, const std::vector<std::vector<uint32_t>>& groups,
+                                        const DetectionFootprints& fp, uint16_t label, const ObjectConfig& config);
+
+}  // namespace semap
