@@ -87,6 +87,7 @@ if [ -x "$semap" ]; then
     seed config "$out/$run/config.ini" "$run.config.ini"
     seed trajectory "$out/$run/poses.txt" "$run.poses.txt"
     seed posts_csv "$out/$run/posts.csv" "$run.posts.csv"
+    seed beam_ends_csv "$out/$run/beam_ends.csv" "$run.beam_ends.csv"
     seed classes "$out/$run/classes.txt" "$run.classes.txt"
     for f in "$out/$run"/*.pcd "$out/$run"/labels/*.pcd; do seed pcd "$f" "$run.$(basename "$f")"; done
     for f in "$out/$run"/*.ply "$out/$run"/labels/*.ply; do seed ply "$f" "$run.$(basename "$f")"; done

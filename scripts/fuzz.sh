@@ -17,7 +17,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
-all=(list_file trajectory camera labels detections seven_scenes redwood config pcd ply posts_csv classes preset
+all=(list_file trajectory camera labels detections seven_scenes redwood config pcd ply posts_csv beam_ends_csv classes preset
      network_classes)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
