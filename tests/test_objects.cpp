@@ -233,8 +233,11 @@ TEST(Objects, PiecesTheSameBoxesReachedAreOneObject) {
   for (uint32_t f : {5u, 7u}) s.AddBox(fp, f, {0});            // 2 more on piece 0: 4 of its 6
   s.AddBox(fp, 5, {2});
   s.AddBox(fp, 6, {1, 2}, 1);  // one end each: too few to reach them
-  std::vector<MapObject> objects = ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &fp);
+  BoxJoinReport report;
+  std::vector<MapObject> objects = ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &fp, &report);
   ASSERT_EQ(objects.size(), 2u);
+  EXPECT_EQ(report.joined, 1);
+  EXPECT_EQ(report.dropped + report.split, 0);
   EXPECT_NEAR(objects[0].centroid_W.x(), 0.5, 0.02);  // pieces 0 and 1
   EXPECT_NEAR(objects[1].centroid_W.x(), 1.555, 0.02);
   ObjectConfig strict;
@@ -262,8 +265,11 @@ TEST(Objects, APieceThatNoBoxReachedMostlyIsNoObject) {
   fp.BeginBox(0, 4);
   for (int e = 0; e < 8; ++e) fp.AddEnd(s.top[0]);
   for (int e = 0; e < 2; ++e) fp.AddEnd(s.top[2]);  // 2 of the box's 10 ends
-  const std::vector<MapObject> objects = ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &fp);
+  BoxJoinReport report;
+  const std::vector<MapObject> objects = ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &fp, &report);
   ASSERT_EQ(objects.size(), 2u);  // piece 1, which no box reached, keeps its post's object
+  EXPECT_EQ(report.dropped, 1);
+  EXPECT_EQ(report.joined, 0);
   EXPECT_LT(objects[0].centroid_W.x(), 0.4);
   EXPECT_NEAR(objects[1].centroid_W.x(), 0.855, 0.02);
   // One box of its own makes it an object again.
@@ -292,8 +298,10 @@ TEST(Objects, APieceTwoBoxesOfAFrameReachedInTwoFramesIsSplit) {
   EXPECT_EQ(ExtractObjects(map, clouds, {"bookcase"}, posts, {}, &one_frame).size(), 1u);
   DetectionFootprints two_frames = one_frame;
   box(two_frames, 1, right);
-  std::vector<MapObject> objects = ExtractObjects(map, clouds, {"bookcase"}, posts, {}, &two_frames);
+  BoxJoinReport report;
+  std::vector<MapObject> objects = ExtractObjects(map, clouds, {"bookcase"}, posts, {}, &two_frames, &report);
   ASSERT_EQ(objects.size(), 2u);
+  EXPECT_EQ(report.split, 1);
   std::sort(objects.begin(), objects.end(),
             [](const MapObject& a, const MapObject& b) { return a.centroid_W.x() < b.centroid_W.x(); });
   EXPECT_NEAR(objects[0].centroid_W.x(), 0.4, 0.1);

@@ -68,7 +68,7 @@ std::vector<BoxReach> ReachOfBoxes(const VoxelMap& map, const std::vector<std::v
 }  // namespace
 
 void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
-                 uint16_t label, const ObjectConfig& config) {
+                 uint16_t label, const ObjectConfig& config, BoxJoinReport& report) {
   const std::vector<BoxReach> boxes = ReachOfBoxes(map, groups, fp, label);
   if (boxes.empty()) return;
   auto pair_key = [](int a, int b) {
@@ -135,10 +135,11 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
     if (s != static_cast<int>(g)) {
       groups[s].insert(groups[s].end(), groups[g].begin(), groups[g].end());
       groups[g].clear();
+      ++report.joined;
     }
   }
   for (size_t g = 0; g < groups.size(); ++g) {
-    if (reached_any[g] && !led[g]) groups[g].clear();
+    if (reached_any[g] && !led[g] && !groups[g].empty()) groups[g].clear(), ++report.dropped;
   }
 }
 

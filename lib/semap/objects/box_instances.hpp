@@ -22,9 +22,9 @@ namespace semap {
 /// one frame each reached mostly, not through a third either. Joined pieces
 /// move into the first; the others are left empty. A piece that boxes
 /// reached but none mostly is emptied: the spill of other objects' boxes
-/// (the wall behind a desk).
+/// (the wall behind a desk). Adds to report.joined and report.dropped.
 void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
-                 uint16_t label, const ObjectConfig& config);
+                 uint16_t label, const ObjectConfig& config, BoxJoinReport& report);
 
 /// The objects each piece holds by the boxes: the most boxes of one frame
 /// that reached it mostly with their ends' means ObjectConfig::split_m

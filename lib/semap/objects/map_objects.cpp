@@ -256,7 +256,8 @@ std::map<std::string, int> ParseExpect(const std::string& text) {
 std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
                                       const std::vector<std::string>& label_names,
                                       const std::vector<SupportPoint>& support, const ObjectConfig& config,
-                                      const DetectionFootprints* footprints) {
+                                      const DetectionFootprints* footprints, BoxJoinReport* report) {
+  BoxJoinReport boxes;
   Validate(config);
   if (static_cast<int>(label_names.size()) != clouds.num_labels()) {
     throw Error("ExtractObjects: label names do not match the label clouds");
@@ -295,7 +296,7 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
       JoinStacked(map, groups, config);
       if (footprints && config.box_share > 0) {
         const auto label = static_cast<uint16_t>(l);
-        JoinByBoxes(map, groups, *footprints, label, config);
+        JoinByBoxes(map, groups, *footprints, label, config, boxes);
         if (config.split_m > 0) {
           // Split by k-means (the posts paper, Sec. IV-E: viable once the
           // number of objects is known; here the boxes of a frame tell it).
@@ -303,6 +304,7 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
           for (size_t g = 0; g < k.size(); ++g) {
             if (k[g] < 2 || groups[g].size() < static_cast<size_t>(k[g]) * config.min_points) continue;
             std::vector<std::vector<uint32_t>> parts = KMeansGroups(map, groups[g], k[g]);
+            ++boxes.split;
             groups[g] = std::move(parts[0]);
             for (int p = 1; p < k[g]; ++p) groups.push_back(std::move(parts[p]));
           }
@@ -341,6 +343,7 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
   for (size_t i = 0; i < objects.size(); ++i) {
     if (!objects[i].support.empty()) objects[i].score = score_sum[i] / objects[i].support.size();
   }
+  if (report) *report = boxes;
   return objects;
 }
 

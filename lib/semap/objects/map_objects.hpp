@@ -71,6 +71,13 @@ struct MapObject {
   std::vector<uint32_t> support;               ///< ids of its support points (posts.csv rows)
 };
 
+/// What the detector boxes did to the pieces (summary.json "objects").
+struct BoxJoinReport {
+  int joined = 0;   ///< pieces joined into another by the boxes that reached both
+  int dropped = 0;  ///< (joined) pieces that boxes reached but none mostly
+  int split = 0;    ///< pieces split in two or more by the boxes of a frame
+};
+
 /// The objects of `clouds` over `map`, label by label, ids in that order.
 /// Support points are assigned to the object that holds their voxel.
 /// `footprints` (label indices of label_names; may be null) join the pieces
@@ -78,7 +85,8 @@ struct MapObject {
 std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
                                       const std::vector<std::string>& label_names,
                                       const std::vector<SupportPoint>& support, const ObjectConfig& config = {},
-                                      const DetectionFootprints* footprints = nullptr);
+                                      const DetectionFootprints* footprints = nullptr,
+                                      BoxJoinReport* report = nullptr);
 
 /// Sets each object's frames: those whose camera T_W_C (poses[f]) sees its
 /// centroid inside the image, in front and within max_view_depth_m

@@ -50,7 +50,7 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
   ObjectConfig objects = config.objects;
   if (!config.expect.empty()) objects.expect = ParseExpect(config.expect);
   r.objects = ExtractObjects(map, r.refined_clouds ? *r.refined_clouds : labels, label_names, support, objects,
-                             footprints);
+                             footprints, &r.boxes);
   AddViewingFrames(r.objects, poses_T_W_C, intrinsics, objects);
   r.objects_ms = laps.Lap();
   return r;
@@ -99,6 +99,7 @@ nlohmann::json ObjectsSummary(const ObjectsStepResult& r, const std::vector<std:
                       {"dominant_planes", r.planes},
                       {"voxels_on_planes", r.voxels_on_planes},
                       {"refined", r.refined},
+                      {"boxes", {{"joined", r.boxes.joined}, {"dropped", r.boxes.dropped}, {"split", r.boxes.split}}},
                       {"time_ms", {{"planes", r.planes_ms}, {"segments", r.segments_ms}, {"refine", r.refine_ms},
                                    {"objects", r.objects_ms}}}};
   if (r.refined) {

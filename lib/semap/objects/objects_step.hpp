@@ -38,6 +38,7 @@ struct ObjectsStepResult {
   std::string refine_note;         ///< why not, when not
   RefineReport refine;
   std::vector<MapObject> objects;
+  BoxJoinReport boxes;             ///< what the detector boxes joined, dropped and split
   std::optional<LabelClouds> refined_clouds;  ///< the refined labels (the overload on labels only)
   double planes_ms = 0, segments_ms = 0, refine_ms = 0, objects_ms = 0;
 };
@@ -63,7 +64,8 @@ std::string DescribeObjects(const ObjectsStepResult& r, const std::vector<std::s
 
 /// summary.json's "objects" block of a step that ran: objects in all and per
 /// label, dominant planes, whether the labels were refined and the
-/// refinement's figures (or why not), and the stages' times under "time_ms"
+/// refinement's figures (or why not), what the detector boxes did to the
+/// pieces ("boxes": joined, dropped, split), and the stages' times under "time_ms"
 /// (planes, segments, refine, objects) [ms].
 nlohmann::json ObjectsSummary(const ObjectsStepResult& r, const std::vector<std::string>& label_names);
 

@@ -39,14 +39,20 @@ VoxelComponents ConnectedComponents(const VoxelMap& map, const std::vector<uint3
   cell_index.reserve(voxels.size() / 4 + 16);
   std::vector<Eigen::Vector3i> cells;
   std::vector<int> cell_of(voxels.size());
+  uint64_t last_cell = ~uint64_t{0};  // voxels come in runs of one cell (the map's order): hash once per run
+  int last_index = -1;
   for (size_t k = 0; k < voxels.size(); ++k) {
     if (voxels[k] >= map.size()) throw Error("ConnectedComponents: voxel index beyond the map");
     const VoxelKey& key = map.Key(voxels[k]);
     const Eigen::Vector3i c(FloorDiv(key.x(), cell_voxels), FloorDiv(key.y(), cell_voxels),
                             FloorDiv(key.z(), cell_voxels));
-    const auto [it, added] = cell_index.emplace(PackCell(c), static_cast<int>(cells.size()));
-    if (added) cells.push_back(c);
-    cell_of[k] = it->second;
+    const uint64_t packed = PackCell(c);
+    if (packed != last_cell) {
+      const auto [it, added] = cell_index.emplace(packed, static_cast<int>(cells.size()));
+      if (added) cells.push_back(c);
+      last_cell = packed, last_index = it->second;
+    }
+    cell_of[k] = last_index;
   }
   std::vector<int> parent(cells.size());
   std::iota(parent.begin(), parent.end(), 0);
