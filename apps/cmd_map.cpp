@@ -1,6 +1,7 @@
 // semap map: a recorded sequence + per-frame labels -> per-label clouds and a
 // labeled map (the hysteresis method of Escalona et al.).
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <optional>
 
@@ -299,7 +300,12 @@ int RunMap(int argc, char** argv) {
   Progress progress("frames", static_cast<int>(sequence.frames.size()), quiet);
   MapRun run = MapSequence(sequence, inputs, poses, config, [&](int done, int) { progress.Update(done); });
   progress.Finish();
+  // The files the objects step does not change are written while it runs
+  // (it keeps one core busy); with --threads 1 after it.
+  std::future<RunFileTimes> run_files;
+  if (config.threads > 1) run_files = std::async(std::launch::async, [&] { return WriteRunFiles(out, run, config); });
   const ObjectsStepResult objects = RunObjects(run, objects_config);
+  const RunFileTimes run_file_times = run_files.valid() ? run_files.get() : WriteRunFiles(out, run, config);
   if (detector_net) {
     network_json = NetworkJson("detector", detector.files, vm["detector-preset"],
                                {0, run.result.time.network_ms, run.result.total_ms});
@@ -315,7 +321,7 @@ int RunMap(int argc, char** argv) {
   std::vector<ObjectBox2D> boxes;
   for (const MapObject& o : objects.objects) boxes.push_back({o.id, o.label, o.aabb_min_W, o.aabb_max_W});
   WriteMapOutputs(out, run, config, poses, config_text, network_json,
-                  ObjectsJson(objects, run.mapper.method().label_names(), objects_settings), boxes);
+                  ObjectsJson(objects, run.mapper.method().label_names(), objects_settings), boxes, &run_file_times);
   if (objects.ran) WriteObjectFiles(out, run.mapper.map(), objects.objects, run.mapper.method().label_names());
   WriteTextAtomic(out.Path("config.ini"), config_text);
   ThrowIfInterrupted();

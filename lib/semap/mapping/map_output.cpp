@@ -88,19 +88,38 @@ void WriteMapCloud(const OutputDir& out, const VoxelMap& map) {
   });
 }
 
+RunFileTimes WriteRunFiles(const OutputDir& out, const MapRun& run, const MapConfig& config) {
+  Stopwatch lap;
+  RunFileTimes t;
+  const MapResult& result = run.result;
+  WriteMapCloud(out, run.mapper.map());
+  t.cloud_ms = lap.Lap();
+  WriteTumTrajectory(out.Path("poses.txt"), result.poses);
+  run.mapper.method().WriteFiles(out);
+  if (!result.registration.empty()) WriteRegistrationCsv(out.Path("registration.csv"), result.registration);
+  if (result.detected_inline) {
+    WriteFileAtomic(out.Path("detections.csv"), [&](std::ostream& o) { WriteDetectionsCsv(o, result.detections); });
+  }
+  t.tables_ms = lap.Lap();
+  if (!config.no_plots) WriteProfilePlot(out, run);
+  t.profile_ms = lap.Lap();
+  return t;
+}
+
 void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& config, const PoseConfig& poses,
                      const std::string& config_text, const nlohmann::json& network,
-                     const nlohmann::json& objects, const std::vector<ObjectBox2D>& object_boxes) {
+                     const nlohmann::json& objects, const std::vector<ObjectBox2D>& object_boxes,
+                     const RunFileTimes* run_files) {
   Stopwatch total, lap;
   const MapResult& result = run.result;
   const VoxelMap& map = run.mapper.map();
   const LabelingMethod& method = run.mapper.method();
-  // The pictures are drawn on a second thread while the files are written
-  // (they only read the map and the labels); with --threads 1 after them.
+  // topdown.png is drawn on a second thread while the files are written (it
+  // only reads the map and the labels); with --threads 1 after them.
   double plots_ms = 0.0;
   auto plots = [&] {
     Stopwatch watch;
-    if (!config.no_plots) WriteMapPlots(out, run, poses, object_boxes);
+    if (!config.no_plots) WriteTopdownPlot(out, run, poses, object_boxes);
     plots_ms = watch.Lap();
   };
   std::future<void> plots_done;
@@ -109,20 +128,14 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
   nlohmann::json labels_json =
       WriteLabelFiles(out, map, method.label_names(), method.label_clouds(), &merged_points, config.formats);
   const double labels_ms = lap.Lap();
-  WriteMapCloud(out, map);
-  const double cloud_ms = lap.Lap();
-  WriteTumTrajectory(out.Path("poses.txt"), result.poses);
-  method.WriteFiles(out);
-  if (!result.registration.empty()) WriteRegistrationCsv(out.Path("registration.csv"), result.registration);
-  if (result.detected_inline) {
-    WriteFileAtomic(out.Path("detections.csv"), [&](std::ostream& o) { WriteDetectionsCsv(o, result.detections); });
-  }
-  const double tables_ms = lap.Lap();
+  const RunFileTimes files = run_files ? *run_files : WriteRunFiles(out, run, config);
   if (plots_done.valid()) {
     plots_done.get();  // rethrows what the thread threw
   } else {
     plots();
   }
+  plots_ms += files.profile_ms;
+  const double cloud_ms = files.cloud_ms, tables_ms = files.tables_ms;
 
   const double write_ms = total.Lap();
   nlohmann::json summary;

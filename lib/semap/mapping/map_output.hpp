@@ -34,7 +34,19 @@ nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const 
 /// and colour, labeled or not), written straight from the voxels.
 void WriteMapCloud(const OutputDir& out, const VoxelMap& map);
 
-/// Writes everything but the configuration file. `config_text` is the
+/// Times of the files WriteRunFiles wrote [ms].
+struct RunFileTimes {
+  double cloud_ms = 0, tables_ms = 0, profile_ms = 0;
+};
+
+/// The files the objects step does not change, so that they can be written
+/// while it runs: cloud.pcd, poses.txt, the labeling method's own files,
+/// registration.csv, an inline detector's detections.csv and (unless
+/// --no-plots) profile.png.
+RunFileTimes WriteRunFiles(const OutputDir& out, const MapRun& run, const MapConfig& config);
+
+/// Writes everything but the configuration file (and but the files of
+/// WriteRunFiles when `run_files`, their times, is given). `config_text` is the
 /// configuration as written to config.ini, embedded in summary.json;
 /// `network` (when not null) describes a network run inline and becomes
 /// summary.json's "network" block; `objects` (when not null) its "objects"
@@ -42,6 +54,7 @@ void WriteMapCloud(const OutputDir& out, const VoxelMap& map);
 /// boxes are written as detections.csv.
 void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& config, const PoseConfig& poses,
                      const std::string& config_text, const nlohmann::json& network = nullptr,
-                     const nlohmann::json& objects = nullptr, const std::vector<ObjectBox2D>& object_boxes = {});
+                     const nlohmann::json& objects = nullptr, const std::vector<ObjectBox2D>& object_boxes = {},
+                     const RunFileTimes* run_files = nullptr);
 
 }  // namespace semap

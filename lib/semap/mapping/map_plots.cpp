@@ -42,9 +42,12 @@ TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::
                    WorldUpOfRun(poses.source, poses.initial_pose), boxes);
 }
 
-void WriteMapPlots(const OutputDir& out, const MapRun& run, const PoseConfig& poses,
-                   const std::vector<ObjectBox2D>& boxes) {
+void WriteProfilePlot(const OutputDir& out, const MapRun& run) {
   SaveProfilePng(out.Path("profile.png"), run.mapper.method().Profile());
+}
+
+void WriteTopdownPlot(const OutputDir& out, const MapRun& run, const PoseConfig& poses,
+                      const std::vector<ObjectBox2D>& boxes) {
   SaveTopdownPng(out.Path("topdown.png"), TopdownOfRun(run, poses, boxes));
 }
 

@@ -19,8 +19,10 @@ TopdownData TopdownOf(const VoxelMap& map, const std::vector<std::string>& label
                       const Trajectory& poses, WorldUp up, const std::vector<ObjectBox2D>& boxes = {});
 TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::vector<ObjectBox2D>& boxes = {});
 
-/// Writes profile.png and topdown.png into `out`, atomically.
-void WriteMapPlots(const OutputDir& out, const MapRun& run, const PoseConfig& poses,
-                   const std::vector<ObjectBox2D>& boxes = {});
+/// Writes profile.png (the method's profile) into `out`, atomically.
+void WriteProfilePlot(const OutputDir& out, const MapRun& run);
+/// Writes topdown.png (the labeled map seen from above with `boxes`) into `out`, atomically.
+void WriteTopdownPlot(const OutputDir& out, const MapRun& run, const PoseConfig& poses,
+                      const std::vector<ObjectBox2D>& boxes);
 
 }  // namespace semap
