@@ -126,6 +126,25 @@ TEST_F(CliObjects, OtherSettingsChangeTheObjectsAndTheResultIsAMapAgain) {
   EXPECT_NE(err.find("--out"), std::string::npos) << err;
 }
 
+TEST_F(CliObjects, AResultWithoutBeamEndsIsJoinedByItsPostsWithANote) {
+  // A result of an older semap has no beam_ends.csv: semap objects says so,
+  // joins the pieces by their posts only, and its result has none either.
+  const test::TempDir& dir = *dir_;
+  fs::copy(dir / "none", dir / "old", fs::copy_options::recursive);
+  ASSERT_TRUE(fs::remove(dir / "old/beam_ends.csv"));
+  std::string err;
+  ASSERT_EQ(test::RunSemap("objects " + (dir / "old") + " --out " + (dir / "old-after") + " --no-plots", nullptr, &err), 0)
+      << err;
+  EXPECT_NE(err.find("has no beam_ends.csv"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "old-after/beam_ends.csv"));
+  EXPECT_FALSE(ReadObjectsJson(dir / "old-after/objects.json").empty());
+  EXPECT_EQ(Json(dir / "old-after/summary.json")["objects"]["boxes"]["joined"], 0);
+  // With the file, no note.
+  ASSERT_EQ(test::RunSemap("objects " + (dir / "none") + " --out " + (dir / "new-after") + " --no-plots", nullptr, &err), 0)
+      << err;
+  EXPECT_EQ(err.find("beam_ends.csv"), std::string::npos) << err;
+}
+
 TEST_F(CliObjects, BadMapsAndOutputsAreNamed) {
   const test::TempDir& dir = *dir_;
   std::string err;
