@@ -3,15 +3,19 @@
 # posts within --object-merge (the posts paper's distance rule) with and
 # without --object-box-share (pieces reached by the same detector boxes are
 # one object, unless two boxes of one frame each reached one of them) and
-# --object-split (a piece two boxes of one frame reached is split). The
-# posts method with ground-truth poses, default refinement, on `semap synth`
-# multi-instance rooms. Prints one Markdown table: per setting the sum of
-# |count error| over the labels, instances matched / ground truth, the mean
+# --object-split (a piece two boxes of one frame reached is split) and
+# --min-object-score (instances the detector scored low are dropped); every
+# column but the first keeps the defaults of what it does not name. The
+# posts method with ground-truth poses, default refinement, on eleven
+# `semap synth` multi-instance rooms. Prints one Markdown table: per setting
+# the sum of |count error| over the labels, instances matched / ground truth, the mean
 # centroid error of the matched ones and how many of those are within 0.1 m
 # (eval objects: ground-truth instances of >= 500 voxels, matched within 0.5 m).
 #   scripts/bench_instances.sh [WORK_DIR]      (default /tmp/semap-instances)
-# Tuned on the office walk and the classroom walk (rows 1-2); the rest is
-# held out. SEMAP_BUILD=DIR: the build directory to run (default build).
+# The joins and the split were tuned on the office walk and the classroom
+# walk (rows 1-2), the minimum score on the scores of matched and extra
+# instances in rows 1-9; rows 10-11 are held out from every choice.
+# SEMAP_BUILD=DIR: the build directory to run (default build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=${1:-/tmp/semap-instances}
@@ -29,19 +33,24 @@ seqs=(
   "$(synth classroom-walk-s4 --scene classroom --seed 4 --trajectory walk --frames 90 --rate 5)"
   "$(synth open-office-walk-s6 --scene open-office --seed 6 --trajectory walk --frames 90 --rate 5)"
   "$(synth office-walk-s5 --seed 5 --trajectory walk --frames 90 --rate 5)"
+  "$(synth kitchen-walk-s8 --scene kitchen --seed 8 --trajectory walk --frames 90 --rate 5)"
+  "$(synth classroom-spin-s3 --scene classroom --seed 3 --rate 5)"
 )
 settings=(
-  "--object-merge 0.2 --object-box-share 0"
-  "--object-merge 0.05 --object-box-share 0"
-  "--object-merge 0.2 --object-box-share 0.5 --object-split 0"
-  "--object-merge 0.05 --object-box-share 0.5 --object-split 0"
-  "--object-merge 0.05 --object-box-share 0.5 --object-split 0.3"
-  "--object-merge 0.05 --object-box-share 0.5 --object-split 0.5"
+  "--object-merge 0.2 --object-box-share 0 --min-object-score 0"
+  "--object-box-share 0 --min-object-score 0"
+  "--object-split 0 --min-object-score 0"
+  "--object-split 0.3 --min-object-score 0"
+  "--min-object-score 0"
+  ""
 )
 echo "Each cell: sum of |count error| ; matched / ground truth ; mean centroid error [m] ; matched within 0.1 m."
 echo
 header="| sequence |" rule="|---|"
-for s in "${settings[@]}"; do header+=" \`$s\` |" rule+="---|"; done
+for s in "${settings[@]}"; do
+  if [ -n "$s" ]; then header+=" \`$s\` |"; else header+=" the defaults |"; fi
+  rule+="---|"
+done
 echo "$header"
 echo "$rule"
 totals=()

@@ -530,6 +530,19 @@ TEST(Objects, TheStepsFilesHoldEveryObject) {
   EXPECT_NEAR(objects[0].score, 0.6, 1e-6);
   EXPECT_EQ(objects[0].support, (std::vector<uint32_t>{7, 9}));
   EXPECT_NEAR(objects[1].score, 0.4, 1e-6);
+  // An object whose posts the detector scored low on average is none
+  // (--min-object-score); the others are numbered from 1 again.
+  std::vector<SupportPoint> weak_first = support;
+  weak_first[0].score = weak_first[1].score = 0.3f;
+  ObjectConfig confident;
+  confident.min_score = 0.35;
+  const std::vector<MapObject> kept = ExtractObjects(map, clouds, {"file cabinet"}, weak_first, confident);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].id, 1);
+  EXPECT_EQ(kept[0].support, (std::vector<uint32_t>{3}));
+  confident.min_score = 0;
+  EXPECT_EQ(ExtractObjects(map, clouds, {"file cabinet"}, weak_first, confident).size(), 2u);
+  EXPECT_EQ(ExtractObjects(map, clouds, {"file cabinet"}, weak_first).size(), 1u);  // the default 0.4
   // Without posts every piece is an object, and none has a score.
   EXPECT_EQ(ExtractObjects(map, clouds, {"file cabinet"}, {})[1].score, -1);
   // Frames: a camera at x = 0.6 looking along -x... sees the first; one looking away sees none.

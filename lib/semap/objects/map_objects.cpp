@@ -215,6 +215,7 @@ void JoinStacked(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
 
 void Validate(const ObjectConfig& c) {
   if (c.min_points < 1) throw UsageError("--min-object-points", "must be at least 1");
+  if (!(c.min_score >= 0 && c.min_score <= 1)) throw UsageError("--min-object-score", "must be in [0, 1]");
   if (c.cell_voxels < 1 || c.cell_voxels > 100) throw UsageError("object cell voxels", "must be in [1, 100]");
   for (const auto& [label, k] : c.expect) {
     if (k < 1 || k > 10000) throw UsageError("--expect", "count of '" + label + "' must be in [1, 10000]");
@@ -343,8 +344,16 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
   for (size_t i = 0; i < objects.size(); ++i) {
     if (!objects[i].support.empty()) objects[i].score = score_sum[i] / objects[i].support.size();
   }
+  // Objects whose posts the detector scored low on average are no objects;
+  // the others are numbered again from 1.
+  std::vector<MapObject> kept;
+  for (MapObject& o : objects) {
+    if (o.score >= 0 && o.score < config.min_score) continue;
+    o.id = static_cast<int>(kept.size()) + 1;
+    kept.push_back(std::move(o));
+  }
   if (report) *report = boxes;
-  return objects;
+  return kept;
 }
 
 void AddViewingFrames(std::vector<MapObject>& objects, const std::vector<Eigen::Isometry3d>& poses_T_W_C,

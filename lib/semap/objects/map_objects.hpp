@@ -25,6 +25,9 @@ namespace semap {
 
 struct ObjectConfig {
   int min_points = 300;                ///< smaller components are no object [voxels] (--min-object-points)
+  /// An object whose support points' mean detector score is below this is
+  /// no object (objects without support points are kept) [0, 1] (--min-object-score)
+  double min_score = 0.4;
   int cell_voxels = 3;                 ///< connectivity cell (two cells bridge a gap of up to 2 cells) [voxels]
   std::map<std::string, int> expect;   ///< label -> expected instances: k-means (--expect chair=4,desk=3)
   double max_view_depth_m = 6.0;       ///< a frame saw an object when its centroid is in view this near [m]

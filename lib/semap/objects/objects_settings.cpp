@@ -22,6 +22,8 @@ SettingTable Settings(ObjectsStepConfig& c) {
            "a dominant plane (floor, wall, ceiling) spans this along both axes", "> 0"),
       Integer("max-planes", &c.planes.max_planes, "", "dominant planes looked for", "[0, 1000]"),
       Integer("min-object-points", &c.objects.min_points, "", "smaller instances are dropped [voxels]", ">= 1"),
+      Real("min-object-score", &c.objects.min_score, "",
+           "an instance whose posts' mean detector score is below this is dropped; 0 = keep all", "[0, 1]"),
       Real("object-merge", &c.objects.post_merge_m, "m",
            "posts closer than this are one object (and so are the pieces that hold them)", "> 0"),
       Real("stack-gap", &c.objects.stack_gap_m, "m",
