@@ -98,7 +98,13 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
     }
   }
   // Joins in key order (independent of the hash's order), each only when no
-  // member of the one set is apart from a member of the other.
+  // member of the one set is apart from a member of the other: the apart
+  // partners of the smaller set's members are looked up (few per piece).
+  std::vector<std::vector<int>> apart_from(groups.size());
+  for (const uint64_t key : apart) {
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xFFFFFFFFu);
+    apart_from[a].push_back(b), apart_from[b].push_back(a);
+  }
   std::vector<std::vector<int>> members(groups.size());
   for (size_t g = 0; g < groups.size(); ++g) members[g] = {static_cast<int>(g)};
   std::vector<int> set_of(groups.size());
@@ -110,9 +116,10 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
     if (both < 2 || both < config.box_share * std::min(reached[a], reached[b])) continue;
     const int sa = set_of[a], sb = set_of[b];
     if (sa == sb) continue;
+    const int small = members[sa].size() <= members[sb].size() ? sa : sb, other = small == sa ? sb : sa;
     bool separate = false;
-    for (int x : members[sa]) {
-      for (int y : members[sb]) separate = separate || apart.count(pair_key(x, y));
+    for (int x : members[small]) {
+      for (int y : apart_from[x]) separate = separate || set_of[y] == other;
     }
     if (separate) continue;
     const int keep = std::min(sa, sb), gone = std::max(sa, sb);
