@@ -76,6 +76,21 @@ std::vector<std::vector<uint32_t>> KMeansGroups(const VoxelMap& map, const std::
   return groups;
 }
 
+// Splits each group that holds two or more objects by the boxes of a frame
+// (ObjectsPerGroupByBoxes) by k-means (the posts paper, Sec. IV-E: viable
+// once the number of objects is known); the parts after the first go last.
+void SplitByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
+                  uint16_t label, const ObjectConfig& config, BoxJoinReport& report) {
+  const std::vector<int> k = ObjectsPerGroupByBoxes(map, groups, fp, label, config);
+  for (size_t g = 0; g < k.size(); ++g) {
+    if (k[g] < 2 || groups[g].size() < static_cast<size_t>(k[g]) * config.min_points) continue;
+    std::vector<std::vector<uint32_t>> parts = KMeansGroups(map, groups[g], k[g]);
+    ++report.split;
+    groups[g] = std::move(parts[0]);
+    for (int p = 1; p < k[g]; ++p) groups.push_back(std::move(parts[p]));
+  }
+}
+
 // The objects of a label with support points (the posts paper, Sec. IV-E:
 // same-label posts closer than a distance are one object, and the points
 // near them belong to it): the posts are joined into clusters by single
@@ -296,20 +311,8 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
       }
       JoinStacked(map, groups, config);
       if (footprints && config.box_share > 0) {
-        const auto label = static_cast<uint16_t>(l);
-        JoinByBoxes(map, groups, *footprints, label, config, boxes);
-        if (config.split_m > 0) {
-          // Split by k-means (the posts paper, Sec. IV-E: viable once the
-          // number of objects is known; here the boxes of a frame tell it).
-          const std::vector<int> k = ObjectsPerGroupByBoxes(map, groups, *footprints, label, config);
-          for (size_t g = 0; g < k.size(); ++g) {
-            if (k[g] < 2 || groups[g].size() < static_cast<size_t>(k[g]) * config.min_points) continue;
-            std::vector<std::vector<uint32_t>> parts = KMeansGroups(map, groups[g], k[g]);
-            ++boxes.split;
-            groups[g] = std::move(parts[0]);
-            for (int p = 1; p < k[g]; ++p) groups.push_back(std::move(parts[p]));
-          }
-        }
+        JoinByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config, boxes);
+        if (config.split_m > 0) SplitByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config, boxes);
       }
     }
     for (auto& g : groups) {
