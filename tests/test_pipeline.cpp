@@ -77,7 +77,10 @@ struct ScriptedRun {
   std::vector<LabelStats> stats;
 };
 
-ScriptedRun MapScripted(CropBox crop, CropWhen when) {
+/// The four frames through Mapper; with `cloud_ahead`, each frame is
+/// back-projected first (as semap map's decoding stage does with given poses)
+/// and integrated from that cloud.
+ScriptedRun MapScripted(CropBox crop, CropWhen when, bool cloud_ahead = false) {
   MapConfig config;
   config.voxel_m = 0.01;
   config.hysteresis.crop = crop;
@@ -91,7 +94,11 @@ ScriptedRun MapScripted(CropBox crop, CropWhen when) {
   for (int f = 0; f < 4; ++f) {
     FrameLabels labels;
     labels.probabilities = probabilities[f];
-    const FrameReport report = mapper.ProcessFrame(TinyFrame(f * 0.1), poses[f], labels);
+    const RgbdImage frame = TinyFrame(f * 0.1);
+    WorldCloud cloud;
+    if (cloud_ahead) mapper.BackProjectFrame(frame, poses[f], cloud);
+    const FrameReport report = cloud_ahead ? mapper.ProcessFrame(frame, poses[f], cloud, labels)
+                                           : mapper.ProcessFrame(frame, poses[f], labels);
     EXPECT_EQ(report.points, 8u);
     EXPECT_EQ(report.voxels, 8u);
   }
@@ -175,6 +182,21 @@ TEST(Pipeline, OrientedCropUsesTheLeavingFramesCameraBox) {
   run = MapScripted(CropBox::kObb, CropWhen::kAlways);
   ExpectSameSet(run.clouds[0], Points(Frames({0, 1}, {{1, 0}, {1, 4}, {0, 6}, {0, 7}})), "A, always");
   ExpectSameSet(run.clouds[1], Points(Frames({1, 2})), "B, always");
+}
+
+TEST(Pipeline, AFrameBackProjectedAheadGivesTheSameLabelClouds) {
+  // The crops depend on the frame's boxes, which come with the cloud.
+  for (CropBox crop : {CropBox::kAabb, CropBox::kObb}) {
+    for (CropWhen when : {CropWhen::kExit, CropWhen::kAlways}) {
+      const ScriptedRun inline_run = MapScripted(crop, when);
+      const ScriptedRun ahead = MapScripted(crop, when, true);
+      for (int l = 0; l < 2; ++l) {
+        ExpectSameSet(ahead.clouds[l], inline_run.clouds[l], "label " + std::to_string(l));
+        EXPECT_EQ(ahead.stats[l].crops, inline_run.stats[l].crops);
+        EXPECT_EQ(ahead.stats[l].frames_added, inline_run.stats[l].frames_added);
+      }
+    }
+  }
 }
 
 TEST(Pipeline, FrameReportCountsPointsAndTimesEachStage) {

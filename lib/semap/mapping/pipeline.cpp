@@ -11,6 +11,7 @@
 #include "semap/base/stopwatch.hpp"
 #include "semap/mapping/mapping_settings.hpp"
 #include "semap/base/async_stage.hpp"
+#include "semap/base/buffer_pool.hpp"
 #include "semap/registration/color_registration.hpp"
 #include "semap/registration/depth_filter.hpp"
 #include "semap/registration/loop_closure.hpp"
@@ -77,26 +78,37 @@ Mapper::Mapper(const Intrinsics& intrinsics, const MapConfig& config, std::uniqu
       noise_merge_sigmas_(config.noise_merge_sigmas),
       map_(config.voxel_m), method_(std::move(method)) {}
 
-FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const FrameLabels& labels) {
-  FrameReport report;
-  Stopwatch watch;
-
+void Mapper::BackProjectFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, WorldCloud& cloud) const {
   // Depth to cloud, placed in the world (Escalona et al. Sec. III-A).
-  BackProjectToWorld(frame.depth, frame.color, intrinsics_, cloud_config_, T_W_C.cast<float>(), cloud_);
-  report.points = cloud_.points_W.size();
-  report.time.cloud_ms = watch.Lap();
+  BackProjectToWorld(frame.depth, frame.color, intrinsics_, cloud_config_, T_W_C.cast<float>(), cloud);
+}
+
+FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const FrameLabels& labels) {
+  Stopwatch watch;
+  BackProjectFrame(frame, T_W_C, cloud_);
+  const double cloud_ms = watch.Lap();
+  FrameReport report = ProcessFrame(frame, T_W_C, cloud_, labels);
+  report.time.cloud_ms = cloud_ms;
+  return report;
+}
+
+FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const WorldCloud& cloud,
+                                 const FrameLabels& labels) {
+  FrameReport report;
+  report.points = cloud.points_W.size();
+  Stopwatch watch;
 
   // Integrate into the voxel map; depth noise does not thicken surfaces seen before.
   SensorView view;
   view.origin_W = T_W_C.translation().cast<float>();
   view.axis_W = T_W_C.linear().col(2).cast<float>().normalized();
   view.merge_sigmas = static_cast<float>(noise_merge_sigmas_);
-  map_.Insert(cloud_.points_W, &touched_, &view);
+  map_.Insert(cloud.points_W, &touched_, &view);
   report.voxels = touched_.size();
   report.time.integrate_ms = watch.Lap();
 
   // Update the labels: hysteresis label clouds (Algorithm 1) or posts (Sec. IV-B).
-  method_->AddFrame({frame, T_W_C, cloud_, touched_}, labels, map_);
+  method_->AddFrame({frame, T_W_C, cloud, touched_}, labels, map_);
   report.time.labels_ms = watch.Lap();
   return report;
 }
@@ -239,6 +251,8 @@ struct PosedFrame {
   Eigen::Isometry3d T_W_C = Eigen::Isometry3d::Identity();
   std::optional<FrameRegistration> registration;  ///< when registered with ICP
   bool integrate = true;  ///< false: registration failed and failed frames are skipped
+  WorldCloud cloud;       ///< back-projected at T_W_C when the poses are given
+  double cloud_ms = 0;
 };
 
 /// The second pass of loop closure: the integrated frames decoded again and
@@ -315,11 +329,16 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
     tracker.emplace(sequence.intrinsics,
                     WithPhotometric(WithInitialPose(poses, sequence, plan, config.max_dt_s), sequence, plan, result));
   }
+  // At most queue + 2 clouds are in flight (about 10 MB each at 640x480).
+  constexpr size_t kLocalizeQueue = 2;
+  BufferPool<WorldCloud> clouds(kLocalizeQueue + 2);
   AsyncStage<PosedFrame> localize([&, n = 0]() mutable -> std::optional<PosedFrame> {
     std::optional<DecodedFrame> decoded = detect.Next();
     if (!decoded) return std::nullopt;
     const FramePlan& planned = plan[n++];
-    PosedFrame frame{planned.index, std::move(*decoded)};
+    PosedFrame frame;
+    frame.index = planned.index;
+    frame.decoded = std::move(*decoded);
     const RgbdImage& image = frame.decoded.image;
     if (tracker) {
       frame.registration = tracker->Track(image.timestamp, image.depth, planned.prior_T_W_C, image.color);
@@ -330,8 +349,18 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
     } else {
       frame.T_W_C = *planned.T_W_C;
     }
+    // With given poses this stage has nothing else to do: the frame is
+    // back-projected here, off the integrating thread, into a buffer the
+    // integration handed back (no 10 MB allocation per frame). ICP keeps
+    // this stage busy already (it would become the slower one).
+    if (!tracker) {
+      frame.cloud = clouds.Take();
+      const auto start = Clock::now();
+      mapper.BackProjectFrame(image, frame.T_W_C, frame.cloud);
+      frame.cloud_ms = MsSince(start);
+    }
     return frame;
-  });
+  }, kLocalizeQueue);
 
   result.detected_inline = static_cast<bool>(inputs.detect);
   std::vector<bool> integrated(plan.size(), false);                 // for a second pass
@@ -354,7 +383,13 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
     if (frame->integrate) {
       const FrameLabels frame_labels =
           inputs.detect ? FrameLabels{{}, &frame->decoded.boxes} : labels.Of(frame->index);
-      result.time += mapper.ProcessFrame(image, frame->T_W_C, frame_labels).time;
+      if (tracker) {
+        result.time += mapper.ProcessFrame(image, frame->T_W_C, frame_labels).time;
+      } else {
+        result.time += mapper.ProcessFrame(image, frame->T_W_C, frame->cloud, frame_labels).time;
+        result.time.cloud_ms += frame->cloud_ms;
+        clouds.Give(std::move(frame->cloud));
+      }
       ++result.frames_integrated;
       result.poses.push_back({image.timestamp, frame->T_W_C});
       integrated[n] = true;

@@ -69,7 +69,7 @@ void Validate(const PoseConfig& poses);
 struct StageTimes {
   double wait_ms = 0;       ///< integration waiting for decoding and registration
   double register_ms = 0;   ///< ICP (in its own stage, overlapping the others)
-  double cloud_ms = 0;      ///< back-projection
+  double cloud_ms = 0;      ///< back-projection (with given poses in its own stage, overlapping the others)
   double integrate_ms = 0;  ///< voxel map insertion
   double labels_ms = 0;     ///< the labeling method's frame update
   double finish_ms = 0;     ///< the labeling method's finish (posts: influence labeling)
@@ -92,6 +92,13 @@ class Mapper {
 
   /// Integrates one frame at its resolved pose T_W_C and updates the labels.
   FrameReport ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const FrameLabels& labels);
+  /// The same with the frame already back-projected by BackProjectFrame()
+  /// (another thread may do that while this one integrates earlier frames).
+  FrameReport ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const WorldCloud& cloud,
+                           const FrameLabels& labels);
+  /// The first step of ProcessFrame(): the frame's points placed in the
+  /// world. Touches no state of the mapper.
+  void BackProjectFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, WorldCloud& cloud) const;
   /// After the last frame (posts: labels every voxel by influence).
   void Finish();
 
