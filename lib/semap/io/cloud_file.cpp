@@ -54,19 +54,75 @@ namespace {
 
 constexpr size_t kBlockPoints = size_t{1} << 15;
 
-// Encodes the points' records block by block into a buffer that stays in
-// the cache and writes each block: no copy of the whole file in memory.
-// `encode(point, dst)` writes one record of `record` bytes.
-template <typename PointT, typename Encode>
-void WriteRecords(std::ostream& out, size_t n, const PointBlockFill<PointT>& fill, size_t record, Encode encode) {
+template <typename PointT>
+std::string PcdHeader(size_t n) {
+  std::string fields = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
+  if constexpr (kHasRgb<PointT>) fields += " rgb", sizes += " 4", types += " F", counts += " 1";
+  if constexpr (kHasLabel<PointT>) fields += " label", sizes += " 4", types += " U", counts += " 1";
+  std::ostringstream header;
+  header << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " << fields
+         << "\nSIZE " << sizes << "\nTYPE " << types << "\nCOUNT " << counts << "\nWIDTH " << n
+         << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA binary\n";
+  return header.str();
+}
+
+template <typename PointT>
+constexpr size_t kPcdRecord = 12 + (kHasRgb<PointT> ? 4 : 0) + (kHasLabel<PointT> ? 4 : 0);
+
+template <typename PointT>
+void EncodePcd(const PointT& p, char* dst) {
+  std::memcpy(dst, &p.x, 4), std::memcpy(dst + 4, &p.y, 4), std::memcpy(dst + 8, &p.z, 4);
+  if constexpr (kHasRgb<PointT>) std::memcpy(dst + 12, &p.rgba, 4);
+  if constexpr (kHasLabel<PointT>) std::memcpy(dst + (kHasRgb<PointT> ? 16 : 12), &p.label, 4);
+}
+
+template <typename PointT>
+std::string PlyHeader(size_t n) {
+  std::ostringstream header;
+  header << "ply\nformat binary_little_endian 1.0\ncomment written by semap\nelement vertex " << n
+         << "\nproperty float x\nproperty float y\nproperty float z\n";
+  if constexpr (kHasRgb<PointT>) {
+    header << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  }
+  if constexpr (kHasLabel<PointT>) header << "property uint label\n";
+  header << "end_header\n";
+  return header.str();
+}
+
+template <typename PointT>
+constexpr size_t kPlyRecord = 12 + (kHasRgb<PointT> ? 3 : 0) + (kHasLabel<PointT> ? 4 : 0);
+
+template <typename PointT>
+void EncodePly(const PointT& p, char* dst) {
+  std::memcpy(dst, &p.x, 4), std::memcpy(dst + 4, &p.y, 4), std::memcpy(dst + 8, &p.z, 4);
+  if constexpr (kHasRgb<PointT>) dst[12] = static_cast<char>(p.r), dst[13] = static_cast<char>(p.g),
+                                 dst[14] = static_cast<char>(p.b);
+  if constexpr (kHasLabel<PointT>) {
+    const auto label = static_cast<uint32_t>(p.label);
+    std::memcpy(dst + (kHasRgb<PointT> ? 15 : 12), &label, 4);
+  }
+}
+
+// Fills the points block by block, encodes each block into a buffer that
+// stays in the cache and writes it to every open file (PCD, PLY or both):
+// no copy of the whole file in memory, and each point is filled once.
+template <typename PointT>
+void WriteRecords(std::ostream* pcd, std::ostream* ply, size_t n, const PointBlockFill<PointT>& fill) {
   std::vector<PointT> points(std::min(kBlockPoints, n));
-  std::vector<char> block(points.size() * record);
+  std::vector<char> block(points.size() * std::max(kPcdRecord<PointT>, kPlyRecord<PointT>));
   for (size_t first = 0; first < n; first += kBlockPoints) {
     const size_t count = std::min(kBlockPoints, n - first);
     fill(first, count, points.data());
-    char* dst = block.data();
-    for (size_t i = 0; i < count; ++i, dst += record) encode(points[i], dst);
-    out.write(block.data(), static_cast<std::streamsize>(count * record));
+    if (pcd) {
+      char* dst = block.data();
+      for (size_t i = 0; i < count; ++i, dst += kPcdRecord<PointT>) EncodePcd(points[i], dst);
+      pcd->write(block.data(), static_cast<std::streamsize>(count * kPcdRecord<PointT>));
+    }
+    if (ply) {
+      char* dst = block.data();
+      for (size_t i = 0; i < count; ++i, dst += kPlyRecord<PointT>) EncodePly(points[i], dst);
+      ply->write(block.data(), static_cast<std::streamsize>(count * kPlyRecord<PointT>));
+    }
   }
 }
 
@@ -80,48 +136,38 @@ PointBlockFill<PointT> FillFrom(const pcl::PointCloud<PointT>& cloud) {
 }  // namespace
 
 template <typename PointT>
-void SavePcd(const std::string& path, size_t n, const PointBlockFill<PointT>& fill) {
-  std::string fields = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
-  if constexpr (kHasRgb<PointT>) fields += " rgb", sizes += " 4", types += " F", counts += " 1";
-  if constexpr (kHasLabel<PointT>) fields += " label", sizes += " 4", types += " U", counts += " 1";
-  std::ostringstream header;
-  header << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " << fields
-         << "\nSIZE " << sizes << "\nTYPE " << types << "\nCOUNT " << counts << "\nWIDTH " << n
-         << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << n << "\nDATA binary\n";
-  constexpr size_t kRecord = 12 + (kHasRgb<PointT> ? 4 : 0) + (kHasLabel<PointT> ? 4 : 0);
-  WriteFileAtomic(path, [&](std::ostream& out) {
-    out << header.str();
-    WriteRecords(out, n, fill, kRecord, [](const PointT& p, char* dst) {
-      std::memcpy(dst, &p.x, 4), std::memcpy(dst + 4, &p.y, 4), std::memcpy(dst + 8, &p.z, 4);
-      if constexpr (kHasRgb<PointT>) std::memcpy(dst + 12, &p.rgba, 4);
-      if constexpr (kHasLabel<PointT>) std::memcpy(dst + (kHasRgb<PointT> ? 16 : 12), &p.label, 4);
+void SaveClouds(const std::string& pcd_path, const std::string& ply_path, size_t n,
+                const PointBlockFill<PointT>& fill) {
+  if (pcd_path.empty() && ply_path.empty()) return;
+  if (ply_path.empty()) {
+    WriteFileAtomic(pcd_path, [&](std::ostream& pcd) {
+      pcd << PcdHeader<PointT>(n);
+      WriteRecords<PointT>(&pcd, nullptr, n, fill);
     });
-  });
+  } else if (pcd_path.empty()) {
+    WriteFileAtomic(ply_path, [&](std::ostream& ply) {
+      ply << PlyHeader<PointT>(n);
+      WriteRecords<PointT>(nullptr, &ply, n, fill);
+    });
+  } else {
+    WriteFileAtomic(pcd_path, [&](std::ostream& pcd) {
+      WriteFileAtomic(ply_path, [&](std::ostream& ply) {
+        pcd << PcdHeader<PointT>(n);
+        ply << PlyHeader<PointT>(n);
+        WriteRecords<PointT>(&pcd, &ply, n, fill);
+      });
+    });
+  }
+}
+
+template <typename PointT>
+void SavePcd(const std::string& path, size_t n, const PointBlockFill<PointT>& fill) {
+  SaveClouds<PointT>(path, "", n, fill);
 }
 
 template <typename PointT>
 void SavePly(const std::string& path, size_t n, const PointBlockFill<PointT>& fill) {
-  std::ostringstream header;
-  header << "ply\nformat binary_little_endian 1.0\ncomment written by semap\nelement vertex " << n
-         << "\nproperty float x\nproperty float y\nproperty float z\n";
-  if constexpr (kHasRgb<PointT>) {
-    header << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  }
-  if constexpr (kHasLabel<PointT>) header << "property uint label\n";
-  header << "end_header\n";
-  constexpr size_t kRecord = 12 + (kHasRgb<PointT> ? 3 : 0) + (kHasLabel<PointT> ? 4 : 0);
-  WriteFileAtomic(path, [&](std::ostream& out) {
-    out << header.str();
-    WriteRecords(out, n, fill, kRecord, [](const PointT& p, char* dst) {
-      std::memcpy(dst, &p.x, 4), std::memcpy(dst + 4, &p.y, 4), std::memcpy(dst + 8, &p.z, 4);
-      if constexpr (kHasRgb<PointT>) dst[12] = static_cast<char>(p.r), dst[13] = static_cast<char>(p.g),
-                                     dst[14] = static_cast<char>(p.b);
-      if constexpr (kHasLabel<PointT>) {
-        const auto label = static_cast<uint32_t>(p.label);
-        std::memcpy(dst + (kHasRgb<PointT> ? 15 : 12), &label, 4);
-      }
-    });
-  });
+  SaveClouds<PointT>("", path, n, fill);
 }
 
 template <typename PointT>
@@ -396,6 +442,7 @@ void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
   template void SavePly<T>(const std::string&, const pcl::PointCloud<T>&); \
   template void SavePcd<T>(const std::string&, size_t, const PointBlockFill<T>&); \
   template void SavePly<T>(const std::string&, size_t, const PointBlockFill<T>&); \
+  template void SaveClouds<T>(const std::string&, const std::string&, size_t, const PointBlockFill<T>&); \
   template void LoadCloud<T>(const std::string&, pcl::PointCloud<T>&);
 SEMAP_INSTANTIATE(pcl::PointXYZ)
 SEMAP_INSTANTIATE(pcl::PointXYZRGB)

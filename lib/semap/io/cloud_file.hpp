@@ -44,6 +44,11 @@ template <typename PointT>
 void SavePcd(const std::string& path, size_t points, const PointBlockFill<PointT>& fill);
 template <typename PointT>
 void SavePly(const std::string& path, size_t points, const PointBlockFill<PointT>& fill);
+/// Both at once, each block filled once (the fill's work is not doubled); an
+/// empty path leaves that format out. Each file is replaced atomically.
+template <typename PointT>
+void SaveClouds(const std::string& pcd_path, const std::string& ply_path, size_t points,
+                const PointBlockFill<PointT>& fill);
 
 /// Reads a PCD or PLY file (by extension) into `cloud`; fields missing in the
 /// file are zero. Throws InputError naming the file when it cannot be parsed.

@@ -39,20 +39,21 @@ nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const 
     const std::string& name = names[l];
     const std::string file = "labels/" + files[l] + (formats.pcd ? ".pcd" : ".ply");
     const std::vector<uint32_t>& voxels = members[l];
+    // One pass over the label's voxels gives both files and the box.
+    Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
     const PointBlockFill<pcl::PointXYZRGB> fill = [&](size_t first, size_t count, pcl::PointXYZRGB* points) {
-      for (size_t i = 0; i < count; ++i) points[i] = map.Point(voxels[first + i]);
+      for (size_t i = 0; i < count; ++i) {
+        points[i] = map.Point(voxels[first + i]);
+        const Eigen::Vector3f p = points[i].getVector3fMap();
+        lo = first + i ? lo.cwiseMin(p) : p;
+        hi = first + i ? hi.cwiseMax(p) : p;
+      }
     };
-    if (formats.pcd) SavePcd(out.Path("labels/" + files[l] + ".pcd"), voxels.size(), fill);
-    if (formats.ply) SavePly(out.Path("labels/" + files[l] + ".ply"), voxels.size(), fill);
+    const std::string stem = out.Path("labels/" + files[l]);
+    SaveClouds(formats.pcd ? stem + ".pcd" : "", formats.ply ? stem + ".ply" : "", voxels.size(), fill);
     classes += name + "\n";
     index += std::to_string(l) + "," + CsvField(name) + "," + CsvField(file) + "," + std::to_string(voxels.size()) +
              "\n";
-    Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
-    for (size_t i = 0; i < voxels.size(); ++i) {
-      const Eigen::Vector3f p = map.Position(voxels[i]);
-      lo = i ? lo.cwiseMin(p) : p;
-      hi = i ? hi.cwiseMax(p) : p;
-    }
     merged += voxels.size();
     nlohmann::json entry = {{"label", name}, {"file", file}, {"points", voxels.size()}};
     entry["bbox_min_m"] = voxels.empty() ? nlohmann::json(nullptr) : Vec(lo);
@@ -74,8 +75,7 @@ nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const 
       q.label = static_cast<uint32_t>(label);
     }
   };
-  if (formats.pcd) SavePcd(out.Path("map.pcd"), merged, fill_merged);
-  if (formats.ply) SavePly(out.Path("map.ply"), merged, fill_merged);
+  SaveClouds(formats.pcd ? out.Path("map.pcd") : "", formats.ply ? out.Path("map.ply") : "", merged, fill_merged);
   WriteTextAtomic(out.Path("classes.txt"), classes);
   WriteTextAtomic(out.Path("labels/index.csv"), index);
   if (merged_points) *merged_points = merged;
