@@ -4,6 +4,9 @@
 // pictures of `semap map` through the binary.
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <random>
+
 #include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -214,6 +217,48 @@ TEST(PlotsTopdown, TwoLabelsGreyTrajectoryBoxAndScale) {
   EXPECT_GT(CountColor(image, below, kBlack), 100);
   // The legend: both names' swatches, grey for unlabeled.
   for (const cv::Vec3b& c : {chair, table, grey}) EXPECT_GT(CountColor(image, layout.legend_px, c), 100);
+}
+
+TEST(PlotsTopdown, EachPixelShowsTheHighestPointWithinTheRadiusAsPaintingEverySquareWould) {
+  // Random points on a coarse height lattice (many ties), some just outside
+  // the map area's pixels, against painting each point's square in turn
+  // over a height buffer (a later point of equal height does not win).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> xy(0.0f, 2.0f);
+  std::uniform_int_distribution<int> level(0, 3), label(-1, 4);
+  TopdownData data;
+  data.label_names = {"a", "b", "c", "d", "e"};
+  data.voxel_m = 0.001;
+  for (int i = 0; i < 20000; ++i) {
+    data.points_W.emplace_back(xy(rng), xy(rng), 0.25f * level(rng));
+    data.labels.push_back(label(rng));
+  }
+  for (int r : {0, 1, 3}) {
+    TopdownConfig config;
+    config.point_radius_px = r;
+    const cv::Mat image = DrawTopdown(data, config);
+    const TopdownLayout layout = LayoutTopdown(data, config);
+    const cv::Rect& area = layout.map_px;
+    cv::Mat expected(area.size(), CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::Mat top(area.size(), CV_32FC1, cv::Scalar(-std::numeric_limits<float>::infinity()));
+    for (size_t i = 0; i < data.points_W.size(); ++i) {
+      const cv::Point2d p = layout.ToPixel(data.points_W[i]);
+      const int u = static_cast<int>(std::floor(p.x)) - area.x, v = static_cast<int>(std::floor(p.y)) - area.y;
+      const cv::Vec3b color = Bgr(data.labels[i] >= 0 ? LabelColorBgr(data.labels[i]) : UnlabeledColorBgr());
+      for (int y = std::max(0, v - r); y <= std::min(area.height - 1, v + r); ++y) {
+        for (int x = std::max(0, u - r); x <= std::min(area.width - 1, u + r); ++x) {
+          if (data.points_W[i].z() > top.at<float>(y, x)) {
+            top.at<float>(y, x) = data.points_W[i].z();
+            expected.at<cv::Vec3b>(y, x) = color;
+          }
+        }
+      }
+    }
+    cv::Mat diff;
+    cv::absdiff(image(area), expected, diff);
+    EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "radius " << r;
+    EXPECT_GT(CountColor(image, area, Bgr(LabelColorBgr(4))), 1000) << "radius " << r;
+  }
 }
 
 TEST(PlotsTopdown, UpAxisEmptyInputAndErrors) {

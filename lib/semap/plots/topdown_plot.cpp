@@ -21,15 +21,19 @@ Eigen::Vector2d Plane(const ViewAxes& axes, const Eigen::Vector3f& p_W) {
 }
 
 std::vector<LegendEntry> Legend(const TopdownData& data) {
-  std::vector<int> present;
+  std::vector<char> seen;  // by label
   bool unlabeled = false;
   for (int l : data.labels) {
-    if (l < 0) unlabeled = true;
-    else if (std::find(present.begin(), present.end(), l) == present.end()) present.push_back(l);
+    if (l < 0) {
+      unlabeled = true;
+    } else {
+      if (static_cast<size_t>(l) >= seen.size()) seen.resize(static_cast<size_t>(l) + 1, 0);
+      seen[static_cast<size_t>(l)] = 1;
+    }
   }
-  std::sort(present.begin(), present.end());
   std::vector<LegendEntry> entries;
-  for (int l : present) {
+  for (int l = 0; l < static_cast<int>(seen.size()); ++l) {
+    if (!seen[static_cast<size_t>(l)]) continue;
     const std::string name = l < static_cast<int>(data.label_names.size()) ? data.label_names[l] : std::to_string(l);
     entries.push_back({name, LabelColorBgr(l)});
   }
@@ -47,6 +51,85 @@ std::array<Eigen::Vector3f, 8> Corners(const ObjectBox2D& box) {
             (k & 4) ? box.max_W.z() : box.min_W.z()};
   }
   return c;
+}
+
+/// The highest point whose pixel is in a cell (of equal ones the first):
+/// index into the points, or kNone.
+struct HighestPoints {
+  static constexpr uint32_t kNone = UINT32_MAX;
+  int width = 0, height = 0;
+  std::vector<float> h;
+  std::vector<uint32_t> index;
+
+  HighestPoints(int w, int hgt)
+      : width(w), height(hgt), h(static_cast<size_t>(w) * hgt, -std::numeric_limits<float>::infinity()),
+        index(static_cast<size_t>(w) * hgt, kNone) {}
+  /// Cell `to` takes what cell `from` of `other` holds when that is higher,
+  /// or as high and earlier: a total order, so the passes may come in any order.
+  void Take(size_t to, const HighestPoints& other, size_t from) {
+    if (other.h[from] > h[to] || (other.h[from] == h[to] && other.index[from] < index[to])) {
+      h[to] = other.h[from];
+      index[to] = other.index[from];
+    }
+  }
+};
+
+/// Paints each pixel of `map` (the map area) in the colour of the highest
+/// point within r pixels of it, as painting every point's square in turn
+/// over a height buffer would, in O(points + pixels x r): each point goes
+/// into its own pixel, then a maximum over the square in two passes (rows,
+/// then columns).
+void PaintHighest(const TopdownData& data, const TopdownLayout& layout, int r, cv::Mat map) {
+  const cv::Rect& area = layout.map_px;
+  // Pixels of the points, with an r-pixel border around the area: a point
+  // just outside still covers pixels inside.
+  const int w = area.width + 2 * r, hgt = area.height + 2 * r;
+  HighestPoints own(w, hgt);
+  // ToPixel() in scalars (the same arithmetic, kept in registers).
+  const Eigen::Vector3f& right = layout.axes.right_W;
+  const Eigen::Vector3f& forward = layout.axes.forward_W;
+  const double x0 = layout.map_px.x, y0 = layout.map_px.y + layout.map_px.height, ppm = layout.px_per_m;
+  const double min_x = layout.min_m.x(), min_y = layout.min_m.y();
+  for (size_t i = 0; i < data.points_W.size(); ++i) {
+    const Eigen::Vector3f& p = data.points_W[i];
+    const double px = x0 + (static_cast<double>(right.dot(p)) - min_x) * ppm;
+    const double py = y0 - (static_cast<double>(forward.dot(p)) - min_y) * ppm;
+    const int u = static_cast<int>(std::floor(px)) - area.x + r, v = static_cast<int>(std::floor(py)) - area.y + r;
+    if (u < 0 || v < 0 || u >= w || v >= hgt) continue;
+    const float h = layout.axes.up_W.dot(data.points_W[i]);
+    const size_t cell = static_cast<size_t>(v) * w + u;
+    if (h > own.h[cell]) own.h[cell] = h, own.index[cell] = static_cast<uint32_t>(i);
+  }
+  HighestPoints rows(area.width, hgt);  // over [x - r, x + r] of each row
+  for (int v = 0; v < hgt; ++v) {
+    for (int x = 0; x < area.width; ++x) {
+      for (int u = x; u <= x + 2 * r; ++u) rows.Take(static_cast<size_t>(v) * area.width + x, own, static_cast<size_t>(v) * w + u);
+    }
+  }
+  HighestPoints square(area.width, area.height);  // ... and [y - r, y + r]
+  for (int y = 0; y < area.height; ++y) {
+    for (int x = 0; x < area.width; ++x) {
+      for (int v = y; v <= y + 2 * r; ++v) square.Take(static_cast<size_t>(y) * area.width + x, rows, static_cast<size_t>(v) * area.width + x);
+    }
+  }
+  std::vector<cv::Vec3b> colors;  // per label, then unlabeled
+  for (int l = 0; l < static_cast<int>(data.label_names.size()); ++l) {
+    const cv::Scalar c = LabelColorBgr(l);
+    colors.emplace_back(static_cast<uchar>(c[0]), static_cast<uchar>(c[1]), static_cast<uchar>(c[2]));
+  }
+  const cv::Scalar unlabeled = UnlabeledColorBgr();
+  const auto color_of = [&](int label) {
+    if (label >= 0 && label < static_cast<int>(colors.size())) return colors[label];
+    const cv::Scalar c = label >= 0 ? LabelColorBgr(label) : unlabeled;
+    return cv::Vec3b(static_cast<uchar>(c[0]), static_cast<uchar>(c[1]), static_cast<uchar>(c[2]));
+  };
+  for (int y = 0; y < area.height; ++y) {
+    cv::Vec3b* row = map.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < area.width; ++x) {
+      const uint32_t i = square.index[static_cast<size_t>(y) * area.width + x];
+      if (i != HighestPoints::kNone) row[x] = color_of(data.labels[i]);
+    }
+  }
 }
 
 }  // namespace
@@ -73,7 +156,14 @@ TopdownLayout LayoutTopdown(const TopdownData& data, const TopdownConfig& config
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
   };
-  for (const auto& p : data.points_W) extend(p);
+  // The points' extent in scalars (the same arithmetic as extend, in registers).
+  double lo_x = lo.x(), lo_y = lo.y(), hi_x = hi.x(), hi_y = hi.y();
+  for (const auto& p : data.points_W) {
+    const double x = layout.axes.right_W.dot(p), y = layout.axes.forward_W.dot(p);
+    lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
+    lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+  }
+  lo = {lo_x, lo_y}, hi = {hi_x, hi_y};
   for (const auto& p : data.trajectory_W) extend(p);
   for (const auto& b : data.boxes)
     for (const auto& c : Corners(b)) extend(c);
@@ -112,28 +202,10 @@ cv::Mat DrawTopdown(const TopdownData& data, const TopdownConfig& config) {
   const cv::Rect& area = layout.map_px;
   cv::rectangle(image, cv::Rect(area.x - 1, area.y - 1, area.width + 2, area.height + 2), cv::Scalar(200, 200, 200), 1);
 
-  // Points: the highest one of each pixel wins (a height buffer over the area).
-  cv::Mat top_m(area.size(), CV_32FC1, cv::Scalar(-std::numeric_limits<float>::infinity()));
-  cv::Mat map = image(area);
-  // A point covers at least its voxel's square.
+  // Points: the highest one of each pixel wins (of equal ones the first), and
+  // a point covers at least its voxel's square, (2r + 1)^2 pixels.
   const int r = std::max(config.point_radius_px, static_cast<int>(std::ceil(data.voxel_m * layout.px_per_m / 2 - 0.5)));
-  for (size_t i = 0; i < data.points_W.size(); ++i) {
-    const cv::Point2d px = layout.ToPixel(data.points_W[i]);
-    const int u = static_cast<int>(std::floor(px.x)) - area.x, v = static_cast<int>(std::floor(px.y)) - area.y;
-    const float h = layout.axes.up_W.dot(data.points_W[i]);
-    const cv::Scalar c = data.labels[i] >= 0 ? LabelColorBgr(data.labels[i]) : UnlabeledColorBgr();
-    const cv::Vec3b color(static_cast<uchar>(c[0]), static_cast<uchar>(c[1]), static_cast<uchar>(c[2]));
-    for (int y = std::max(0, v - r); y <= std::min(area.height - 1, v + r); ++y) {
-      float* top_row = top_m.ptr<float>(y);
-      cv::Vec3b* row = map.ptr<cv::Vec3b>(y);
-      for (int x = std::max(0, u - r); x <= std::min(area.width - 1, u + r); ++x) {
-        if (h > top_row[x]) {
-          top_row[x] = h;
-          row[x] = color;
-        }
-      }
-    }
-  }
+  PaintHighest(data, layout, r, image(area));
 
   // Object boxes with their ids.
   for (const ObjectBox2D& box : data.boxes) {
