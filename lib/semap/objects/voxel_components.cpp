@@ -1,7 +1,7 @@
 #include "semap/objects/voxel_components.hpp"
 
 #include <numeric>
-#include <unordered_map>
+#include <vector>
 
 #include "semap/base/error.hpp"
 
@@ -14,6 +14,67 @@ uint64_t PackCell(const Eigen::Vector3i& c) {
   return (static_cast<uint64_t>(c.x() + kOffset) << 42) | (static_cast<uint64_t>(c.y() + kOffset) << 21) |
          static_cast<uint64_t>(c.z() + kOffset);
 }
+
+/// Cell key -> cell index: open addressing with linear probing over a
+/// power-of-two table at most half full (std::unordered_map's nodes cost a
+/// cache miss more per lookup, and each cell is looked up 14 times).
+class CellTable {
+ public:
+  explicit CellTable(size_t expected) { Resize(Capacity(expected)); }
+
+  /// The index stored for `key`, or `value` stored for it when absent
+  /// (then *added is true).
+  int FindOrAdd(uint64_t key, int value, bool* added) {
+    if (2 * (size_ + 1) > keys_.size()) Resize(2 * keys_.size());
+    size_t i = Slot(key);
+    for (; keys_[i] != kEmpty; i = (i + 1) & mask_) {
+      if (keys_[i] == key) {
+        *added = false;
+        return values_[i];
+      }
+    }
+    keys_[i] = key, values_[i] = value, ++size_;
+    *added = true;
+    return value;
+  }
+
+  /// The index of `key`, or -1.
+  int Find(uint64_t key) const {
+    for (size_t i = Slot(key);; i = (i + 1) & mask_) {
+      if (keys_[i] == key) return values_[i];
+      if (keys_[i] == kEmpty) return -1;
+    }
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = ~uint64_t{0};  // no packed cell: its z field would overflow
+  static size_t Capacity(size_t expected) {
+    size_t n = 16;
+    while (n < 2 * expected) n *= 2;
+    return n;
+  }
+  size_t Slot(uint64_t key) const {
+    key ^= key >> 30, key *= 0xbf58476d1ce4e5b9ULL;  // splitmix64 finalizer
+    key ^= key >> 27, key *= 0x94d049bb133111ebULL;
+    return (key ^ (key >> 31)) & mask_;
+  }
+  void Resize(size_t n) {
+    std::vector<uint64_t> keys(n, kEmpty);
+    std::vector<int> values(n, -1);
+    keys.swap(keys_), values.swap(values_);
+    mask_ = n - 1;
+    for (size_t j = 0; j < keys.size(); ++j) {
+      if (keys[j] == kEmpty) continue;
+      size_t i = Slot(keys[j]);
+      while (keys_[i] != kEmpty) i = (i + 1) & mask_;
+      keys_[i] = keys[j], values_[i] = values[j];
+    }
+  }
+
+  std::vector<uint64_t> keys_;
+  std::vector<int> values_;
+  size_t mask_ = 0, size_ = 0;
+};
 
 int FloorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
@@ -35,8 +96,7 @@ void Join(std::vector<int>& parent, int a, int b) {
 VoxelComponents ConnectedComponents(const VoxelMap& map, const std::vector<uint32_t>& voxels, int cell_voxels) {
   if (cell_voxels < 1) throw Error("ConnectedComponents: cell_voxels must be >= 1");
   // The cells that hold a listed voxel, numbered in order of first voxel.
-  std::unordered_map<uint64_t, int> cell_index;
-  cell_index.reserve(voxels.size() / 4 + 16);
+  CellTable cell_index(voxels.size() / 8 + 16);
   std::vector<Eigen::Vector3i> cells;
   std::vector<int> cell_of(voxels.size());
   uint64_t last_cell = ~uint64_t{0};  // voxels come in runs of one cell (the map's order): hash once per run
@@ -48,9 +108,10 @@ VoxelComponents ConnectedComponents(const VoxelMap& map, const std::vector<uint3
                             FloorDiv(key.z(), cell_voxels));
     const uint64_t packed = PackCell(c);
     if (packed != last_cell) {
-      const auto [it, added] = cell_index.emplace(packed, static_cast<int>(cells.size()));
+      bool added = false;
+      last_index = cell_index.FindOrAdd(packed, static_cast<int>(cells.size()), &added);
       if (added) cells.push_back(c);
-      last_cell = packed, last_index = it->second;
+      last_cell = packed;
     }
     cell_of[k] = last_index;
   }
@@ -62,8 +123,8 @@ VoxelComponents ConnectedComponents(const VoxelMap& map, const std::vector<uint3
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
           if (dx * 9 + dy * 3 + dz <= 0) continue;
-          const auto it = cell_index.find(PackCell(cells[c] + Eigen::Vector3i(dx, dy, dz)));
-          if (it != cell_index.end()) Join(parent, static_cast<int>(c), it->second);
+          const int neighbour = cell_index.Find(PackCell(cells[c] + Eigen::Vector3i(dx, dy, dz)));
+          if (neighbour >= 0) Join(parent, static_cast<int>(c), neighbour);
         }
       }
     }
