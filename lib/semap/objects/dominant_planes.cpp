@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 
+#include "semap/base/async_stage.hpp"
 #include "semap/base/error.hpp"
 #include "semap/objects/voxel_components.hpp"
 
@@ -56,45 +58,67 @@ void Validate(const PlaneConfig& c) {
 
 namespace {
 
+/// One RANSAC round on the sample: the plane, and whether its sample
+/// inliers span min_extent_m both ways (else no piece of it can, and the
+/// map's voxels need no look).
+struct RansacPlane {
+  Eigen::Vector4f plane;  ///< n.x n.y n.z d, |n| = 1
+  bool may_be_dominant = false;
+};
+
 DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
   DominantPlanes out;
   out.plane_of.assign(map.size(), -1);
   if (map.empty() || config.max_planes == 0) return out;
-  // Every voxel's position once (12 bytes each, read by every round), and an
-  // even sample of them: every step-th voxel.
-  std::vector<Eigen::Vector3f> position(map.size());
-  for (uint32_t i = 0; i < map.size(); ++i) position[i] = map.Position(i);
+  // An even sample of the voxels (every step-th), on which RANSAC finds the
+  // planes one after another, each round among the points no earlier round
+  // took. The rounds need only the sample, so they run on a thread of their
+  // own, a plane or more ahead of the look at the map's voxels near it.
   const size_t step = std::max<size_t>(1, map.size() / config.sample_voxels);
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample(new pcl::PointCloud<pcl::PointXYZ>);
   for (size_t i = 0; i < map.size(); i += step) {
-    const Eigen::Vector3f& p = position[i];
+    const Eigen::Vector3f p = map.Position(static_cast<uint32_t>(i));
     sample->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   }
   const size_t min_inliers = std::max<size_t>(3, static_cast<size_t>(config.min_share * sample->size()));
-  std::srand(7);  // SACSegmentation's RANSAC draws from std::rand
+  std::srand(7);  // SACSegmentation's RANSAC draws from std::rand (nothing else in semap does)
   pcl::SACSegmentation<pcl::PointXYZ> ransac;
   ransac.setModelType(pcl::SACMODEL_PLANE);
   ransac.setMethodType(pcl::SAC_RANSAC);
   ransac.setDistanceThreshold(config.distance_m);
   ransac.setMaxIterations(config.ransac_iterations);
   ransac.setOptimizeCoefficients(true);
-  std::vector<Eigen::Vector3f> on_plane;
-  for (int round = 0; round < config.max_planes && sample->size() >= min_inliers; ++round) {
+  AsyncStage<RansacPlane> rounds([&, round = 0]() mutable -> std::optional<RansacPlane> {
+    if (round++ == config.max_planes || sample->size() < min_inliers) return std::nullopt;
     pcl::PointIndices inliers;
     pcl::ModelCoefficients model;
     ransac.setInputCloud(sample);
     ransac.segment(inliers, model);
-    if (inliers.indices.size() < min_inliers || model.values.size() != 4) break;
-    Eigen::Vector4f plane(model.values[0], model.values[1], model.values[2], model.values[3]);
-    plane /= plane.head<3>().norm();
-    // The sample's inliers must span min_extent_m both ways for any piece
-    // of the plane to: else the map's voxels need no look.
+    if (inliers.indices.size() < min_inliers || model.values.size() != 4) return std::nullopt;
+    RansacPlane found;
+    found.plane = Eigen::Vector4f(model.values[0], model.values[1], model.values[2], model.values[3]);
+    found.plane /= found.plane.head<3>().norm();
     std::vector<Eigen::Vector3f> sample_inliers;
     for (int i : inliers.indices) sample_inliers.push_back((*sample)[i].getVector3fMap());
-    const bool may_be_dominant = InPlaneExtent(sample_inliers).minCoeff() >= static_cast<float>(config.min_extent_m);
+    found.may_be_dominant = InPlaneExtent(sample_inliers).minCoeff() >= static_cast<float>(config.min_extent_m);
+    // The next round looks among the sample's other points.
+    pcl::PointCloud<pcl::PointXYZ>::Ptr rest(new pcl::PointCloud<pcl::PointXYZ>);
+    std::vector<uint8_t> taken(sample->size(), 0);
+    for (int i : inliers.indices) taken[i] = 1;
+    for (size_t i = 0; i < sample->size(); ++i) {
+      if (!taken[i]) rest->push_back((*sample)[i]);
+    }
+    sample = rest;
+    return found;
+  }, 2);
+  // Every voxel's position once (12 bytes each, read by every round).
+  std::vector<Eigen::Vector3f> position(map.size());
+  for (uint32_t i = 0; i < map.size(); ++i) position[i] = map.Position(i);
+  while (const std::optional<RansacPlane> round = rounds.Next()) {
+    const Eigen::Vector4f& plane = round->plane;
     // The map's voxels near it that no earlier plane took, in pieces.
     std::vector<uint32_t> near;
-    for (uint32_t i = 0; may_be_dominant && i < map.size(); ++i) {
+    for (uint32_t i = 0; round->may_be_dominant && i < map.size(); ++i) {
       if (out.plane_of[i] < 0 &&
           std::abs(plane.head<3>().dot(position[i]) + plane[3]) <= static_cast<float>(config.distance_m)) {
         near.push_back(i);
@@ -125,14 +149,6 @@ DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
       out.planes.push_back(found);
       out.voxels_on_planes += found.voxels;
     }
-    // The next round looks among the sample's other points.
-    pcl::PointCloud<pcl::PointXYZ>::Ptr rest(new pcl::PointCloud<pcl::PointXYZ>);
-    std::vector<uint8_t> taken(sample->size(), 0);
-    for (int i : inliers.indices) taken[i] = 1;
-    for (size_t i = 0; i < sample->size(); ++i) {
-      if (!taken[i]) rest->push_back((*sample)[i]);
-    }
-    sample = rest;
   }
   return out;
 }
