@@ -183,10 +183,10 @@ void PrintSummary(const MapRun& run, const MapConfig& config, const PoseConfig& 
 }
 
 // The objects step on a finished run (its labels are replaced by the refined ones).
-ObjectsStepResult RunObjects(MapRun& run, const ObjectsStepConfig& config) {
+ObjectsStepResult RunObjects(MapRun& run, const ObjectsStepConfig& config, const MapGeometry* geometry) {
   std::vector<Eigen::Isometry3d> poses_T_W_C;
   for (const StampedPose& p : run.result.poses) poses_T_W_C.push_back(p.T_W_C);
-  return RunObjectsStep(run.mapper.map(), run.mapper.method(), poses_T_W_C, run.result.intrinsics, config);
+  return RunObjectsStep(run.mapper.map(), run.mapper.method(), poses_T_W_C, run.result.intrinsics, config, geometry);
 }
 
 nlohmann::json ObjectsJson(const ObjectsStepResult& r, const std::vector<std::string>& names,
@@ -298,13 +298,21 @@ int RunMap(int argc, char** argv) {
     inputs.labels_path = out.Path("labels.csv");
   }
   Progress progress("frames", static_cast<int>(sequence.frames.size()), quiet);
-  MapRun run = MapSequence(sequence, inputs, poses, config, [&](int done, int) { progress.Update(done); });
+  // The objects step's geometry (planes, segments) needs the map only: it is
+  // found while the labeling method finishes.
+  std::optional<MapGeometry> geometry;
+  std::function<void(const VoxelMap&)> find_geometry;
+  if (NeedsGeometry(objects_config, config.method)) {
+    find_geometry = [&](const VoxelMap& map) { geometry = FindMapGeometry(map, objects_config); };
+  }
+  MapRun run = MapSequence(sequence, inputs, poses, config, [&](int done, int) { progress.Update(done); },
+                           find_geometry);
   progress.Finish();
   // The files the objects step does not change are written while it runs
   // (it keeps one core busy); with --threads 1 after it.
   std::future<RunFileTimes> run_files;
   if (config.threads > 1) run_files = std::async(std::launch::async, [&] { return WriteRunFiles(out, run, config); });
-  const ObjectsStepResult objects = RunObjects(run, objects_config);
+  const ObjectsStepResult objects = RunObjects(run, objects_config, geometry ? &*geometry : nullptr);
   const RunFileTimes run_file_times = run_files.valid() ? run_files.get() : WriteRunFiles(out, run, config);
   if (detector_net) {
     network_json = NetworkJson("detector", detector.files, vm["detector-preset"],

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <thread>
 #include <nlohmann/json.hpp>
 
+#include "semap/base/error.hpp"
 #include "semap/mapping/pipeline.hpp"
 #include "test_util.hpp"
 
@@ -21,6 +23,37 @@ void WriteBoxSequence(const std::string& seq, int frames) {
   std::string rows = "timestamp,label,score,x_min,y_min,x_max,y_max\n";
   for (int i = 0; i < frames; ++i) rows += std::to_string(100.0 + i / 30.0) + ",door,0.9,4,4,28,20,wall,0.3\n";
   test::WriteText(seq + "/detections.csv", rows);
+}
+
+TEST(MapNetworks, WorkAlongsideTheFinishSeesTheFinishedMapAndItsErrorsReachTheCaller) {
+  test::TempDir dir("alongside_finish");
+  const std::string seq = dir / "seq";
+  WriteBoxSequence(seq, 4);
+  const Sequence sequence = OpenSequence(seq);
+  PoseConfig poses;
+  poses.source = "groundtruth";
+  MapInputs inputs;
+  inputs.detections_path = seq + "/detections.csv";
+  for (int threads : {1, 2}) {
+    MapConfig config;
+    config.method = "posts";
+    config.threads = threads;
+    int calls = 0;
+    size_t voxels_seen = 0;
+    std::thread::id where;
+    const MapRun run = MapSequence(sequence, inputs, poses, config, {}, [&](const VoxelMap& map) {
+      ++calls;
+      voxels_seen = map.size();
+      where = std::this_thread::get_id();
+    });
+    EXPECT_EQ(calls, 1) << threads;
+    EXPECT_GT(voxels_seen, 0u);
+    EXPECT_EQ(voxels_seen, run.mapper.map().size()) << threads;
+    EXPECT_EQ(where == std::this_thread::get_id(), threads == 1) << "a second thread only with --threads 2";
+    EXPECT_THROW(MapSequence(sequence, inputs, poses, config, {},
+                             [](const VoxelMap&) { throw InputError("x", "the work alongside failed"); }),
+                 InputError);
+  }
 }
 
 TEST(MapNetworks, AnInlineDetectorGivesTheMapOfItsBoxesAsAFile) {

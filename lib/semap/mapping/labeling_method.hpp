@@ -94,6 +94,7 @@ struct LabelingMethodInfo {
   const char* name;       ///< value of --method
   LabelSource source;     ///< which network output it reads
   std::unique_ptr<LabelingMethod> (*make)(const MethodContext& context);
+  bool has_support;       ///< keeps support points (posts) that label refinement votes with
 };
 
 /// The registered methods, in --help order.

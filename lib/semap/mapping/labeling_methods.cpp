@@ -8,8 +8,8 @@ namespace semap {
 
 const std::vector<LabelingMethodInfo>& LabelingMethods() {
   static const std::vector<LabelingMethodInfo> kMethods = {
-      {"hysteresis", LabelSource::kClassifier, MakeHysteresisMethod},
-      {"posts", LabelSource::kDetector, MakePostsMethod},
+      {"hysteresis", LabelSource::kClassifier, MakeHysteresisMethod, false},
+      {"posts", LabelSource::kDetector, MakePostsMethod, true},
   };
   return kMethods;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <future>
 #include <cstdio>
 #include <optional>
 #include <sstream>
@@ -287,7 +288,8 @@ void Reintegrate(const Sequence& sequence, const std::vector<FramePlan>& plan, c
 }  // namespace
 
 MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const PoseConfig& poses,
-                   const MapConfig& config, const std::function<void(int, int)>& progress) {
+                   const MapConfig& config, const std::function<void(int, int)>& progress,
+                   const std::function<void(const VoxelMap&)>& alongside_finish) {
   Validate(config);
   Validate(poses);
   const LabelingMethodInfo& method = FindLabelingMethod(config.method);
@@ -411,9 +413,18 @@ MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const Pose
       result.reintegrate_ms = MsSince(start);
     }
   }
+  std::future<void> alongside;
+  if (alongside_finish && config.threads > 1) {
+    alongside = std::async(std::launch::async, alongside_finish, std::cref(mapper.map()));
+  }
   const auto finish_start = Clock::now();
   mapper.Finish();
   result.time.finish_ms = MsSince(finish_start);
+  if (alongside.valid()) {
+    alongside.get();
+  } else if (alongside_finish) {
+    alongside_finish(mapper.map());
+  }
   result.total_ms = MsSince(run_start);
   return {std::move(mapper), std::move(result)};
 }

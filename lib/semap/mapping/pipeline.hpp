@@ -150,7 +150,14 @@ struct MapRun {
 /// whose loops moved the poses integrates the frames again at the optimized
 /// poses (a second pass, reported with total = frames again), so every
 /// output comes from the final poses.
+///
+/// `alongside_finish` (may be empty) is work on the finished map that does
+/// not need the labels (the objects step's geometry): it runs on a second
+/// thread while the labeling method finishes (posts: the influence
+/// labeling, which only reads the map), and MapSequence returns after both
+/// (rethrowing what it threw); with --threads 1 after the finish.
 MapRun MapSequence(const Sequence& sequence, const MapInputs& inputs, const PoseConfig& poses,
-                   const MapConfig& config, const std::function<void(int, int)>& progress = {});
+                   const MapConfig& config, const std::function<void(int, int)>& progress = {},
+                   const std::function<void(const VoxelMap&)>& alongside_finish = {});
 
 }  // namespace semap

@@ -18,10 +18,28 @@ void Validate(const ObjectsStepConfig& c) {
   }
 }
 
+bool NeedsGeometry(const ObjectsStepConfig& config, const std::string& method_name) {
+  return !config.skip && config.refine.mode != RefineMode::kNone && FindLabelingMethod(method_name).has_support;
+}
+
+MapGeometry FindMapGeometry(const VoxelMap& map, const ObjectsStepConfig& config) {
+  Validate(config);
+  Stopwatch laps;
+  MapGeometry g;
+  g.planes = FindDominantPlanes(map, config.planes);
+  g.planes_ms = laps.Lap();
+  std::vector<uint8_t> off_planes(map.size());
+  for (uint32_t i = 0; i < map.size(); ++i) off_planes[i] = g.planes.plane_of[i] < 0;
+  g.segments = ConnectedComponents(map, off_planes, config.segment_cell_voxels);
+  g.segments_ms = laps.Lap();
+  return g;
+}
+
 ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::string>& label_names,
                                  const LabelClouds& labels, const std::vector<SupportPoint>& support,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
-                                 const ObjectsStepConfig& config, const DetectionFootprints* footprints) {
+                                 const ObjectsStepConfig& config, const DetectionFootprints* footprints,
+                                 const MapGeometry* geometry) {
   Validate(config);
   ObjectsStepResult r;
   if (config.skip) return r;
@@ -34,15 +52,16 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
   } else if (support.empty()) {
     r.refine_note = "the method has no posts to vote with";
   } else {
-    const DominantPlanes planes = FindDominantPlanes(map, config.planes);
-    r.planes = planes.planes.size();
-    r.voxels_on_planes = planes.voxels_on_planes;
-    r.planes_ms = laps.Lap();
-    std::vector<uint8_t> off_planes(map.size());
-    for (uint32_t i = 0; i < map.size(); ++i) off_planes[i] = planes.plane_of[i] < 0;
-    const VoxelComponents segments = ConnectedComponents(map, off_planes, config.segment_cell_voxels);
-    r.segments_ms = laps.Lap();
-    r.refined_clouds = RefineBySegments(map, labels, planes, segments, support, config.refine, &r.refine);
+    // Found here, or beforehand (while the method finished).
+    std::optional<MapGeometry> found;
+    if (!geometry) found = FindMapGeometry(map, config);
+    const MapGeometry& g = geometry ? *geometry : *found;
+    r.planes = g.planes.planes.size();
+    r.voxels_on_planes = g.planes.voxels_on_planes;
+    r.planes_ms = g.planes_ms;
+    r.segments_ms = g.segments_ms;
+    laps.Lap();
+    r.refined_clouds = RefineBySegments(map, labels, g.planes, g.segments, support, config.refine, &r.refine);
     r.refined = true;
     r.refine_ms = laps.Lap();
   }
@@ -58,9 +77,9 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
 
 ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
-                                 const ObjectsStepConfig& config) {
+                                 const ObjectsStepConfig& config, const MapGeometry* geometry) {
   ObjectsStepResult r = RunObjectsStep(map, method.label_names(), method.label_clouds(), method.Support(),
-                                       poses_T_W_C, intrinsics, config, method.Footprints());
+                                       poses_T_W_C, intrinsics, config, method.Footprints(), geometry);
   if (r.refined_clouds) {
     method.ReplaceLabelClouds(std::move(*r.refined_clouds));
     r.refined_clouds.reset();

@@ -16,6 +16,7 @@
 #include "semap/objects/dominant_planes.hpp"
 #include "semap/objects/label_refinement.hpp"
 #include "semap/objects/map_objects.hpp"
+#include "semap/objects/voxel_components.hpp"
 
 namespace semap {
 
@@ -31,6 +32,21 @@ struct ObjectsStepConfig {
 /// Throws UsageError naming the flag.
 void Validate(const ObjectsStepConfig& config);
 
+/// What the refinement needs of the map's geometry alone (not of its
+/// labels): the dominant planes and the connected segments of the voxels on
+/// none. It may be found while the labeling method finishes.
+struct MapGeometry {
+  DominantPlanes planes;
+  VoxelComponents segments;
+  double planes_ms = 0, segments_ms = 0;
+};
+
+/// Whether the step refines labels by geometry for the method `method_name`
+/// (--method): it has support points to vote with and --refine is not none.
+bool NeedsGeometry(const ObjectsStepConfig& config, const std::string& method_name);
+
+MapGeometry FindMapGeometry(const VoxelMap& map, const ObjectsStepConfig& config);
+
 struct ObjectsStepResult {
   bool ran = false;
   size_t planes = 0, voxels_on_planes = 0;
@@ -45,9 +61,11 @@ struct ObjectsStepResult {
 
 /// Runs the step on a finished run's map and method (see the top).
 /// `poses_T_W_C` are the integrated frames' poses, for each object's frames.
+/// `geometry` (may be null): FindMapGeometry() of this map and config,
+/// found beforehand.
 ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
-                                 const ObjectsStepConfig& config);
+                                 const ObjectsStepConfig& config, const MapGeometry* geometry = nullptr);
 
 /// The same on labels held outside a method (`semap objects` on a saved map):
 /// the refined labels, when refined, are returned in `refined_clouds`.
@@ -56,7 +74,8 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
 ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::string>& label_names,
                                  const LabelClouds& labels, const std::vector<SupportPoint>& support,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
-                                 const ObjectsStepConfig& config, const DetectionFootprints* footprints = nullptr);
+                                 const ObjectsStepConfig& config, const DetectionFootprints* footprints = nullptr,
+                                 const MapGeometry* geometry = nullptr);
 
 /// One line of the step's figures for the CLI to print: "5 (3 chair, 2 desk);
 /// 4 dominant planes; labels refined by segments" (or why not refined).
