@@ -258,6 +258,7 @@ int RunMap(int argc, char** argv) {
   const NetworkChoice network = ChooseNetwork(vm, classifier, detector, config);
   Validate(config);
   Validate(poses);
+  objects_config.objects.threads = config.threads;  // one --threads for the run
   Validate(objects_config);
   if (inputs.labels_path.empty()) inputs.labels_path = (fs::path(sequence_dir) / "labels.csv").string();
   if (inputs.detections_path.empty()) inputs.detections_path = (fs::path(sequence_dir) / "detections.csv").string();
@@ -313,6 +314,7 @@ int RunMap(int argc, char** argv) {
   std::future<RunFileTimes> run_files;
   if (config.threads > 1) run_files = std::async(std::launch::async, [&] { return WriteRunFiles(out, run, config); });
   const ObjectsStepResult objects = RunObjects(run, objects_config, geometry ? &*geometry : nullptr);
+  geometry.reset();  // 6 bytes a voxel, not needed by the outputs
   const RunFileTimes run_file_times = run_files.valid() ? run_files.get() : WriteRunFiles(out, run, config);
   if (detector_net) {
     network_json = NetworkJson("detector", detector.files, vm["detector-preset"],

@@ -2,7 +2,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <future>
 #include <iterator>
 #include <numeric>
 #include <limits>
@@ -28,10 +30,11 @@ std::string JoinNames(const std::vector<std::string>& names) {
 // Boxes of the voxels' mean positions: axis-aligned, and oriented along the
 // principal axes of their covariance (a right-handed frame).
 void SetGeometry(const VoxelMap& map, MapObject& o) {
+  std::vector<Eigen::Vector3f> position(o.voxels.size());  // read from the map once, used three times
+  for (size_t i = 0; i < o.voxels.size(); ++i) position[i] = map.Position(o.voxels[i]);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  o.aabb_min_W = o.aabb_max_W = map.Position(o.voxels.front());
-  for (uint32_t v : o.voxels) {
-    const Eigen::Vector3f p = map.Position(v);
+  o.aabb_min_W = o.aabb_max_W = position.front();
+  for (const Eigen::Vector3f& p : position) {
     sum += p.cast<double>();
     o.aabb_min_W = o.aabb_min_W.cwiseMin(p);
     o.aabb_max_W = o.aabb_max_W.cwiseMax(p);
@@ -39,16 +42,16 @@ void SetGeometry(const VoxelMap& map, MapObject& o) {
   const Eigen::Vector3d mean = sum / static_cast<double>(o.voxels.size());
   o.centroid_W = mean.cast<float>();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  for (uint32_t v : o.voxels) {
-    const Eigen::Vector3d d = map.Position(v).cast<double>() - mean;
+  for (const Eigen::Vector3f& p : position) {
+    const Eigen::Vector3d d = p.cast<double>() - mean;
     covariance += d * d.transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance);
   Eigen::Matrix3f R = eigen.eigenvectors().rowwise().reverse().cast<float>();  // largest axis first
   if (R.determinant() < 0) R.col(2) = -R.col(2);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-  for (uint32_t v : o.voxels) {
-    const Eigen::Vector3f q = R.transpose() * (map.Position(v) - o.centroid_W);
+  for (const Eigen::Vector3f& p : position) {
+    const Eigen::Vector3f q = R.transpose() * (p - o.centroid_W);
     lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
   }
   o.obb.R_W_B = R.cast<double>();
@@ -243,6 +246,7 @@ void Validate(const ObjectConfig& c) {
   if (!(c.box_share >= 0 && c.box_share <= 1)) throw UsageError("--object-box-share", "must be in [0, 1]");
   if (c.box_min_ends < 1) throw UsageError("object box min ends", "must be at least 1");
   if (!(c.split_m >= 0 && c.split_m < 100)) throw UsageError("--object-split", "must be in [0, 100) m");
+  if (c.threads < 1 || c.threads > 256) throw UsageError("--threads", "must be in [1, 256]");
 }
 
 std::map<std::string, int> ParseExpect(const std::string& text) {
@@ -269,6 +273,50 @@ std::map<std::string, int> ParseExpect(const std::string& text) {
   return expect;
 }
 
+namespace {
+
+/// The objects of label `l` (its member voxels), ids not yet set: k-means
+/// when `expected` > 0, else components joined by posts, stacking and boxes.
+std::vector<MapObject> LabelObjects(const VoxelMap& map, const std::vector<uint32_t>& voxels, int l,
+                                    const std::vector<Eigen::Vector3f>& support, int expected,
+                                    const ObjectConfig& config, const DetectionFootprints* footprints,
+                                    BoxJoinReport& boxes) {
+  std::vector<MapObject> objects;
+  if (voxels.empty()) return objects;
+  std::vector<std::vector<uint32_t>> groups;
+  if (expected > 0) {
+    groups = KMeansGroups(map, voxels, expected);
+  } else {
+    const VoxelComponents components = ConnectedComponents(map, voxels, config.cell_voxels);
+    const std::vector<int> group_of = support.empty() ? std::vector<int>(components.count())
+                                                      : JoinByPosts(map, voxels, components, support,
+                                                                    config.post_merge_m);
+    const int count = group_of.empty() ? 0 : *std::max_element(group_of.begin(), group_of.end()) + 1;
+    groups.assign(support.empty() ? components.count() : count, {});
+    for (size_t k = 0; k < voxels.size(); ++k) {
+      const int c = components.component_of[k];
+      const int g = support.empty() ? c : group_of[c];
+      if (g >= 0) groups[g].push_back(voxels[k]);
+    }
+    JoinStacked(map, groups, config);
+    if (footprints && config.box_share > 0) {
+      JoinByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config, boxes);
+      if (config.split_m > 0) SplitByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config, boxes);
+    }
+  }
+  for (auto& g : groups) {
+    if (static_cast<int>(g.size()) < config.min_points) continue;
+    MapObject o;
+    o.label = l;
+    o.voxels = std::move(g);
+    SetGeometry(map, o);
+    objects.push_back(std::move(o));
+  }
+  return objects;
+}
+
+}  // namespace
+
 std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
                                       const std::vector<std::string>& label_names,
                                       const std::vector<SupportPoint>& support, const ObjectConfig& config,
@@ -283,47 +331,41 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
       throw UsageError("--expect", "label '" + label + "' is not in the map (its labels: " + JoinNames(label_names) + ")");
     }
   }
-  std::vector<MapObject> objects;
   const std::vector<std::vector<uint32_t>> members = clouds.Members();
   std::vector<std::vector<Eigen::Vector3f>> by_label_support(clouds.num_labels());
   for (const SupportPoint& s : support) {
     if (s.label >= 0 && s.label < clouds.num_labels()) by_label_support[s.label].push_back(s.position_W);
   }
-  for (int l = 0; l < clouds.num_labels(); ++l) {
-    const std::vector<uint32_t>& voxels = members[l];
-    if (voxels.empty()) continue;
-    std::vector<std::vector<uint32_t>> groups;
-    const auto expected = config.expect.find(label_names[l]);
-    if (expected != config.expect.end()) {
-      groups = KMeansGroups(map, voxels, expected->second);
-    } else {
-      const VoxelComponents components = ConnectedComponents(map, voxels, config.cell_voxels);
-      const std::vector<int> group_of = by_label_support[l].empty()
-                                            ? std::vector<int>(components.count())
-                                            : JoinByPosts(map, voxels, components, by_label_support[l],
-                                                          config.post_merge_m);
-      const int count = group_of.empty() ? 0 : *std::max_element(group_of.begin(), group_of.end()) + 1;
-      groups.assign(by_label_support[l].empty() ? components.count() : count, {});
-      for (size_t k = 0; k < voxels.size(); ++k) {
-        const int c = components.component_of[k];
-        const int g = by_label_support[l].empty() ? c : group_of[c];
-        if (g >= 0) groups[g].push_back(voxels[k]);
-      }
-      JoinStacked(map, groups, config);
-      if (footprints && config.box_share > 0) {
-        JoinByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config, boxes);
-        if (config.split_m > 0) SplitByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config, boxes);
-      }
+  // The labels are independent: config.threads threads take them one after
+  // another, the largest first; the objects are numbered in label order after.
+  std::vector<std::vector<MapObject>> per_label(clouds.num_labels());
+  std::vector<BoxJoinReport> per_label_boxes(clouds.num_labels());
+  std::vector<int> order(clouds.num_labels());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return members[a].size() > members[b].size(); });
+  std::atomic<size_t> next{0};
+  const auto work = [&] {
+    for (size_t i; (i = next++) < order.size();) {
+      const int l = order[i];
+      const auto expected = config.expect.find(label_names[l]);
+      per_label[l] = LabelObjects(map, members[l], l, by_label_support[l],
+                                  expected == config.expect.end() ? 0 : expected->second, config, footprints,
+                                  per_label_boxes[l]);
     }
-    for (auto& g : groups) {
-      if (static_cast<int>(g.size()) < config.min_points) continue;
-      MapObject o;
+  };
+  std::vector<std::future<void>> helpers;
+  for (int t = 1; t < config.threads; ++t) helpers.push_back(std::async(std::launch::async, work));
+  work();
+  for (auto& h : helpers) h.get();  // rethrows what a helper threw
+  std::vector<MapObject> objects;
+  for (int l = 0; l < clouds.num_labels(); ++l) {
+    for (MapObject& o : per_label[l]) {
       o.id = static_cast<int>(objects.size()) + 1;
-      o.label = l;
-      o.voxels = std::move(g);
-      SetGeometry(map, o);
       objects.push_back(std::move(o));
     }
+    boxes.joined += per_label_boxes[l].joined;
+    boxes.dropped += per_label_boxes[l].dropped;
+    boxes.split += per_label_boxes[l].split;
   }
   // Support points: the object holding their voxel, same label. The
   // support voxels are hashed (few), the objects' voxels scanned once.

@@ -24,6 +24,7 @@
 namespace semap {
 
 struct ObjectConfig {
+  int threads = 2;                     ///< labels taken in parallel (--threads) [-]
   int min_points = 300;                ///< smaller components are no object [voxels] (--min-object-points)
   /// An object whose support points' mean detector score is below this is
   /// no object (objects without support points are kept) [0, 1] (--min-object-score)
