@@ -167,6 +167,44 @@ TEST(Objects, KMeansWithAGivenCountSplitsTwoTouchingBoxes) {
   EXPECT_THROW(ExtractObjects(map, clouds, {"box"}, {}, unknown), UsageError);
 }
 
+TEST(Objects, ThreadsTakeTheLabelsAndChangeNoObject) {
+  // Four boxes under three labels (one split by k-means): the same objects,
+  // ids and boxes with one thread and with three.
+  ColorCloud cloud;
+  AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {0.405, 0.405, 0.405});
+  AddBoxSurface(cloud, {0.415, 0.005, 0.005}, {0.815, 0.405, 0.405});
+  AddBoxSurface(cloud, {1.505, 0.005, 0.005}, {1.805, 0.305, 0.305});
+  AddBoxSurface(cloud, {2.505, 0.005, 0.005}, {2.705, 0.205, 0.605});
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  LabelClouds clouds(3);
+  std::vector<std::vector<uint32_t>> of_label(3);
+  for (uint32_t i = 0; i < map.size(); ++i) {
+    const float x = map.Position(i).x();
+    of_label[x < 1.0f ? 0 : x < 2.0f ? 1 : 2].push_back(i);
+  }
+  for (int l = 0; l < 3; ++l) clouds.Add(l, of_label[l], map);
+  ObjectConfig one, three;
+  one.expect = three.expect = ParseExpect("a=2");
+  one.threads = 1, three.threads = 3;
+  const std::vector<MapObject> serial = ExtractObjects(map, clouds, {"a", "b", "c"}, {}, one);
+  const std::vector<MapObject> parallel = ExtractObjects(map, clouds, {"a", "b", "c"}, {}, three);
+  ASSERT_EQ(serial.size(), 4u);
+  ASSERT_EQ(parallel.size(), serial.size());
+  for (size_t i = 0; i < serial.size(); ++i) {
+    EXPECT_EQ(parallel[i].id, static_cast<int>(i) + 1);
+    EXPECT_EQ(parallel[i].label, serial[i].label);
+    EXPECT_EQ(parallel[i].voxels, serial[i].voxels);
+    EXPECT_EQ(parallel[i].aabb_min_W, serial[i].aabb_min_W);
+    EXPECT_EQ(parallel[i].aabb_max_W, serial[i].aabb_max_W);
+  }
+  EXPECT_EQ(serial[0].label, 0);
+  EXPECT_EQ(serial[3].label, 2);
+  ObjectConfig none;
+  none.threads = 0;
+  EXPECT_THROW(ExtractObjects(map, clouds, {"a", "b", "c"}, {}, none), UsageError);
+}
+
 /// Pieces of one object that the voxels leave apart (a desk's top and its
 /// side panel 6 cm apart, side by side) are one object when their posts lie
 /// within --object-merge.
