@@ -36,6 +36,10 @@ find_package(Boost 1.70 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+# Image files (io/image_file.hpp): PNG by libspng, JPEG by TurboJPEG.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(spng REQUIRED IMPORTED_TARGET spng)
+pkg_check_modules(turbojpeg REQUIRED IMPORTED_TARGET libturbojpeg)
 
 # libFuzzer targets (scripts/fuzz.sh): -DSEMAP_FUZZ=ON with clang instruments
 # the library and apps for coverage, ASan and UBSan (every finding fatal) and

@@ -40,7 +40,7 @@ semap_subsystem(base PUBLIC Threads::Threads)
 target_compile_definitions(semap_base PUBLIC SEMAP_VERSION="${PROJECT_VERSION}")
 semap_subsystem(io
   PUBLIC semap::base Eigen3::Eigen opencv_core pcl_common
-  PRIVATE opencv_imgcodecs ZLIB::ZLIB nlohmann_json::nlohmann_json)
+  PRIVATE opencv_imgproc PkgConfig::spng PkgConfig::turbojpeg ZLIB::ZLIB nlohmann_json::nlohmann_json)
 # pcl_common's interface does not carry PCL's include dirs on Debian; add them
 # to the target (not globally).
 target_include_directories(semap_io SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
@@ -51,7 +51,7 @@ semap_subsystem(registration
           pcl_kdtree pcl_search pcl_registration pcl_features pcl_filters)
 semap_subsystem(plots
   PUBLIC semap::io
-  PRIVATE opencv_imgcodecs opencv_imgproc)
+  PRIVATE opencv_imgproc)
 semap_subsystem(mapping
   PUBLIC semap::registration semap::plots nlohmann_json::nlohmann_json
   PRIVATE pcl_kdtree)
@@ -60,10 +60,9 @@ semap_subsystem(objects
   PRIVATE pcl_segmentation pcl_sample_consensus)
 semap_subsystem(grid
   PUBLIC semap::mapping
-  PRIVATE opencv_imgcodecs opencv_imgproc)
+  PRIVATE opencv_imgproc)
 semap_subsystem(network
-  PUBLIC semap::io opencv_dnn
-  PRIVATE opencv_imgcodecs)
+  PUBLIC semap::io opencv_dnn)
 # The presets (data/presets/*.ini) and class lists (data/labels/*.txt) are
 # compiled in (network/bundled.hpp); editing one re-runs CMake.
 file(GLOB SEMAP_BUNDLED_PRESETS ${PROJECT_SOURCE_DIR}/data/presets/*.ini)
@@ -81,8 +80,7 @@ configure_file(${SEMAP_LIB_ROOT}/semap/network/bundled_data.cpp.in ${CMAKE_CURRE
 target_sources(semap_network PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/bundled_data.cpp)
 semap_subsystem(eval PUBLIC semap::io)
 semap_subsystem(synth
-  PUBLIC semap::io
-  PRIVATE opencv_imgcodecs)
+  PUBLIC semap::io)
 semap_subsystem(batch
   PUBLIC semap::eval
   PRIVATE nlohmann_json::nlohmann_json)

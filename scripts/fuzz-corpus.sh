@@ -39,6 +39,22 @@ seed_text() {
 }
 
 for f in data/presets/*.ini; do seed preset "$f"; done
+# Images: a binary PGM by hand, and tiny PNGs (8-bit gray, 16-bit gray, RGB).
+seed_text image tiny.pgm 'P5\n# seed\n2 2\n255\n\x01\x02\x03\x04'
+python3 - "$corpus/image" <<'EOF'
+import struct, sys, zlib
+def png(width, height, depth, color, row):
+    def chunk(kind, data):
+        return struct.pack('>I', len(data)) + kind + data + struct.pack('>I', zlib.crc32(kind + data) & 0xffffffff)
+    raw = b''.join(b'\0' + row for _ in range(height))
+    return (b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', width, height, depth, color, 0, 0, 0)) +
+            chunk(b'IDAT', zlib.compress(raw)) + chunk(b'IEND', b''))
+out = sys.argv[1]
+open(out + '/gray8.png', 'wb').write(png(3, 2, 8, 0, bytes([1, 2, 3])))
+open(out + '/gray16.png', 'wb').write(png(3, 2, 16, 0, bytes([0, 1, 0, 2, 3, 4])))
+open(out + '/rgb8.png', 'wb').write(png(2, 2, 8, 2, bytes([1, 2, 3, 4, 5, 6])))
+EOF
+n=$((n + 3))
 for f in data/labels/*.txt; do seed network_classes "$f"; done
 
 sequences=(data/sample)

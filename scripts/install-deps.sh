@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config ccache
   libpcl-dev libeigen3-dev libopencv-dev libflann-dev
-  libboost-program-options-dev nlohmann-json3-dev zlib1g-dev
+  libboost-program-options-dev nlohmann-json3-dev zlib1g-dev libspng-dev libturbojpeg0-dev
   libgtest-dev libbenchmark-dev libceres-dev
   # semap batch's tests run GNU parallel and a one-node Slurm cluster; the experiments plot with gnuplot
   parallel slurm-wlm gnuplot-nox

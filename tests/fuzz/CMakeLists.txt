@@ -11,7 +11,7 @@ add_library(semap_fuzz_cli STATIC ${SEMAP_FUZZ_CLI_SOURCES})
 target_link_libraries(semap_fuzz_cli PUBLIC semap::all Boost::program_options PRIVATE nlohmann_json::nlohmann_json)
 
 set(SEMAP_FUZZ_TARGETS list_file trajectory camera labels detections seven_scenes redwood config pcd ply
-    posts_csv beam_ends_csv classes preset network_classes)
+    posts_csv beam_ends_csv classes preset network_classes image)
 foreach(name IN LISTS SEMAP_FUZZ_TARGETS)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE semap_fuzz_support)

@@ -1,10 +1,10 @@
+#include "semap/io/image_file.hpp"
 #include "semap/grid/grid_file.hpp"
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <ostream>
 #include <sstream>
@@ -24,11 +24,6 @@ void WriteBytesAtomic(const std::string& path, const std::vector<uchar>& bytes) 
   });
 }
 
-void WriteImageAtomic(const std::string& path, const std::string& ext, const cv::Mat& image) {
-  std::vector<uchar> bytes;
-  if (!cv::imencode(ext, image, bytes)) throw Error(path + ": cannot encode image");
-  WriteBytesAtomic(path, bytes);
-}
 
 /// labels.pgm: 0 = no label, class index l is stored as l + 1.
 constexpr int kPgmNone = 0;
@@ -61,7 +56,7 @@ void SaveMapServer(const std::string& pgm_path, const std::string& yaml_path, co
       image.at<uint8_t>(ImageRow(grid, y), x) =
           v == OccupancyGrid::kOccupied ? 0 : (v == OccupancyGrid::kFree ? 254 : 205);
     }
-  WriteImageAtomic(pgm_path, ".pgm", image);
+  WriteBytesAtomic(pgm_path, EncodePgm(image));
   std::ostringstream yaml;
   yaml << std::setprecision(10) << "image: " << std::filesystem::path(pgm_path).filename().string() << "\n"
        << "resolution: " << grid.resolution_m << "\n"
@@ -116,8 +111,7 @@ OccupancyGrid LoadMapServer(const std::string& yaml_path) {
   if (!has_origin) throw InputError(yaml_path, "no 'origin' key");
   std::filesystem::path image_path(image_name);
   if (image_path.is_relative()) image_path = std::filesystem::path(yaml_path).parent_path() / image_path;
-  const cv::Mat image = cv::imread(image_path.string(), cv::IMREAD_GRAYSCALE);
-  if (image.empty()) throw InputError(image_path.string(), "cannot read map image");
+  const cv::Mat image = ReadImage(image_path.string(), ImageRead::kGray);
   OccupancyGrid grid;
   grid.resolution_m = resolution;
   grid.origin_m = origin;
@@ -202,7 +196,7 @@ void SaveLabelPgm(const std::string& path, const OccupancyGrid& grid, const Grid
         image.at<uint8_t>(ImageRow(grid, y), x) = static_cast<uint8_t>(v);
       }
     }
-  WriteImageAtomic(path, ".pgm", image);
+  WriteBytesAtomic(path, EncodePgm(image));
 }
 
 }  // namespace semap

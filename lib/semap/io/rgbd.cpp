@@ -1,8 +1,8 @@
+#include "semap/io/image_file.hpp"
 #include "semap/io/rgbd.hpp"
 
 #include <zlib.h>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -64,16 +64,14 @@ std::string PngDamage(const std::vector<uchar>& png) {
   return "truncated (no IEND chunk)";
 }
 
-cv::Mat Read(const std::string& path, int flags, const char* what) {
+cv::Mat Read(const std::string& path, ImageRead mode, const char* what) {
   const std::vector<uchar> bytes = ReadBytes(path, std::string(what) + " image");
   static const uchar kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0) {
     const std::string damage = PngDamage(bytes);
     if (!damage.empty()) throw InputError(path, std::string("cannot decode ") + what + " image: PNG file is " + damage);
   }
-  cv::Mat image = cv::imdecode(bytes, flags);
-  if (image.empty()) throw InputError(path, std::string("cannot decode ") + what + " image (corrupt or not an image)");
-  return image;
+  return DecodeImage(bytes, mode, path);
 }
 
 }  // namespace
@@ -81,14 +79,14 @@ cv::Mat Read(const std::string& path, int flags, const char* what) {
 RgbdImage LoadRgbd(const FrameEntry& entry, const Intrinsics& intrinsics) {
   RgbdImage frame;
   frame.timestamp = entry.timestamp;
-  frame.depth = Read(entry.depth_path, cv::IMREAD_UNCHANGED, "depth");
+  frame.depth = Read(entry.depth_path, ImageRead::kUnchanged, "depth");
   if (frame.depth.type() != CV_16UC1) {
     throw InputError(entry.depth_path, frame.depth.depth() == CV_8U
                                            ? "depth image is 8-bit; expected 16-bit single channel"
                                            : "depth image is not 16-bit single channel");
   }
   CheckSize(frame.depth, intrinsics, entry.depth_path);
-  frame.color = Read(entry.color_path, cv::IMREAD_COLOR, "color");
+  frame.color = Read(entry.color_path, ImageRead::kColor, "color");
   CheckSize(frame.color, intrinsics, entry.color_path);
   return frame;
 }

@@ -1,7 +1,7 @@
+#include "semap/io/image_file.hpp"
 #include "semap/network/sequence_inference.hpp"
 
 #include <chrono>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
 
 #include "semap/base/async_stage.hpp"
@@ -22,9 +22,7 @@ double MsSince(Clock::time_point start) {
 
 cv::Mat LoadColor(const FrameEntry& frame) {
   RequireRegularFile(frame.color_path, "color image");
-  cv::Mat image = cv::imread(frame.color_path, cv::IMREAD_COLOR);
-  if (image.empty()) throw InputError(frame.color_path, "cannot be decoded as an image");
-  return image;
+  return ReadImage(frame.color_path, ImageRead::kColor);
 }
 
 ClassifiedSequence ClassifySequence(const Sequence& sequence, Classifier& classifier,

@@ -1,9 +1,9 @@
+#include "semap/io/image_file.hpp"
 #include "semap/plots/canvas.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <ostream>
 
@@ -212,9 +212,12 @@ int DrawScaleBar(cv::Mat& image, double px_per_m, cv::Point left_px, int max_len
   return length_px;
 }
 
+// zlib level 1, as cv::imwrite's default: pictures are written every run.
+constexpr int kPlotCompression = 1;
+
 void WritePngAtomic(const std::string& path, const cv::Mat& image) {
-  std::vector<uchar> bytes;
-  if (image.empty() || !cv::imencode(".png", image, bytes)) throw Error(path + ": cannot encode the PNG image");
+  if (image.empty()) throw Error(path + ": cannot encode an empty PNG image");
+  const std::vector<uint8_t> bytes = EncodePng(image, kPlotCompression);
   WriteFileAtomic(path, [&](std::ostream& os) {
     os.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   });

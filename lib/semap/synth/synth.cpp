@@ -1,7 +1,8 @@
+#include "semap/io/image_file.hpp"
 #include "semap/synth/synth.hpp"
 
-#include <opencv2/imgcodecs.hpp>
 
+#include <fstream>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,14 +25,10 @@ double Ms(std::chrono::steady_clock::time_point since) {
 }
 
 void WriteImage(const std::string& path, const cv::Mat& image, int png_compression) {
-  const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, png_compression};
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, image, params);
-  } catch (const cv::Exception& e) {
-    throw Error("cannot write " + path + ": " + e.what());
-  }
-  if (!ok) throw Error("cannot write " + path);
+  const std::vector<uint8_t> bytes = EncodePng(image, png_compression);
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  if (!out.flush()) throw Error("cannot write " + path);
 }
 
 std::string FrameName(const char* folder, int index) {

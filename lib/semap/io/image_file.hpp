@@ -1,0 +1,42 @@
+// Image files: PNG through libspng, JPEG through TurboJPEG (libjpeg-turbo),
+// binary PGM/PPM by hand. semap does not link OpenCV's imgcodecs, whose
+// GDAL dependency chain (about 120 shared libraries) cost every semap
+// process some 80 ms of dynamic linking at start-up. Pixels come out as
+// cv::Mat in OpenCV's conventions (BGR channel order, 8 or 16 bits, as
+// cv::imread gives them for these files).
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace semap {
+
+enum class ImageRead {
+  kUnchanged,  ///< as stored: 8 or 16 bits; gray, BGR or BGRA (gray + alpha gives BGRA)
+  kColor,      ///< 8-bit BGR (16-bit samples keep their high byte, alpha is dropped)
+  kGray,       ///< 8-bit gray (color converted as cv::cvtColor BGR2GRAY does)
+};
+
+/// The image in `bytes`, which were read from `path` (named in errors). A
+/// PNG, JPEG or binary PGM/PPM (P5/P6) of at most 16384 x 16384 pixels.
+/// Throws InputError(path, reason) for a damaged, truncated or unsupported
+/// file; never returns an empty image.
+cv::Mat DecodeImage(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path);
+
+/// DecodeImage() of the file's contents; InputError when it cannot be read.
+cv::Mat ReadImage(const std::string& path, ImageRead mode);
+
+/// A PNG of `image`: 8-bit with 1, 3 (BGR) or 4 (BGRA) channels, or 16-bit
+/// with 1 or 3; zlib `compression` level 0-9. Throws Error otherwise.
+std::vector<uint8_t> EncodePng(const cv::Mat& image, int compression = 6);
+
+/// A binary PGM (P5) of an 8- or 16-bit single-channel image.
+std::vector<uint8_t> EncodePgm(const cv::Mat& image);
+
+/// EncodePng() or EncodePgm() by the path's extension (.png, .pgm), written
+/// atomically. Throws Error for another extension.
+void WriteImageAtomic(const std::string& path, const cv::Mat& image, int png_compression = 6);
+
+}  // namespace semap
