@@ -57,7 +57,7 @@ semap_subsystem(mapping
   PRIVATE pcl_kdtree)
 semap_subsystem(objects
   PUBLIC semap::mapping
-  PRIVATE pcl_segmentation pcl_sample_consensus)
+  PRIVATE pcl_sample_consensus)
 semap_subsystem(grid
   PUBLIC semap::mapping
   PRIVATE opencv_imgproc)

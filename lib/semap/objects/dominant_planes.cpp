@@ -1,15 +1,14 @@
 #include "semap/objects/dominant_planes.hpp"
 
-#include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
-#include <pcl/sample_consensus/method_types.h>
-#include <pcl/sample_consensus/model_types.h>
-#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <numeric>
 #include <optional>
 
 #include "semap/base/async_stage.hpp"
@@ -81,30 +80,38 @@ DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
     sample->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   }
   const size_t min_inliers = std::max<size_t>(3, static_cast<size_t>(config.min_share * sample->size()));
-  std::srand(7);  // SACSegmentation's RANSAC draws from std::rand (nothing else in semap does)
-  pcl::SACSegmentation<pcl::PointXYZ> ransac;
-  ransac.setModelType(pcl::SACMODEL_PLANE);
-  ransac.setMethodType(pcl::SAC_RANSAC);
-  ransac.setDistanceThreshold(config.distance_m);
-  ransac.setMaxIterations(config.ransac_iterations);
-  ransac.setOptimizeCoefficients(true);
+  std::srand(7);  // in case PCL draws from std::rand (its models seed their own generator: 12345)
   AsyncStage<RansacPlane> rounds([&, round = 0]() mutable -> std::optional<RansacPlane> {
     if (round++ == config.max_planes || sample->size() < min_inliers) return std::nullopt;
-    pcl::PointIndices inliers;
-    pcl::ModelCoefficients model;
-    ransac.setInputCloud(sample);
-    ransac.segment(inliers, model);
-    if (inliers.indices.size() < min_inliers || model.values.size() != 4) return std::nullopt;
+    // One round as pcl::SACSegmentation (SACMODEL_PLANE, SAC_RANSAC,
+    // optimized coefficients) does it, without linking pcl_segmentation and
+    // pcl_features (about 40 ms of dynamic linking at every start): a fresh
+    // plane model and RANSAC, the coefficients refined on the inliers by
+    // least squares, the inliers selected again with them.
+    pcl::Indices all(sample->size());
+    std::iota(all.begin(), all.end(), 0);
+    const pcl::SampleConsensusModelPlane<pcl::PointXYZ>::Ptr model(
+        new pcl::SampleConsensusModelPlane<pcl::PointXYZ>(sample, all, false));
+    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, config.distance_m);
+    ransac.setMaxIterations(config.ransac_iterations);
+    if (!ransac.computeModel(0)) return std::nullopt;
+    pcl::Indices inliers;
+    ransac.getInliers(inliers);
+    Eigen::VectorXf coefficients(4), refined(4);
+    ransac.getModelCoefficients(coefficients);
+    model->optimizeModelCoefficients(inliers, coefficients, refined);
+    model->selectWithinDistance(refined, config.distance_m, inliers);
+    if (inliers.size() < min_inliers || refined.size() != 4) return std::nullopt;
     RansacPlane found;
-    found.plane = Eigen::Vector4f(model.values[0], model.values[1], model.values[2], model.values[3]);
+    found.plane = refined.head<4>();
     found.plane /= found.plane.head<3>().norm();
     std::vector<Eigen::Vector3f> sample_inliers;
-    for (int i : inliers.indices) sample_inliers.push_back((*sample)[i].getVector3fMap());
+    for (const auto i : inliers) sample_inliers.push_back((*sample)[i].getVector3fMap());
     found.may_be_dominant = InPlaneExtent(sample_inliers).minCoeff() >= static_cast<float>(config.min_extent_m);
     // The next round looks among the sample's other points.
     pcl::PointCloud<pcl::PointXYZ>::Ptr rest(new pcl::PointCloud<pcl::PointXYZ>);
     std::vector<uint8_t> taken(sample->size(), 0);
-    for (int i : inliers.indices) taken[i] = 1;
+    for (const auto i : inliers) taken[i] = 1;
     for (size_t i = 0; i < sample->size(); ++i) {
       if (!taken[i]) rest->push_back((*sample)[i]);
     }

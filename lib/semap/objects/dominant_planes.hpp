@@ -1,7 +1,8 @@
 // The dominant planes of a map: floor, walls and ceiling, the surfaces that
-// join every object to every other. Planes are found by RANSAC (PCL's
-// SACSegmentation) on a sample of the map's voxels, one after another; the
-// voxels near a plane are split into connected pieces, and a piece is
+// join every object to every other. Planes are found by RANSAC (PCL's plane
+// model and RANSAC, as SACSegmentation runs them) on a sample of the map's
+// voxels, one after another; the voxels near a plane are split into
+// connected pieces, and a piece is
 // dominant when it spans at least min_extent_m along both of its in-plane
 // axes (a desk top, a shelf or a door leaf does not; a wall does). Distances
 // in metres, in the map's world frame W.
