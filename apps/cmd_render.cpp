@@ -12,6 +12,7 @@
 #include "semap/base/error.hpp"
 #include "semap/eval/semantic_eval.hpp"
 #include "semap/io/cloud_file.hpp"
+#include "semap/io/image_file.hpp"
 #include "semap/plots/canvas.hpp"
 #include "semap/plots/point_render.hpp"
 

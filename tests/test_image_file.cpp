@@ -106,12 +106,14 @@ TEST(ImageFile, PngAndPgmRoundTripAndOpenCvReadsThem) {
   EXPECT_THROW(EncodePgm(cv::Mat(2, 2, CV_8UC3)), Error);
 
   test::TempDir dir("image_file");
-  WriteImageAtomic(dir / "a.png", big);
-  WriteImageAtomic(dir / "a.pgm", Noise(4, 5, CV_8UC1, 7));
+  WritePngAtomic(dir / "a.png", big);
+  WritePgmAtomic(dir / "a.pgm", Noise(4, 5, CV_8UC1, 7));
   EXPECT_TRUE(Same(ReadImage(dir / "a.png", ImageRead::kUnchanged), big));
   EXPECT_TRUE(Same(ReadImage(dir / "a.pgm", ImageRead::kUnchanged), Noise(4, 5, CV_8UC1, 7)));
-  EXPECT_THROW(WriteImageAtomic(dir / "a.tif", big), Error);
-  EXPECT_FALSE(fs::exists(dir / "a.tif"));
+  EXPECT_THROW(WritePngAtomic(dir / "b.png", cv::Mat()), Error);
+  EXPECT_THROW(WritePgmAtomic(dir / "b.pgm", big), Error);  // three channels
+  EXPECT_FALSE(fs::exists(dir / "b.png"));
+  EXPECT_FALSE(fs::exists(dir / "b.pgm"));
 }
 
 TEST(ImageFile, DamageGetsOneErrorNamingTheFile) {

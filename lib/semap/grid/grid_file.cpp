@@ -1,4 +1,3 @@
-#include "semap/io/image_file.hpp"
 #include "semap/grid/grid_file.hpp"
 
 #include <algorithm>
@@ -12,18 +11,12 @@
 #include "semap/base/error.hpp"
 #include "semap/base/text.hpp"
 #include "semap/io/atomic_file.hpp"
+#include "semap/io/image_file.hpp"
 #include "semap/io/palette.hpp"
 #include "semap/plots/canvas.hpp"
 
 namespace semap {
 namespace {
-
-void WriteBytesAtomic(const std::string& path, const std::vector<uchar>& bytes) {
-  WriteFileAtomic(path, [&](std::ostream& os) {
-    os.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  });
-}
-
 
 /// labels.pgm: 0 = no label, class index l is stored as l + 1.
 constexpr int kPgmNone = 0;
@@ -56,7 +49,7 @@ void SaveMapServer(const std::string& pgm_path, const std::string& yaml_path, co
       image.at<uint8_t>(ImageRow(grid, y), x) =
           v == OccupancyGrid::kOccupied ? 0 : (v == OccupancyGrid::kFree ? 254 : 205);
     }
-  WriteBytesAtomic(pgm_path, EncodePgm(image));
+  WritePgmAtomic(pgm_path, image);
   std::ostringstream yaml;
   yaml << std::setprecision(10) << "image: " << std::filesystem::path(pgm_path).filename().string() << "\n"
        << "resolution: " << grid.resolution_m << "\n"
@@ -196,7 +189,7 @@ void SaveLabelPgm(const std::string& path, const OccupancyGrid& grid, const Grid
         image.at<uint8_t>(ImageRow(grid, y), x) = static_cast<uint8_t>(v);
       }
     }
-  WriteBytesAtomic(path, EncodePgm(image));
+  WritePgmAtomic(path, image);
 }
 
 }  // namespace semap

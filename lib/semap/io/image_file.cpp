@@ -2,6 +2,7 @@
 
 #include <spng.h>
 #include <turbojpeg.h>
+#include <zlib.h>
 
 #include <cctype>
 #include <cstring>
@@ -48,7 +49,32 @@ cv::Mat Shift8(const cv::Mat& image16) {
   return out;
 }
 
+uint32_t BigEndian32(const uint8_t* p) {
+  return uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | uint32_t(p[3]);
+}
+
+/// "" when a PNG file's chunks are whole and their CRCs match, else what is
+/// wrong, in words a user can act on.
+std::string PngDamage(const std::vector<uint8_t>& png) {
+  size_t at = 8;  // after the signature
+  while (at + 12 <= png.size()) {
+    const uint32_t length = BigEndian32(&png[at]);
+    if (length > png.size() - at - 12) return "truncated (a chunk runs past the end of the file)";
+    const uint8_t* type = &png[at + 4];
+    const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), type, length + 4));
+    if (crc != BigEndian32(type + 4 + length)) {
+      return "damaged (CRC error in the " + std::string(reinterpret_cast<const char*>(type), 4) + " chunk)";
+    }
+    if (std::memcmp(type, "IEND", 4) == 0) return "";
+    at += 12 + length;
+  }
+  return "truncated (no IEND chunk)";
+}
+
 cv::Mat DecodePng(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path) {
+  if (const std::string damage = PngDamage(bytes); !damage.empty()) {
+    throw InputError(path, "cannot decode the image: PNG file is " + damage);
+  }
   const std::unique_ptr<spng_ctx, void (*)(spng_ctx*)> ctx(spng_ctx_new(0), spng_ctx_free);
   if (!ctx) throw Error("cannot allocate a PNG decoder");
   const auto fail = [&](int error) {
@@ -159,17 +185,17 @@ cv::Mat DecodeImage(const std::vector<uint8_t>& bytes, ImageRead mode, const std
   throw InputError(path, "cannot decode the image: not a PNG, JPEG or binary PGM/PPM file (the formats semap reads)");
 }
 
-cv::Mat ReadImage(const std::string& path, ImageRead mode) {
-  RequireRegularFile(path, "image");
+cv::Mat ReadImage(const std::string& path, ImageRead mode, const std::string& what) {
+  RequireRegularFile(path, what);
   std::ifstream in(path, std::ios::binary);
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
-  if (!in || size < 0) throw InputError(path, "cannot read the image");
-  if (size > (std::streamoff(1) << 30)) throw InputError(path, "image file larger than 1 GB");
+  if (!in || size < 0) throw InputError(path, "cannot read " + what);
+  if (size > (std::streamoff(1) << 30)) throw InputError(path, what + " is larger than 1 GB");  // no image is near
   std::vector<uint8_t> bytes(static_cast<size_t>(size));
   in.seekg(0);
   in.read(reinterpret_cast<char*>(bytes.data()), size);
-  if (in.gcount() != size) throw InputError(path, "cannot read the image");
+  if (in.gcount() != size) throw InputError(path, "cannot read " + what);
   return DecodeImage(bytes, mode, path);
 }
 
@@ -231,22 +257,21 @@ std::vector<uint8_t> EncodePgm(const cv::Mat& image) {
   return out;
 }
 
-void WriteImageAtomic(const std::string& path, const cv::Mat& image, int png_compression) {
-  const auto ends_with = [&](const char* ext) {
-    const size_t n = std::strlen(ext);
-    return path.size() >= n && path.compare(path.size() - n, n, ext) == 0;
-  };
-  std::vector<uint8_t> bytes;
-  if (ends_with(".png")) {
-    bytes = EncodePng(image, png_compression);
-  } else if (ends_with(".pgm")) {
-    bytes = EncodePgm(image);
-  } else {
-    throw Error(path + ": semap writes images as .png or .pgm");
-  }
+namespace {
+
+void WriteBytesAtomic(const std::string& path, const std::vector<uint8_t>& bytes) {
   WriteFileAtomic(path, [&](std::ostream& os) {
     os.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   });
 }
+
+}  // namespace
+
+void WritePngAtomic(const std::string& path, const cv::Mat& image, int compression) {
+  if (image.empty()) throw Error(path + ": cannot encode an empty PNG image");
+  WriteBytesAtomic(path, EncodePng(image, compression));
+}
+
+void WritePgmAtomic(const std::string& path, const cv::Mat& image) { WriteBytesAtomic(path, EncodePgm(image)); }
 
 }  // namespace semap

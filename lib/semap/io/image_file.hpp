@@ -20,13 +20,15 @@ enum class ImageRead {
 };
 
 /// The image in `bytes`, which were read from `path` (named in errors). A
-/// PNG, JPEG or binary PGM/PPM (P5/P6) of at most 16384 x 16384 pixels.
+/// PNG (its chunks and CRCs checked first), JPEG or binary PGM/PPM (P5/P6)
+/// of at most 16384 x 16384 pixels.
 /// Throws InputError(path, reason) for a damaged, truncated or unsupported
 /// file; never returns an empty image.
 cv::Mat DecodeImage(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path);
 
-/// DecodeImage() of the file's contents; InputError when it cannot be read.
-cv::Mat ReadImage(const std::string& path, ImageRead mode);
+/// DecodeImage() of the file's contents (a regular file of at most 1 GB);
+/// InputError naming it as `what` when it cannot be read.
+cv::Mat ReadImage(const std::string& path, ImageRead mode, const std::string& what = "image");
 
 /// A PNG of `image`: 8-bit with 1, 3 (BGR) or 4 (BGRA) channels, or 16-bit
 /// with 1 or 3; zlib `compression` level 0-9. Throws Error otherwise.
@@ -35,8 +37,10 @@ std::vector<uint8_t> EncodePng(const cv::Mat& image, int compression = 6);
 /// A binary PGM (P5) of an 8- or 16-bit single-channel image.
 std::vector<uint8_t> EncodePgm(const cv::Mat& image);
 
-/// EncodePng() or EncodePgm() by the path's extension (.png, .pgm), written
-/// atomically. Throws Error for another extension.
-void WriteImageAtomic(const std::string& path, const cv::Mat& image, int png_compression = 6);
+/// EncodePng(image, compression) / EncodePgm(image) written to `path`
+/// atomically. Throws Error with the path. The pictures use level 1, as
+/// cv::imwrite's default: they are written by every run.
+void WritePngAtomic(const std::string& path, const cv::Mat& image, int compression = 1);
+void WritePgmAtomic(const std::string& path, const cv::Mat& image);
 
 }  // namespace semap

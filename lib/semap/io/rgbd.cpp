@@ -1,8 +1,4 @@
-#include "semap/io/image_file.hpp"
 #include "semap/io/rgbd.hpp"
-
-#include <zlib.h>
-
 
 #include <cmath>
 #include <cstring>
@@ -13,6 +9,7 @@
 
 #include "semap/base/error.hpp"
 #include "semap/base/text.hpp"
+#include "semap/io/image_file.hpp"
 #include "semap/io/io_settings.hpp"
 
 namespace semap {
@@ -27,66 +24,19 @@ void CheckSize(const cv::Mat& image, const Intrinsics& k, const std::string& pat
   }
 }
 
-/// The whole file, bounded: no image semap reads is near 1 GB.
-std::vector<uchar> ReadBytes(const std::string& path, const std::string& what) {
-  RequireRegularFile(path, what);
-  std::ifstream in(path, std::ios::binary);
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (!in || size < 0) throw InputError(path, "cannot read " + what);
-  if (size > (std::streamoff(1) << 30)) throw InputError(path, what + " is larger than 1 GB");
-  std::vector<uchar> bytes(static_cast<size_t>(size));
-  in.seekg(0);
-  in.read(reinterpret_cast<char*>(bytes.data()), size);
-  if (in.gcount() != size) throw InputError(path, "cannot read " + what);
-  return bytes;
-}
-
-uint32_t BigEndian32(const uchar* p) {
-  return uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | uint32_t(p[3]);
-}
-
-/// "" when a PNG file's chunks are whole and their CRCs match, else what is
-/// wrong. libpng would find the same, but print it to stderr on its own.
-std::string PngDamage(const std::vector<uchar>& png) {
-  size_t at = 8;  // after the signature
-  while (at + 12 <= png.size()) {
-    const uint32_t length = BigEndian32(&png[at]);
-    if (length > png.size() - at - 12) return "truncated (a chunk runs past the end of the file)";
-    const uchar* type = &png[at + 4];
-    const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), type, length + 4));
-    if (crc != BigEndian32(type + 4 + length)) {
-      return "damaged (CRC error in the " + std::string(reinterpret_cast<const char*>(type), 4) + " chunk)";
-    }
-    if (std::memcmp(type, "IEND", 4) == 0) return "";
-    at += 12 + length;
-  }
-  return "truncated (no IEND chunk)";
-}
-
-cv::Mat Read(const std::string& path, ImageRead mode, const char* what) {
-  const std::vector<uchar> bytes = ReadBytes(path, std::string(what) + " image");
-  static const uchar kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0) {
-    const std::string damage = PngDamage(bytes);
-    if (!damage.empty()) throw InputError(path, std::string("cannot decode ") + what + " image: PNG file is " + damage);
-  }
-  return DecodeImage(bytes, mode, path);
-}
-
 }  // namespace
 
 RgbdImage LoadRgbd(const FrameEntry& entry, const Intrinsics& intrinsics) {
   RgbdImage frame;
   frame.timestamp = entry.timestamp;
-  frame.depth = Read(entry.depth_path, ImageRead::kUnchanged, "depth");
+  frame.depth = ReadImage(entry.depth_path, ImageRead::kUnchanged, "depth image");
   if (frame.depth.type() != CV_16UC1) {
     throw InputError(entry.depth_path, frame.depth.depth() == CV_8U
                                            ? "depth image is 8-bit; expected 16-bit single channel"
                                            : "depth image is not 16-bit single channel");
   }
   CheckSize(frame.depth, intrinsics, entry.depth_path);
-  frame.color = Read(entry.color_path, ImageRead::kColor, "color");
+  frame.color = ReadImage(entry.color_path, ImageRead::kColor, "color image");
   CheckSize(frame.color, intrinsics, entry.color_path);
   return frame;
 }

@@ -1,4 +1,3 @@
-#include "semap/io/image_file.hpp"
 #include "semap/network/sequence_inference.hpp"
 
 #include <chrono>
@@ -7,6 +6,7 @@
 #include "semap/base/async_stage.hpp"
 #include "semap/base/error.hpp"
 #include "semap/base/text.hpp"
+#include "semap/io/image_file.hpp"
 
 namespace semap {
 
@@ -21,8 +21,7 @@ double MsSince(Clock::time_point start) {
 }  // namespace
 
 cv::Mat LoadColor(const FrameEntry& frame) {
-  RequireRegularFile(frame.color_path, "color image");
-  return ReadImage(frame.color_path, ImageRead::kColor);
+  return ReadImage(frame.color_path, ImageRead::kColor, "color image");
 }
 
 ClassifiedSequence ClassifySequence(const Sequence& sequence, Classifier& classifier,

@@ -1,4 +1,3 @@
-#include "semap/io/image_file.hpp"
 #include "semap/plots/canvas.hpp"
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 
 #include "semap/base/error.hpp"
 #include "semap/io/atomic_file.hpp"
+#include "semap/io/image_file.hpp"
 #include "semap/io/palette.hpp"
 
 namespace semap {
@@ -210,17 +210,6 @@ int DrawScaleBar(cv::Mat& image, double px_per_m, cv::Point left_px, int max_len
   }
   PutText(image, buf, left_px + cv::Point(length_px + 8, 0));
   return length_px;
-}
-
-// zlib level 1, as cv::imwrite's default: pictures are written every run.
-constexpr int kPlotCompression = 1;
-
-void WritePngAtomic(const std::string& path, const cv::Mat& image) {
-  if (image.empty()) throw Error(path + ": cannot encode an empty PNG image");
-  const std::vector<uint8_t> bytes = EncodePng(image, kPlotCompression);
-  WriteFileAtomic(path, [&](std::ostream& os) {
-    os.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  });
 }
 
 }  // namespace semap

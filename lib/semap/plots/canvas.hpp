@@ -67,7 +67,5 @@ int TitleHeight();
 /// Returns the bar's length [px] (0 when even 1 mm is longer).
 int DrawScaleBar(cv::Mat& image, double px_per_m, cv::Point left_px, int max_length_px);
 
-/// Writes `image` as a PNG at `path`, atomically. Throws Error with the path.
-void WritePngAtomic(const std::string& path, const cv::Mat& image);
 
 }  // namespace semap

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "semap/base/error.hpp"
+#include "semap/io/image_file.hpp"
 
 namespace semap {
 namespace {

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "semap/base/error.hpp"
+#include "semap/io/image_file.hpp"
 #include "semap/plots/canvas.hpp"
 
 namespace semap {

@@ -1,8 +1,5 @@
-#include "semap/io/image_file.hpp"
 #include "semap/synth/synth.hpp"
 
-
-#include <fstream>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +11,7 @@
 #include "semap/io/atomic_file.hpp"
 #include "semap/base/error.hpp"
 #include "semap/io/cloud_file.hpp"
+#include "semap/io/image_file.hpp"
 #include "semap/io/trajectory.hpp"
 
 namespace semap {
@@ -24,12 +22,6 @@ double Ms(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
 }
 
-void WriteImage(const std::string& path, const cv::Mat& image, int png_compression) {
-  const std::vector<uint8_t> bytes = EncodePng(image, png_compression);
-  std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!out.flush()) throw Error("cannot write " + path);
-}
 
 std::string FrameName(const char* folder, int index) {
   char name[64];
@@ -199,8 +191,8 @@ SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config
   for (int i = 0; i < c.config.frames; ++i) {
     const SynthFrame frame = SimulateFrame(c, i, trajectory[i], surface, report);
     const auto t = std::chrono::steady_clock::now();
-    WriteImage((out / FrameName("rgb", i)).string(), frame.color, config.png_compression);
-    WriteImage((out / FrameName("depth", i)).string(), frame.depth, config.png_compression);
+    WritePngAtomic((out / FrameName("rgb", i)).string(), frame.color, config.png_compression);
+    WritePngAtomic((out / FrameName("depth", i)).string(), frame.depth, config.png_compression);
     report.write_ms += Ms(t);
     text.Append(i, trajectory[i].timestamp, frame);
     report.detections += frame.detections.size();
