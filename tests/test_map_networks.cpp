@@ -25,15 +25,26 @@ void WriteBoxSequence(const std::string& seq, int frames) {
   test::WriteText(seq + "/detections.csv", rows);
 }
 
+PoseConfig GroundTruthPoses() {
+  PoseConfig poses;
+  poses.source = "groundtruth";
+  return poses;
+}
+
+/// The boxes of the sequence's detections.csv as the run's input.
+MapInputs DetectionsFile(const std::string& seq) {
+  MapInputs inputs;
+  inputs.detections_path = seq + "/detections.csv";
+  return inputs;
+}
+
 TEST(MapNetworks, WorkAlongsideTheFinishSeesTheFinishedMapAndItsErrorsReachTheCaller) {
   test::TempDir dir("alongside_finish");
   const std::string seq = dir / "seq";
   WriteBoxSequence(seq, 4);
   const Sequence sequence = OpenSequence(seq);
-  PoseConfig poses;
-  poses.source = "groundtruth";
-  MapInputs inputs;
-  inputs.detections_path = seq + "/detections.csv";
+  const PoseConfig poses = GroundTruthPoses();
+  const MapInputs inputs = DetectionsFile(seq);
   for (int threads : {1, 2}) {
     MapConfig config;
     config.method = "posts";
@@ -63,10 +74,8 @@ TEST(MapNetworks, AnInlineDetectorGivesTheMapOfItsBoxesAsAFile) {
   const Sequence sequence = OpenSequence(seq);
   MapConfig config;
   config.method = "posts";
-  PoseConfig poses;
-  poses.source = "groundtruth";
-  MapInputs from_file;
-  from_file.detections_path = seq + "/detections.csv";
+  const PoseConfig poses = GroundTruthPoses();
+  const MapInputs from_file = DetectionsFile(seq);
   const MapRun file_run = MapSequence(sequence, from_file, poses, config);
 
   MapInputs inline_inputs;
