@@ -7,7 +7,6 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <numeric>
 #include <optional>
 
@@ -80,14 +79,14 @@ DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
     sample->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   }
   const size_t min_inliers = std::max<size_t>(3, static_cast<size_t>(config.min_share * sample->size()));
-  std::srand(7);  // in case PCL draws from std::rand (its models seed their own generator: 12345)
   AsyncStage<RansacPlane> rounds([&, round = 0]() mutable -> std::optional<RansacPlane> {
     if (round++ == config.max_planes || sample->size() < min_inliers) return std::nullopt;
     // One round as pcl::SACSegmentation (SACMODEL_PLANE, SAC_RANSAC,
     // optimized coefficients) does it, without linking pcl_segmentation and
     // pcl_features (about 40 ms of dynamic linking at every start): a fresh
     // plane model and RANSAC, the coefficients refined on the inliers by
-    // least squares, the inliers selected again with them.
+    // least squares, the inliers selected again with them. PCL seeds the
+    // model's generator with 12345: the same planes every run.
     pcl::Indices all(sample->size());
     std::iota(all.begin(), all.end(), 0);
     const pcl::SampleConsensusModelPlane<pcl::PointXYZ>::Ptr model(
@@ -101,7 +100,7 @@ DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
     ransac.getModelCoefficients(coefficients);
     model->optimizeModelCoefficients(inliers, coefficients, refined);
     model->selectWithinDistance(refined, config.distance_m, inliers);
-    if (inliers.size() < min_inliers || refined.size() != 4) return std::nullopt;
+    if (inliers.size() < min_inliers) return std::nullopt;
     RansacPlane found;
     found.plane = refined.head<4>();
     found.plane /= found.plane.head<3>().norm();
