@@ -354,7 +354,9 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
     }
   };
   std::vector<std::future<void>> helpers;
-  for (int t = 1; t < config.threads; ++t) helpers.push_back(std::async(std::launch::async, work));
+  for (int t = 1; t < std::min(config.threads, clouds.num_labels()); ++t) {
+    helpers.push_back(std::async(std::launch::async, work));
+  }
   work();
   for (auto& h : helpers) h.get();  // rethrows what a helper threw
   std::vector<MapObject> objects;

@@ -62,9 +62,13 @@ struct HighestPoints {
   std::vector<float> h;
   std::vector<uint32_t> index;
 
-  HighestPoints(int w, int hgt)
-      : width(w), height(hgt), h(static_cast<size_t>(w) * hgt, -std::numeric_limits<float>::infinity()),
-        index(static_cast<size_t>(w) * hgt, kNone) {}
+  HighestPoints(int w, int hgt) { Reset(w, hgt); }
+  /// Empty cells of a w x hgt grid (the memory held is reused).
+  void Reset(int w, int hgt) {
+    width = w, height = hgt;
+    h.assign(static_cast<size_t>(w) * hgt, -std::numeric_limits<float>::infinity());
+    index.assign(static_cast<size_t>(w) * hgt, kNone);
+  }
   /// Cell `to` takes what cell `from` of `other` holds when that is higher,
   /// or as high and earlier: a total order, so the passes may come in any order.
   void Take(size_t to, const HighestPoints& other, size_t from) {
@@ -107,7 +111,8 @@ void PaintHighest(const TopdownData& data, const TopdownLayout& layout, int r, c
       for (int u = x; u <= x + 2 * r; ++u) rows.Take(static_cast<size_t>(v) * area.width + x, own, static_cast<size_t>(v) * w + u);
     }
   }
-  HighestPoints square(area.width, area.height);  // ... and [y - r, y + r]
+  HighestPoints& square = own;  // ... and [y - r, y + r], in the memory of the points' grid
+  square.Reset(area.width, area.height);
   for (int y = 0; y < area.height; ++y) {
     for (int x = 0; x < area.width; ++x) {
       for (int v = y; v <= y + 2 * r; ++v) square.Take(static_cast<size_t>(y) * area.width + x, rows, static_cast<size_t>(v) * area.width + x);
