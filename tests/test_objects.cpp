@@ -139,6 +139,36 @@ TEST(Objects, TwoBoxesOnAFloorAreTwoObjectsAndTheFloorIsOneDominantPlane) {
   EXPECT_EQ(ExtractObjects(map, clouds, {"box"}, {}, big).size(), 1u);
 }
 
+TEST(Objects, TheCentroidWeighsASurfaceThickenedByDepthNoiseByItsArea) {
+  // A 0.4 m box whose front face (x = 0.505) was seen from afar: depth noise
+  // spread it over four layers of voxels, in front of it. The plain mean of
+  // the voxels leans 6-7 cm towards that face; the surface centroid stays
+  // within 1.5 cm of the box's centre (the noisy face's layers themselves
+  // are centred 1.5 cm in front of the face).
+  ColorCloud cloud;
+  const Eigen::Vector3d lo(0.505, 0.505, 0.505), hi(0.905, 0.905, 0.905);
+  AddBoxSurface(cloud, lo, hi);
+  for (int layer = 1; layer <= 3; ++layer) {
+    for (double y = lo.y(); y <= hi.y() + 1e-9; y += kVoxelM) {
+      for (double z = lo.z(); z <= hi.z() + 1e-9; z += kVoxelM) AddPoint(cloud, lo.x() - layer * kVoxelM, y, z);
+    }
+  }
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  const std::vector<MapObject> objects = ExtractObjects(map, AllInOneLabel(map), {"box"}, {});
+  ASSERT_EQ(objects.size(), 1u);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (uint32_t v : objects[0].voxels) mean += map.Position(v).cast<double>();
+  mean /= static_cast<double>(objects[0].voxels.size());
+  const Eigen::Vector3f centre(0.705f, 0.705f, 0.705f);
+  EXPECT_GT((mean.cast<float>() - centre).norm(), 0.05);  // what the plain mean gives
+  EXPECT_LT((objects[0].centroid_W - centre).norm(), 0.015);
+  EXPECT_NEAR(objects[0].centroid_W.y(), 0.705f, 1e-4);  // the weights are symmetric where the box is
+  EXPECT_NEAR(objects[0].centroid_W.z(), 0.705f, 1e-4);
+  // The boxes are the voxels', as before.
+  EXPECT_LT((objects[0].aabb_min_W - Eigen::Vector3f(0.475f, 0.505f, 0.505f)).norm(), 1e-4);
+}
+
 TEST(Objects, KMeansWithAGivenCountSplitsTwoTouchingBoxes) {
   ColorCloud cloud;
   AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {0.405, 0.405, 0.405});

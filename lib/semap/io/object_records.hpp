@@ -26,7 +26,7 @@ struct OrientedBox {
 struct ObjectRecord {
   int id = 0;                                              ///< unique in the file
   std::string label;                                       ///< class name, non-empty
-  Eigen::Vector3d centroid_W = Eigen::Vector3d::Zero();    ///< mean of its points [m]
+  Eigen::Vector3d centroid_W = Eigen::Vector3d::Zero();    ///< centroid of its surface (MapObject) [m]
   Eigen::Vector3d aabb_min_W = Eigen::Vector3d::Zero();    ///< [m]
   Eigen::Vector3d aabb_max_W = Eigen::Vector3d::Zero();    ///< >= aabb_min_W per axis [m]
   std::optional<OrientedBox> obb;

@@ -27,20 +27,78 @@ std::string JoinNames(const std::vector<std::string>& names) {
   return out;
 }
 
-// Boxes of the voxels' mean positions: axis-aligned, and oriented along the
-// principal axes of their covariance (a right-handed frame).
+// Each voxel's weight in its object's centroid, 1 / (the object's voxels
+// in the kSurfaceCube^3 voxels around it): depth noise spreads a surface
+// over several voxels, more the farther it was seen, so the plain mean
+// leans towards the surfaces seen from afar; with these weights each patch
+// of surface counts by its area. Box sums over a dense grid of the voxels'
+// bounding box, one axis after another; a box of more than kMaxDenseCells
+// keeps the plain mean (all weights 1).
+constexpr int kSurfaceCube = 5;
+constexpr size_t kMaxDenseCells = size_t{1} << 24;
+
+std::vector<float> SurfaceWeights(const VoxelMap& map, const std::vector<Eigen::Vector3f>& position) {
+  std::vector<float> weight(position.size(), 1.0f);
+  std::vector<VoxelKey> keys(position.size());
+  VoxelKey lo = VoxelKey::Constant(std::numeric_limits<int>::max()), hi = -lo;
+  for (size_t i = 0; i < position.size(); ++i) {
+    keys[i] = map.KeyOf(position[i]);
+    lo = lo.cwiseMin(keys[i]), hi = hi.cwiseMax(keys[i]);
+  }
+  const Eigen::Array3i size = (hi - lo).array() + 1;
+  if (position.empty() || (size.cast<double>().prod() > static_cast<double>(kMaxDenseCells))) return weight;
+  auto index = [&](const VoxelKey& k) {
+    const VoxelKey d = k - lo;
+    return (static_cast<size_t>(d.z()) * size.y() + d.y()) * size.x() + d.x();
+  };
+  std::vector<uint8_t> count(static_cast<size_t>(size.prod()), 0);  // at most 5^3 = 125
+  for (const VoxelKey& k : keys) count[index(k)] = 1;
+  // The sum over kSurfaceCube cells along each axis in turn, in place with a
+  // copy of the line.
+  const size_t stride[3] = {1, static_cast<size_t>(size.x()), static_cast<size_t>(size.x()) * size.y()};
+  std::vector<uint8_t> line;
+  constexpr int r = kSurfaceCube / 2;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int n = size[axis], a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+    line.resize(n);
+    for (int i2 = 0; i2 < size[a2]; ++i2) {
+      for (int i1 = 0; i1 < size[a1]; ++i1) {
+        uint8_t* first = &count[i1 * stride[a1] + i2 * stride[a2]];
+        for (int j = 0; j < n; ++j) line[j] = first[j * stride[axis]];
+        int sum = 0;  // of line[j - r .. j + r]
+        for (int j = 0; j < std::min(n, r); ++j) sum += line[j];
+        for (int j = 0; j < n; ++j) {
+          if (j + r < n) sum += line[j + r];
+          if (j - r - 1 >= 0) sum -= line[j - r - 1];
+          first[j * stride[axis]] = static_cast<uint8_t>(sum);
+        }
+      }
+    }
+  }
+  for (size_t i = 0; i < keys.size(); ++i) weight[i] = 1.0f / static_cast<float>(count[index(keys[i])]);
+  return weight;
+}
+
+// The centroid of the object's surface (SurfaceWeights), and boxes of the
+// voxels' mean positions: axis-aligned, and oriented along the principal
+// axes of their covariance (a right-handed frame).
 void SetGeometry(const VoxelMap& map, MapObject& o) {
-  std::vector<Eigen::Vector3f> position(o.voxels.size());  // read from the map once, used three times
+  std::vector<Eigen::Vector3f> position(o.voxels.size());  // read from the map once, used four times
   for (size_t i = 0; i < o.voxels.size(); ++i) position[i] = map.Position(o.voxels[i]);
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  const std::vector<float> weight = SurfaceWeights(map, position);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), weighted = Eigen::Vector3d::Zero();
+  double weights = 0;
   o.aabb_min_W = o.aabb_max_W = position.front();
-  for (const Eigen::Vector3f& p : position) {
+  for (size_t i = 0; i < position.size(); ++i) {
+    const Eigen::Vector3f& p = position[i];
     sum += p.cast<double>();
+    weighted += weight[i] * p.cast<double>();
+    weights += weight[i];
     o.aabb_min_W = o.aabb_min_W.cwiseMin(p);
     o.aabb_max_W = o.aabb_max_W.cwiseMax(p);
   }
   const Eigen::Vector3d mean = sum / static_cast<double>(o.voxels.size());
-  o.centroid_W = mean.cast<float>();
+  o.centroid_W = (weighted / weights).cast<float>();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (const Eigen::Vector3f& p : position) {
     const Eigen::Vector3d d = p.cast<double>() - mean;
@@ -50,13 +108,14 @@ void SetGeometry(const VoxelMap& map, MapObject& o) {
   Eigen::Matrix3f R = eigen.eigenvectors().rowwise().reverse().cast<float>();  // largest axis first
   if (R.determinant() < 0) R.col(2) = -R.col(2);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+  const Eigen::Vector3f mean_f = mean.cast<float>();
   for (const Eigen::Vector3f& p : position) {
-    const Eigen::Vector3f q = R.transpose() * (p - o.centroid_W);
+    const Eigen::Vector3f q = R.transpose() * (p - mean_f);
     lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
   }
   o.obb.R_W_B = R.cast<double>();
   o.obb.extents_m = (hi - lo).cast<double>();
-  o.obb.center_W = (o.centroid_W + R * (0.5f * (lo + hi))).cast<double>();
+  o.obb.center_W = (mean_f + R * (0.5f * (lo + hi))).cast<double>();
 }
 
 // The label's voxels as `k` groups by k-means on their positions (OpenCV,
