@@ -413,6 +413,58 @@ TEST(Objects, TwoBoxesOfOneFrameOnTwoPiecesKeepThemApart) {
 /// by the seat: one object without any post, as the seat stands over the
 /// base. The same pieces side by side stay two, and so do pieces further
 /// apart in height than the stack gap.
+/// A file cabinet (0.5 x 0.4 x 1 m) whose front 0.2 m the labels call a
+/// door: boxes of "file cabinet" in four frames reach its front and its
+/// back; boxes of "door" in two other frames reach the front.
+struct LookAlikeCabinet {
+  static constexpr int kDoor = 0, kCabinet = 1;
+  VoxelMap map{kVoxelM};
+  LabelClouds clouds{2};
+  std::vector<SupportPoint> posts;
+  Eigen::Vector3f front{1.005f, 0.705f, 0.5f}, top_front{1.1f, 0.705f, 1.005f}, top_back{1.4f, 0.705f, 1.005f};
+
+  LookAlikeCabinet() {
+    ColorCloud cloud;
+    AddBoxSurface(cloud, {1.005, 0.505, 0.005}, {1.505, 0.905, 1.005});
+    map.Insert(cloud);
+    clouds.Add(kDoor, VoxelsIn(map, {1.0f, 0.5f, 0.0f}, {1.2f, 0.91f, 1.01f}), map);
+    clouds.Add(kCabinet, VoxelsIn(map, {1.2001f, 0.5f, 0.0f}, {1.51f, 0.91f, 1.01f}), map);
+    posts = {{front, kDoor, 0.7f, 0, 4}, {top_front, kDoor, 0.7f, 1, 5},
+             {top_back, kCabinet, 0.8f, 2, 0}, {Eigen::Vector3f(1.505f, 0.705f, 0.5f), kCabinet, 0.8f, 3, 1}};
+  }
+  void AddBox(DetectionFootprints& fp, int label, uint32_t frame, const std::vector<Eigen::Vector3f>& ends) const {
+    fp.BeginBox(static_cast<uint16_t>(label), frame);
+    for (const Eigen::Vector3f& e : ends) fp.AddEnd(e), fp.AddEnd(e);
+  }
+};
+
+TEST(Objects, AnObjectSeenUnderALookAlikeLabelInOtherFramesIsOneObject) {
+  const LookAlikeCabinet s;
+  const std::vector<std::string> names = {"door", "file cabinet"};
+  DetectionFootprints fp;
+  for (uint32_t f = 0; f < 4; ++f) s.AddBox(fp, s.kCabinet, f, {s.front, s.top_back});
+  for (uint32_t f : {4u, 5u}) s.AddBox(fp, s.kDoor, f, {s.front, s.top_front});
+  BoxJoinReport report;
+  const std::vector<MapObject> objects = ExtractObjects(s.map, s.clouds, names, s.posts, {}, &fp, &report);
+  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(objects[0].label, s.kCabinet);  // its boxes reached it in 4 frames, the door's in 2
+  EXPECT_EQ(objects[0].voxels.size(), s.map.size());
+  EXPECT_EQ(report.look_alikes, 1);
+  EXPECT_NEAR(objects[0].centroid_W.x(), 1.255, 0.01);
+  // Off: the door in front of the cabinet's back (it lies mostly outside the
+  // back's box, so only the boxes that reached both told they are one).
+  ObjectConfig off;
+  off.look_alike_share = 0;
+  EXPECT_EQ(ExtractObjects(s.map, s.clouds, names, s.posts, off, &fp).size(), 2u);
+  DetectionFootprints back_only;
+  for (uint32_t f = 0; f < 4; ++f) s.AddBox(back_only, s.kCabinet, f, {s.top_back});
+  for (uint32_t f : {4u, 5u}) s.AddBox(back_only, s.kDoor, f, {s.front, s.top_front});
+  EXPECT_EQ(ExtractObjects(s.map, s.clouds, names, s.posts, {}, &back_only).size(), 2u);
+  // Seen under both labels in one frame: two objects (a microwave on a table).
+  s.AddBox(fp, s.kDoor, 2, {s.front, s.top_front});
+  EXPECT_EQ(ExtractObjects(s.map, s.clouds, names, s.posts, {}, &fp).size(), 2u);
+}
+
 TEST(Objects, PiecesStackedOverOneAnotherAreOneObject) {
   auto objects_of = [](const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& boxes,
                        const ObjectConfig& config) {

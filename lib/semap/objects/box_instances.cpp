@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <iterator>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
@@ -188,5 +189,95 @@ std::vector<int> ObjectsPerGroupByBoxes(const VoxelMap& map, const std::vector<s
   return objects;
 }
 
+std::vector<size_t> MergeLookAlikes(const VoxelMap& map, std::vector<MapObject>& objects,
+                                    const DetectionFootprints& fp, const ObjectConfig& config) {
+  std::vector<size_t> grown;
+  if (config.look_alike_share <= 0 || objects.size() < 2) return grown;
+  // The frames whose boxes of an object's label reached it, increasing.
+  std::unordered_map<uint32_t, int> object_at;  // voxel of a beam end -> object
+  for (size_t e = 0; e < fp.ends().size(); ++e) {
+    const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
+    if (v >= 0) object_at.emplace(static_cast<uint32_t>(v), -1);
+  }
+  for (size_t o = 0; o < objects.size(); ++o) {
+    for (uint32_t v : objects[o].voxels) {
+      const auto it = object_at.find(v);
+      if (it != object_at.end()) it->second = static_cast<int>(o);
+    }
+  }
+  std::vector<std::vector<uint32_t>> frames(objects.size());
+  std::unordered_map<uint64_t, int> shared;  // (a, b): boxes of b's label that reached both a and b
+  std::unordered_map<int, int> ends_in;
+  std::vector<int> reached;
+  for (size_t b = 0; b < fp.boxes(); ++b) {
+    ends_in.clear();
+    for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
+      const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
+      const int o = v < 0 ? -1 : object_at[static_cast<uint32_t>(v)];
+      if (o >= 0) ++ends_in[o];
+    }
+    reached.clear();
+    for (const auto& [o, ends] : ends_in) {
+      if (ends < config.box_min_ends) continue;
+      reached.push_back(o);
+      if (objects[o].label == fp.label(b)) frames[o].push_back(fp.frame(b));
+    }
+    for (int o : reached) {
+      for (int p : reached) {
+        if (objects[p].label == fp.label(b) && objects[o].label != fp.label(b)) {
+          ++shared[(static_cast<uint64_t>(o) << 32) | static_cast<uint32_t>(p)];
+        }
+      }
+    }
+  }
+  for (auto& f : frames) {  // footprints come frame by frame; sorted all the same
+    std::sort(f.begin(), f.end());
+    f.erase(std::unique(f.begin(), f.end()), f.end());
+  }
+  auto inside_share = [&](const MapObject& a, const MapObject& b) {
+    const Eigen::Vector3f margin = Eigen::Vector3f::Constant(0.05f);
+    const Eigen::Vector3f lo = b.aabb_min_W - margin, hi = b.aabb_max_W + margin;
+    size_t inside = 0;
+    for (uint32_t v : a.voxels) {
+      const Eigen::Vector3f p = map.Position(v);
+      inside += (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+    }
+    return static_cast<double>(inside) / static_cast<double>(a.voxels.size());
+  };
+  auto seen_together = [](const std::vector<uint32_t>& a, const std::vector<uint32_t>& b) {
+    for (size_t i = 0, j = 0; i < a.size() && j < b.size();) {
+      if (a[i] == b[j]) return true;
+      a[i] < b[j] ? ++i : ++j;
+    }
+    return false;
+  };
+  std::vector<uint8_t> grew(objects.size(), 0);
+  for (size_t a = 0; a < objects.size(); ++a) {
+    for (size_t b = 0; b < objects.size(); ++b) {
+      MapObject &oa = objects[a], &ob = objects[b];
+      if (a == b || oa.voxels.empty() || ob.voxels.empty() || oa.label == ob.label) continue;
+      if (frames[a].empty() || frames[b].empty() || seen_together(frames[a], frames[b])) continue;
+      // a is the one that moves: fewer frames, or as many and fewer voxels.
+      if (frames[a].size() > frames[b].size() ||
+          (frames[a].size() == frames[b].size() && oa.voxels.size() >= ob.voxels.size())) {
+        continue;
+      }
+      // The same object: a lies in b's box, or boxes of b's label reached both.
+      const auto it = shared.find((static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b));
+      const int in_one_box = it == shared.end() ? 0 : it->second;
+      if (in_one_box < 2 && inside_share(oa, ob) < config.look_alike_share) continue;
+      ob.voxels.insert(ob.voxels.end(), oa.voxels.begin(), oa.voxels.end());
+      oa.voxels.clear();
+      std::vector<uint32_t> both;
+      std::set_union(frames[a].begin(), frames[a].end(), frames[b].begin(), frames[b].end(), std::back_inserter(both));
+      frames[b] = std::move(both);
+      grew[b] = 1, grew[a] = 0;
+    }
+  }
+  for (size_t o = 0; o < objects.size(); ++o) {
+    if (grew[o]) grown.push_back(o);
+  }
+  return grown;
+}
 
 }  // namespace semap

@@ -33,4 +33,16 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
 std::vector<int> ObjectsPerGroupByBoxes(const VoxelMap& map, const std::vector<std::vector<uint32_t>>& groups,
                                         const DetectionFootprints& fp, uint16_t label, const ObjectConfig& config);
 
+/// Merges objects seen under look-alike labels (ObjectConfig::
+/// look_alike_share): objects a and b of two labels A and B, where no frame
+/// whose boxes of A reached a (box_min_ends beam ends) has boxes of B that
+/// reached b, and that are one thing: a lies with that share of its voxels
+/// inside b's box (5 cm around it), or two boxes of B reached both a and b
+/// (a file cabinet's front called a door in some frames). The one whose
+/// boxes reached it in fewer frames (ties: the smaller) moves into the
+/// other, label and all, and is left empty. Returns the indices of the
+/// objects that grew, in increasing order.
+std::vector<size_t> MergeLookAlikes(const VoxelMap& map, std::vector<MapObject>& objects,
+                                    const DetectionFootprints& fp, const ObjectConfig& config);
+
 }  // namespace semap

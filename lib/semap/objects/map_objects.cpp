@@ -306,6 +306,9 @@ void Validate(const ObjectConfig& c) {
   if (c.box_min_ends < 1) throw UsageError("object box min ends", "must be at least 1");
   if (!(c.split_m >= 0 && c.split_m < 100)) throw UsageError("--object-split", "must be in [0, 100) m");
   if (c.threads < 1 || c.threads > 256) throw UsageError("--threads", "must be in [1, 256]");
+  if (!(c.look_alike_share >= 0 && c.look_alike_share <= 1)) {
+    throw UsageError("--object-look-alike", "must be in [0, 1]");
+  }
 }
 
 std::map<std::string, int> ParseExpect(const std::string& text) {
@@ -427,6 +430,15 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
     boxes.joined += per_label_boxes[l].joined;
     boxes.dropped += per_label_boxes[l].dropped;
     boxes.split += per_label_boxes[l].split;
+  }
+  // Objects seen under look-alike labels are one (box_instances.hpp).
+  if (footprints) {
+    const std::vector<size_t> grown = MergeLookAlikes(map, objects, *footprints, config);
+    for (size_t o : grown) SetGeometry(map, objects[o]);
+    boxes.look_alikes = static_cast<int>(std::count_if(objects.begin(), objects.end(),
+                                                       [](const MapObject& o) { return o.voxels.empty(); }));
+    objects.erase(std::remove_if(objects.begin(), objects.end(), [](const MapObject& o) { return o.voxels.empty(); }),
+                  objects.end());
   }
   // Support points: the object holding their voxel, same label. The
   // support voxels are hashed (few), the objects' voxels scanned once.

@@ -51,6 +51,13 @@ struct ObjectConfig {
   /// object; 0 = off [-] (--object-box-share)
   double box_share = 0.5;
   int box_min_ends = 2;
+  /// With detection footprints: two objects of two labels that no frame's
+  /// boxes reached both of, one lying this share inside the other's box (or
+  /// reached, both, by two boxes of the other's label), are one object under
+  /// look-alike labels (a detector names one box per object and frame, and
+  /// some frames call a file cabinet a door): merged, of the label whose
+  /// boxes reached it in more frames; 0 = off [-] (--object-look-alike)
+  double look_alike_share = 0.5;
   /// A piece that, in two frames, two boxes reached mostly with their ends'
   /// means this far apart holds two objects (and so on): split by k-means;
   /// 0 = off [m] (--object-split)
@@ -83,6 +90,7 @@ struct BoxJoinReport {
   int joined = 0;   ///< pieces joined into another by the boxes that reached both
   int dropped = 0;  ///< (joined) pieces that boxes reached but none mostly
   int split = 0;    ///< pieces split in two or more by the boxes of a frame
+  int look_alikes = 0;  ///< objects merged into one of a look-alike label (ObjectConfig::look_alike_share)
 };
 
 /// The objects of `clouds` over `map`, label by label, ids in that order.

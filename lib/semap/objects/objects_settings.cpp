@@ -37,6 +37,10 @@ SettingTable Settings(ObjectsStepConfig& c) {
            "a piece that two boxes of one frame reached mostly, their beam ends this far apart, in two frames, "
            "holds two objects (and so on): split by k-means; 0 = off",
            ">= 0"),
+      Real("object-look-alike", &c.objects.look_alike_share, "",
+           "an object this share inside the box of another label's object, never detected in the same frame, "
+           "is that object under a look-alike label (a door for a file cabinet): merged; 0 = off",
+           "[0, 1]"),
       Text("expect", &c.expect, "LABEL=N,...", "expected instances per label: split by k-means (chair=4,desk=3)"),
   };
 }

@@ -1,6 +1,8 @@
 #include "semap/objects/objects_step.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
+#include <unordered_map>
 
 #include "semap/base/error.hpp"
 #include "semap/base/stopwatch.hpp"
@@ -70,6 +72,28 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
   if (!config.expect.empty()) objects.expect = ParseExpect(config.expect);
   r.objects = ExtractObjects(map, r.refined_clouds ? *r.refined_clouds : labels, label_names, support, objects,
                              footprints, &r.boxes);
+  // An object merged across look-alike labels takes its voxels' labels along.
+  const LabelClouds& final_labels = r.refined_clouds ? *r.refined_clouds : labels;
+  std::unordered_map<uint32_t, int> moved;  // voxel -> its object's label
+  for (const MapObject& o : r.objects) {
+    for (uint32_t v : o.voxels) {
+      if (!final_labels.Contains(v, o.label)) moved.emplace(v, o.label);
+    }
+  }
+  if (!moved.empty()) {
+    std::vector<std::vector<uint32_t>> members = final_labels.Members();
+    for (int l = 0; l < static_cast<int>(members.size()); ++l) {
+      auto& m = members[l];
+      m.erase(std::remove_if(m.begin(), m.end(), [&](uint32_t v) { return moved.count(v) > 0; }), m.end());
+    }
+    for (const auto& [v, l] : moved) members[l].push_back(v);
+    LabelClouds relabeled(final_labels.num_labels());
+    for (int l = 0; l < static_cast<int>(members.size()); ++l) {
+      std::sort(members[l].begin(), members[l].end());
+      relabeled.Add(l, members[l], map);
+    }
+    r.refined_clouds = std::move(relabeled);
+  }
   AddViewingFrames(r.objects, poses_T_W_C, intrinsics, objects);
   r.objects_ms = laps.Lap();
   return r;
@@ -118,7 +142,11 @@ nlohmann::json ObjectsSummary(const ObjectsStepResult& r, const std::vector<std:
                       {"dominant_planes", r.planes},
                       {"voxels_on_planes", r.voxels_on_planes},
                       {"refined", r.refined},
-                      {"boxes", {{"joined", r.boxes.joined}, {"dropped", r.boxes.dropped}, {"split", r.boxes.split}}},
+                      {"boxes",
+                       {{"joined", r.boxes.joined},
+                        {"dropped", r.boxes.dropped},
+                        {"split", r.boxes.split},
+                        {"look_alikes", r.boxes.look_alikes}}},
                       {"time_ms", {{"planes", r.planes_ms}, {"segments", r.segments_ms}, {"refine", r.refine_ms},
                                    {"objects", r.objects_ms}}}};
   if (r.refined) {
