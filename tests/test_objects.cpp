@@ -13,6 +13,7 @@
 #include "semap/objects/label_refinement.hpp"
 #include "semap/objects/map_objects.hpp"
 #include "semap/objects/objects_file.hpp"
+#include "semap/objects/objects_step.hpp"
 #include "semap/objects/voxel_components.hpp"
 
 namespace semap {
@@ -463,6 +464,24 @@ TEST(Objects, AnObjectSeenUnderALookAlikeLabelInOtherFramesIsOneObject) {
   // Seen under both labels in one frame: two objects (a microwave on a table).
   s.AddBox(fp, s.kDoor, 2, {s.front, s.top_front});
   EXPECT_EQ(ExtractObjects(s.map, s.clouds, names, s.posts, {}, &fp).size(), 2u);
+}
+
+TEST(Objects, TheStepRelabelsALookAlikesVoxelsOnlyWhenItRefinesTheLabels) {
+  const LookAlikeCabinet s;
+  const std::vector<std::string> names = {"door", "file cabinet"};
+  DetectionFootprints fp;
+  for (uint32_t f = 0; f < 4; ++f) s.AddBox(fp, s.kCabinet, f, {s.front, s.top_back});
+  for (uint32_t f : {4u, 5u}) s.AddBox(fp, s.kDoor, f, {s.front, s.top_front});
+  ObjectsStepConfig config;  // segments: the cabinet is one segment, 40 % of it "door": no label takes it whole
+  const ObjectsStepResult refined = RunObjectsStep(s.map, names, s.clouds, s.posts, {}, Intrinsics{}, config, &fp);
+  ASSERT_EQ(refined.objects.size(), 1u);
+  ASSERT_TRUE(refined.refined_clouds.has_value());
+  EXPECT_EQ(refined.refined_clouds->PointCount(s.kDoor), 0u);
+  EXPECT_EQ(refined.refined_clouds->PointCount(s.kCabinet), s.map.size());
+  config.refine.mode = RefineMode::kNone;  // the labels point by point, the object merged all the same
+  const ObjectsStepResult none = RunObjectsStep(s.map, names, s.clouds, s.posts, {}, Intrinsics{}, config, &fp);
+  EXPECT_EQ(none.objects.size(), 1u);
+  EXPECT_FALSE(none.refined_clouds.has_value());
 }
 
 TEST(Objects, PiecesStackedOverOneAnotherAreOneObject) {

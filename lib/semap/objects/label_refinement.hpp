@@ -30,8 +30,8 @@ const char* ToString(RefineMode mode);
 struct RefineConfig {
   /// (--refine) segments by default, as measured by scripts/bench_objects.sh
   /// (posts, ground-truth poses, mean IoU none -> segments): office walk
-  /// 0.647 -> 0.754, kitchen walk 0.611 -> 0.748, open-office walk 0.678 ->
-  /// 0.750, classroom walk (held out) 0.656 -> 0.706.
+  /// 0.647 -> 0.754, kitchen walk 0.611 -> 0.760, open-office walk 0.678 ->
+  /// 0.754, classroom walk (held out) 0.656 -> 0.706.
   RefineMode mode = RefineMode::kSegments;
   double min_share = 0.2;         ///< see the top [-] (--segment-share)
   double plane_support_m = 0.1;   ///< a plane voxel keeps its label within this of a same-label post [m] (--plane-support)

@@ -72,10 +72,13 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
   if (!config.expect.empty()) objects.expect = ParseExpect(config.expect);
   r.objects = ExtractObjects(map, r.refined_clouds ? *r.refined_clouds : labels, label_names, support, objects,
                              footprints, &r.boxes);
-  // An object merged across look-alike labels takes its voxels' labels along.
+  // An object merged across look-alike labels takes its voxels' labels
+  // along, when the labels are refined (--refine none keeps the labels
+  // point by point; the objects are merged all the same).
   const LabelClouds& final_labels = r.refined_clouds ? *r.refined_clouds : labels;
   std::unordered_map<uint32_t, int> moved;  // voxel -> its object's label
   for (const MapObject& o : r.objects) {
+    if (!r.refined) break;
     for (uint32_t v : o.voxels) {
       if (!final_labels.Contains(v, o.label)) moved.emplace(v, o.label);
     }
