@@ -4,9 +4,10 @@
 # without --object-box-share (pieces reached by the same detector boxes are
 # one object, unless two boxes of one frame each reached one of them) and
 # --object-split (a piece two boxes of one frame reached is split) and
-# --min-object-score (instances the detector scored low are dropped); every
+# --min-object-score (instances the detector scored low are dropped) and
+# --object-look-alike (objects seen under look-alike labels merged); every
 # column but the first keeps the defaults of what it does not name. The
-# posts method with ground-truth poses, default refinement, on eleven
+# posts method with ground-truth poses, default refinement, on sixteen
 # `semap synth` multi-instance rooms. Prints one Markdown table: per setting
 # the sum of |count error| over the labels, instances matched / ground truth, the mean
 # centroid error of the matched ones and how many of those are within 0.1 m
@@ -14,7 +15,10 @@
 #   scripts/bench_instances.sh [WORK_DIR]      (default /tmp/semap-instances)
 # The joins and the split were tuned on the office walk and the classroom
 # walk (rows 1-2), the minimum score on the scores of matched and extra
-# instances in rows 1-9; rows 10-11 are held out from every choice.
+# instances in rows 1-9; rows 10-11 are held out from every choice but the
+# look-alike test's two criteria (the box alone was chosen on rows 1-6 and
+# 9; the boxes that reached both added on 5-6, 8, 9 and 11), rows 12-16 from
+# every choice (first run after all of them).
 # SEMAP_BUILD=DIR: the build directory to run (default build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -35,6 +39,11 @@ seqs=(
   "$(synth office-walk-s5 --seed 5 --trajectory walk --frames 90 --rate 5)"
   "$(synth kitchen-walk-s8 --scene kitchen --seed 8 --trajectory walk --frames 90 --rate 5)"
   "$(synth classroom-spin-s3 --scene classroom --seed 3 --rate 5)"
+  "$(synth classroom-walk-s11 --scene classroom --seed 11 --trajectory walk --frames 90 --rate 5)"
+  "$(synth open-office-spin-s12 --scene open-office --seed 12 --rate 5)"
+  "$(synth office-walk-s13 --seed 13 --trajectory walk --frames 90 --rate 5)"
+  "$(synth open-office-walk-s14 --scene open-office --seed 14 --trajectory walk --frames 90 --rate 5)"
+  "$(synth kitchen-spin-s15 --scene kitchen --seed 15 --rate 5)"
 )
 settings=(
   "--object-merge 0.2 --object-box-share 0 --min-object-score 0"
@@ -42,6 +51,7 @@ settings=(
   "--object-split 0 --min-object-score 0"
   "--object-split 0.3 --min-object-score 0"
   "--min-object-score 0"
+  "--object-look-alike 0"
   ""
 )
 echo "Each cell: sum of |count error| ; matched / ground truth ; mean centroid error [m] ; matched within 0.1 m."

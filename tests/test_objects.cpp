@@ -291,7 +291,8 @@ struct ThreePieces {
 /// Pieces of one object that no distance joins (a desk's top on both sides
 /// of the chair in front of it) are one object when the same boxes reached
 /// them: at least --object-box-share of the boxes that reached the one, each
-/// box with 2 or more beam ends on both.
+/// box with 2 or more beam ends on both, and two boxes at least (one, when
+/// one box alone reached the one).
 TEST(Objects, PiecesTheSameBoxesReachedAreOneObject) {
   const ThreePieces s;
   const LabelClouds clouds = AllInOneLabel(s.map);
@@ -315,6 +316,15 @@ TEST(Objects, PiecesTheSameBoxesReachedAreOneObject) {
   ObjectConfig off;
   off.box_share = 0;
   EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, off, &fp).size(), 3u);
+  // A piece that one box alone reached, mostly, is joined to the piece that
+  // box reached too; two boxes are needed once a piece was reached twice.
+  DetectionFootprints once;
+  for (uint32_t f = 0; f < 3; ++f) s.AddBox(once, f, {1});
+  s.AddBox(once, 3, {1, 2, 2});  // 4 ends on piece 1, 8 on piece 2
+  s.AddBox(once, 4, {0});
+  ASSERT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &once).size(), 2u);
+  s.AddBox(once, 5, {2});  // piece 2 reached twice now, with piece 1 once
+  EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &once).size(), 3u);
   // Boxes of another label join nothing.
   DetectionFootprints other;
   for (uint32_t f = 0; f < 4; ++f) {

@@ -76,6 +76,7 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
     return (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
   };
   std::vector<int> reached(groups.size(), 0);  // boxes per group
+  std::vector<uint8_t> led_once(groups.size(), 0);  // a box reached it mostly
   std::unordered_map<uint64_t, int> together;   // pair -> boxes that reached both
   std::unordered_set<uint64_t> apart;           // pairs two boxes of a frame each reached mostly
   std::vector<int> hit, led_in_frame;
@@ -87,6 +88,7 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
       if (ends < config.box_min_ends) continue;
       hit.push_back(g);
       if (2 * ends > r.in_groups) {
+        led_once[g] = 1;
         for (int other : led_in_frame) {
           if (other != g) apart.insert(pair_key(other, g));
         }
@@ -114,7 +116,11 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
   std::sort(pairs.begin(), pairs.end());
   for (const auto& [key, both] : pairs) {
     const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xFFFFFFFFu);
-    if (both < 2 || both < config.box_share * std::min(reached[a], reached[b])) continue;
+    // Two boxes at least, or the one box that alone reached the one of
+    // them, mostly (not a wall that a desk's box reached behind it).
+    const int fewer = std::min(reached[a], reached[b]);
+    const bool one_box = both == 1 && fewer == 1 && led_once[reached[a] == 1 ? a : b];
+    if ((both < 2 && !one_box) || both < config.box_share * fewer) continue;
     const int sa = set_of[a], sb = set_of[b];
     if (sa == sb) continue;
     const int small = members[sa].size() <= members[sb].size() ? sa : sb, other = small == sa ? sb : sa;
