@@ -1,6 +1,7 @@
 // semap: semantic 3D maps from RGB-D sequences and neural-network labels.
 // This file only dispatches subcommands and maps errors to exit codes.
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -33,6 +34,10 @@ constexpr const char* kUsage =
 
 int main(int argc, char** argv) {
   using namespace semap::cli;
+  // semap computes on the CPU: OpenCV is not to look for an OpenCL runtime
+  // (it loads libOpenCL and its drivers at its first image call otherwise).
+  // A user's own setting wins.
+  setenv("OPENCV_OPENCL_RUNTIME", "disabled", 0);
   if (argc < 2) {
     std::cerr << kUsage;
     return kUsageError;

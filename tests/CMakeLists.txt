@@ -10,7 +10,10 @@ target_compile_definitions(semap_tests PRIVATE
   SEMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SEMAP_BINARY="$<TARGET_FILE:semap>")
 add_dependencies(semap_tests semap)
-gtest_discover_tests(semap_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# OpenCV is not to load an OpenCL runtime in the tests either (semap's main
+# says so for the CLI): the library's image calls run on the CPU.
+gtest_discover_tests(semap_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
+                     ENVIRONMENT "OPENCV_OPENCL_RUNTIME=disabled")
 
 if(SEMAP_BUILD_BENCH)
   add_subdirectory(bench)
