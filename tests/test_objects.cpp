@@ -443,18 +443,26 @@ struct LookAlikeCabinet {
     posts = {{front, kDoor, 0.7f, 0, 4}, {top_front, kDoor, 0.7f, 1, 5},
              {top_back, kCabinet, 0.8f, 2, 0}, {Eigen::Vector3f(1.505f, 0.705f, 0.5f), kCabinet, 0.8f, 3, 1}};
   }
+  const std::vector<std::string> names = {"door", "file cabinet"};
+
   void AddBox(DetectionFootprints& fp, int label, uint32_t frame, const std::vector<Eigen::Vector3f>& ends) const {
     fp.BeginBox(static_cast<uint16_t>(label), frame);
     for (const Eigen::Vector3f& e : ends) fp.AddEnd(e), fp.AddEnd(e);
+  }
+  /// Frames 0-3: boxes of "file cabinet" on the front and the back; frames
+  /// 4-5: boxes of "door" on the front.
+  DetectionFootprints SeenUnderBothLabels() const {
+    DetectionFootprints fp;
+    for (uint32_t f = 0; f < 4; ++f) AddBox(fp, kCabinet, f, {front, top_back});
+    for (uint32_t f : {4u, 5u}) AddBox(fp, kDoor, f, {front, top_front});
+    return fp;
   }
 };
 
 TEST(Objects, AnObjectSeenUnderALookAlikeLabelInOtherFramesIsOneObject) {
   const LookAlikeCabinet s;
-  const std::vector<std::string> names = {"door", "file cabinet"};
-  DetectionFootprints fp;
-  for (uint32_t f = 0; f < 4; ++f) s.AddBox(fp, s.kCabinet, f, {s.front, s.top_back});
-  for (uint32_t f : {4u, 5u}) s.AddBox(fp, s.kDoor, f, {s.front, s.top_front});
+  const std::vector<std::string>& names = s.names;
+  DetectionFootprints fp = s.SeenUnderBothLabels();
   BoxJoinReport report;
   const std::vector<MapObject> objects = ExtractObjects(s.map, s.clouds, names, s.posts, {}, &fp, &report);
   ASSERT_EQ(objects.size(), 1u);
@@ -478,10 +486,8 @@ TEST(Objects, AnObjectSeenUnderALookAlikeLabelInOtherFramesIsOneObject) {
 
 TEST(Objects, TheStepRelabelsALookAlikesVoxelsOnlyWhenItRefinesTheLabels) {
   const LookAlikeCabinet s;
-  const std::vector<std::string> names = {"door", "file cabinet"};
-  DetectionFootprints fp;
-  for (uint32_t f = 0; f < 4; ++f) s.AddBox(fp, s.kCabinet, f, {s.front, s.top_back});
-  for (uint32_t f : {4u, 5u}) s.AddBox(fp, s.kDoor, f, {s.front, s.top_front});
+  const std::vector<std::string>& names = s.names;
+  DetectionFootprints fp = s.SeenUnderBothLabels();
   ObjectsStepConfig config;  // segments: the cabinet is one segment, 40 % of it "door": no label takes it whole
   const ObjectsStepResult refined = RunObjectsStep(s.map, names, s.clouds, s.posts, {}, Intrinsics{}, config, &fp);
   ASSERT_EQ(refined.objects.size(), 1u);
