@@ -243,6 +243,8 @@ std::vector<size_t> MergeLookAlikes(const VoxelMap& map, std::vector<MapObject>&
   auto inside_share = [&](const MapObject& a, const MapObject& b) {
     const Eigen::Vector3f margin = Eigen::Vector3f::Constant(0.05f);
     const Eigen::Vector3f lo = b.aabb_min_W - margin, hi = b.aabb_max_W + margin;
+    // Objects whose boxes do not meet share nothing (most pairs of a large map).
+    if ((a.aabb_max_W.array() < lo.array()).any() || (a.aabb_min_W.array() > hi.array()).any()) return 0.0;
     size_t inside = 0;
     for (uint32_t v : a.voxels) {
       const Eigen::Vector3f p = map.Position(v);
@@ -273,6 +275,7 @@ std::vector<size_t> MergeLookAlikes(const VoxelMap& map, std::vector<MapObject>&
       const int in_one_box = it == shared.end() ? 0 : it->second;
       if (in_one_box < 2 && inside_share(oa, ob) < config.look_alike_share) continue;
       ob.voxels.insert(ob.voxels.end(), oa.voxels.begin(), oa.voxels.end());
+      ob.aabb_min_W = ob.aabb_min_W.cwiseMin(oa.aabb_min_W), ob.aabb_max_W = ob.aabb_max_W.cwiseMax(oa.aabb_max_W);
       oa.voxels.clear();
       std::vector<uint32_t> both;
       std::set_union(frames[a].begin(), frames[a].end(), frames[b].begin(), frames[b].end(), std::back_inserter(both));
