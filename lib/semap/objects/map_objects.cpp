@@ -28,36 +28,36 @@ std::string JoinNames(const std::vector<std::string>& names) {
 }
 
 // Each voxel's weight in its object's centroid, 1 / (the object's voxels
-// in the kSurfaceCube^3 voxels around it): depth noise spreads a surface
-// over several voxels, more the farther it was seen, so the plain mean
-// leans towards the surfaces seen from afar; with these weights each patch
-// of surface counts by its area. Box sums over a dense grid of the voxels'
-// bounding box, one axis after another; a box of more than kMaxDenseCells
-// keeps the plain mean (all weights 1).
-constexpr int kSurfaceCube = 5;
+// in the 3^3 cells of kSurfaceCellVoxels^3 voxels around its cell, a 6 cm
+// cube at 1 cm): depth noise spreads a surface over several voxels, more
+// the farther it was seen, so the plain mean leans towards the surfaces seen
+// from afar; with these weights each patch of surface counts by its area.
+// Box sums over a dense grid of the cells of the voxels' bounding box, one
+// axis after another; a box of more than kMaxDenseCells cells keeps the
+// plain mean (all weights 1).
+constexpr int kSurfaceCellVoxels = 2;
 constexpr size_t kMaxDenseCells = size_t{1} << 24;
 
 std::vector<float> SurfaceWeights(const VoxelMap& map, const std::vector<Eigen::Vector3f>& position) {
   std::vector<float> weight(position.size(), 1.0f);
-  std::vector<VoxelKey> keys(position.size());
+  std::vector<VoxelKey> cells(position.size());
   VoxelKey lo = VoxelKey::Constant(std::numeric_limits<int>::max()), hi = -lo;
   for (size_t i = 0; i < position.size(); ++i) {
-    keys[i] = map.KeyOf(position[i]);
-    lo = lo.cwiseMin(keys[i]), hi = hi.cwiseMax(keys[i]);
+    const VoxelKey k = map.KeyOf(position[i]);
+    for (int a = 0; a < 3; ++a) cells[i][a] = static_cast<int>(std::floor(k[a] / double{kSurfaceCellVoxels}));
+    lo = lo.cwiseMin(cells[i]), hi = hi.cwiseMax(cells[i]);
   }
   const Eigen::Array3i size = (hi - lo).array() + 1;
   if (position.empty() || (size.cast<double>().prod() > static_cast<double>(kMaxDenseCells))) return weight;
-  auto index = [&](const VoxelKey& k) {
-    const VoxelKey d = k - lo;
+  auto index = [&](const VoxelKey& c) {
+    const VoxelKey d = c - lo;
     return (static_cast<size_t>(d.z()) * size.y() + d.y()) * size.x() + d.x();
   };
-  std::vector<uint8_t> count(static_cast<size_t>(size.prod()), 0);  // at most 5^3 = 125
-  for (const VoxelKey& k : keys) count[index(k)] = 1;
-  // The sum over kSurfaceCube cells along each axis in turn, in place with a
-  // copy of the line.
+  std::vector<uint8_t> count(static_cast<size_t>(size.prod()), 0);  // at most 8 x 3^3 = 216
+  for (const VoxelKey& c : cells) ++count[index(c)];
+  // The sum over 3 cells along each axis in turn, in place with a copy of the line.
   const size_t stride[3] = {1, static_cast<size_t>(size.x()), static_cast<size_t>(size.x()) * size.y()};
   std::vector<uint8_t> line;
-  constexpr int r = kSurfaceCube / 2;
   for (int axis = 0; axis < 3; ++axis) {
     const int n = size[axis], a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
     line.resize(n);
@@ -65,17 +65,14 @@ std::vector<float> SurfaceWeights(const VoxelMap& map, const std::vector<Eigen::
       for (int i1 = 0; i1 < size[a1]; ++i1) {
         uint8_t* first = &count[i1 * stride[a1] + i2 * stride[a2]];
         for (int j = 0; j < n; ++j) line[j] = first[j * stride[axis]];
-        int sum = 0;  // of line[j - r .. j + r]
-        for (int j = 0; j < std::min(n, r); ++j) sum += line[j];
         for (int j = 0; j < n; ++j) {
-          if (j + r < n) sum += line[j + r];
-          if (j - r - 1 >= 0) sum -= line[j - r - 1];
+          const int sum = line[j] + (j > 0 ? line[j - 1] : 0) + (j + 1 < n ? line[j + 1] : 0);
           first[j * stride[axis]] = static_cast<uint8_t>(sum);
         }
       }
     }
   }
-  for (size_t i = 0; i < keys.size(); ++i) weight[i] = 1.0f / static_cast<float>(count[index(keys[i])]);
+  for (size_t i = 0; i < cells.size(); ++i) weight[i] = 1.0f / static_cast<float>(count[index(cells[i])]);
   return weight;
 }
 

@@ -74,8 +74,8 @@ struct MapObject {
   int id = 0;                                  ///< 1, 2, ... over the whole map
   int label = 0;                               ///< index into the label names
   /// The centroid of its surface: each voxel weighted by 1 / its object's
-  /// voxels in the 5^3 around it (a surface thickened by depth noise counts
-  /// by its area) [m]
+  /// voxels in the 3^3 cells of 2^3 voxels around its cell (a surface
+  /// thickened by depth noise counts by its area) [m]
   Eigen::Vector3f centroid_W = Eigen::Vector3f::Zero();
   Eigen::Vector3f aabb_min_W = Eigen::Vector3f::Zero(), aabb_max_W = Eigen::Vector3f::Zero();
   OrientedBox obb;                             ///< along the principal axes of its voxels
