@@ -200,10 +200,11 @@ std::vector<size_t> MergeLookAlikes(const VoxelMap& map, std::vector<MapObject>&
   std::vector<size_t> grown;
   if (config.look_alike_share <= 0 || objects.size() < 2) return grown;
   // The frames whose boxes of an object's label reached it, increasing.
-  std::unordered_map<uint32_t, int> object_at;  // voxel of a beam end -> object
+  std::vector<int64_t> end_voxel(fp.ends().size());  // each beam end's voxel, looked up once
+  std::unordered_map<uint32_t, int> object_at;       // voxel of a beam end -> object
   for (size_t e = 0; e < fp.ends().size(); ++e) {
-    const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
-    if (v >= 0) object_at.emplace(static_cast<uint32_t>(v), -1);
+    end_voxel[e] = map.Find(map.KeyOf(fp.ends()[e]));
+    if (end_voxel[e] >= 0) object_at.emplace(static_cast<uint32_t>(end_voxel[e]), -1);
   }
   for (size_t o = 0; o < objects.size(); ++o) {
     for (uint32_t v : objects[o].voxels) {
@@ -218,8 +219,7 @@ std::vector<size_t> MergeLookAlikes(const VoxelMap& map, std::vector<MapObject>&
   for (size_t b = 0; b < fp.boxes(); ++b) {
     ends_in.clear();
     for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
-      const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
-      const int o = v < 0 ? -1 : object_at[static_cast<uint32_t>(v)];
+      const int o = end_voxel[e] < 0 ? -1 : object_at[static_cast<uint32_t>(end_voxel[e])];
       if (o >= 0) ++ends_in[o];
     }
     reached.clear();

@@ -430,12 +430,11 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
   }
   // Objects seen under look-alike labels are one (box_instances.hpp).
   if (footprints) {
-    const std::vector<size_t> grown = MergeLookAlikes(map, objects, *footprints, config);
-    for (size_t o : grown) SetGeometry(map, objects[o]);
-    boxes.look_alikes = static_cast<int>(std::count_if(objects.begin(), objects.end(),
-                                                       [](const MapObject& o) { return o.voxels.empty(); }));
+    for (size_t o : MergeLookAlikes(map, objects, *footprints, config)) SetGeometry(map, objects[o]);
+    const size_t before = objects.size();
     objects.erase(std::remove_if(objects.begin(), objects.end(), [](const MapObject& o) { return o.voxels.empty(); }),
                   objects.end());
+    boxes.look_alikes = static_cast<int>(before - objects.size());
   }
   // Support points: the object holding their voxel, same label. The
   // support voxels are hashed (few), the objects' voxels scanned once.

@@ -10,6 +10,32 @@
 
 namespace semap {
 
+namespace {
+
+// `labels` with every object's voxels in its object's label (and in no
+// other): the voxels a look-alike merge moved change label.
+LabelClouds LabelsOfObjects(const VoxelMap& map, const LabelClouds& labels, const std::vector<MapObject>& objects) {
+  std::unordered_map<uint32_t, int> moved;  // voxel -> its object's label
+  for (const MapObject& o : objects) {
+    for (uint32_t v : o.voxels) {
+      if (!labels.Contains(v, o.label)) moved.emplace(v, o.label);
+    }
+  }
+  std::vector<std::vector<uint32_t>> members = labels.Members();
+  for (auto& m : members) {
+    m.erase(std::remove_if(m.begin(), m.end(), [&](uint32_t v) { return moved.count(v) > 0; }), m.end());
+  }
+  for (const auto& [v, l] : moved) members[l].push_back(v);
+  LabelClouds relabeled(labels.num_labels());
+  for (int l = 0; l < labels.num_labels(); ++l) {
+    std::sort(members[l].begin(), members[l].end());
+    relabeled.Add(l, members[l], map);
+  }
+  return relabeled;
+}
+
+}  // namespace
+
 void Validate(const ObjectsStepConfig& c) {
   Validate(c.planes);
   Validate(c.refine);
@@ -75,28 +101,7 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
   // An object merged across look-alike labels takes its voxels' labels
   // along, when the labels are refined (--refine none keeps the labels
   // point by point; the objects are merged all the same).
-  const LabelClouds& final_labels = r.refined_clouds ? *r.refined_clouds : labels;
-  std::unordered_map<uint32_t, int> moved;  // voxel -> its object's label
-  for (const MapObject& o : r.objects) {
-    if (!r.refined) break;
-    for (uint32_t v : o.voxels) {
-      if (!final_labels.Contains(v, o.label)) moved.emplace(v, o.label);
-    }
-  }
-  if (!moved.empty()) {
-    std::vector<std::vector<uint32_t>> members = final_labels.Members();
-    for (int l = 0; l < static_cast<int>(members.size()); ++l) {
-      auto& m = members[l];
-      m.erase(std::remove_if(m.begin(), m.end(), [&](uint32_t v) { return moved.count(v) > 0; }), m.end());
-    }
-    for (const auto& [v, l] : moved) members[l].push_back(v);
-    LabelClouds relabeled(final_labels.num_labels());
-    for (int l = 0; l < static_cast<int>(members.size()); ++l) {
-      std::sort(members[l].begin(), members[l].end());
-      relabeled.Add(l, members[l], map);
-    }
-    r.refined_clouds = std::move(relabeled);
-  }
+  if (r.refined && r.boxes.look_alikes > 0) r.refined_clouds = LabelsOfObjects(map, *r.refined_clouds, r.objects);
   AddViewingFrames(r.objects, poses_T_W_C, intrinsics, objects);
   r.objects_ms = laps.Lap();
   return r;
