@@ -111,17 +111,18 @@ bool PostMap::AddPost(const Eigen::Vector3f& position_W, uint16_t label, float s
                       const PostAlternatives& alternatives) {
   if (frame > kMaxFrames) throw Error("posts: more than 16.7 M frames");
   const uint64_t q = PackPostPosition(position_W);
-  PostId id;
-  if (!store_.FindMergeTarget(q, label, &id)) {
+  PostStore::MergeSearch search;
+  if (!store_.FindMergeTarget(q, label, &search)) {
     Post post;
     post.position_q = q;
     post.score_max = post.score_sum = score;
     post.frame_misses = frame;
     post.label = label;
-    id = store_.Add(post);
+    const PostId id = store_.Add(post, search);
     if (!alternatives.empty()) store_.SetAlternatives(id, alternatives);
     return false;
   }
+  PostId id = search.target;
   Post* post = &store_.at(id);
   if (post->count < 65535) {
     post->score_sum += score;

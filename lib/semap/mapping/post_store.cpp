@@ -148,24 +148,36 @@ uint32_t PostStore::FindOrAddRegion(uint64_t key) {
   return r;
 }
 
-bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, PostId* target) const {
+bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, MergeSearch* search) const {
   // Sec. IV-E/F: merge cells have edges of 2 merge_m, so the posts strictly
   // closer than merge_m lie in the cell of q and in the neighbour on the
   // nearer side of each axis: at most 8 cells, the ones farther than
   // merge_m skipped. Their home slots are prefetched before any is probed.
-  if (size_ == 0) return false;
   const Eigen::Vector3f p = UnpackPostPosition(q);
   const Eigen::Vector3i cell = CellOf(q);
+  const Eigen::Vector3i home_region(cell.x() >> region_shift_, cell.y() >> region_shift_, cell.z() >> region_shift_);
+  search->region_key = PackCell(home_region.x(), home_region.y(), home_region.z());
+  search->home_region = size_ == 0 ? -1 : FindRegion(search->region_key);
+  search->home_hash = CellHash(cell, label);
+  search->found = false;
+  if (size_ == 0) return false;
   const float merge = static_cast<float>(merge_m_), merge2 = merge * merge;
   const float edge = static_cast<float>(2.0 * merge_m_);
   const float skip2 = merge2 * (1.0f + 1e-4f);  // a margin for rounding: an extra cell costs a probe, no result
-  float gap2[3][3];  // [axis][offset + 1]: squared distance from p to the neighbour cell on that axis
+  // Per axis the cell offsets to probe (0, and the neighbours nearer than
+  // merge_m), their squared gaps and whether they step into the next region.
+  const int last_local = (1 << region_shift_) - 1;
+  int offsets[3][3], steps[3][3], n_offsets[3];
+  float gaps[3][3];
   for (int a = 0; a < 3; ++a) {
-    const float lo = p[a] - static_cast<float>(cell[a]) * edge;
-    const float hi = static_cast<float>(cell[a] + 1) * edge - p[a];
-    gap2[a][0] = std::max(lo, 0.0f) * std::max(lo, 0.0f);
-    gap2[a][1] = 0.0f;
-    gap2[a][2] = std::max(hi, 0.0f) * std::max(hi, 0.0f);
+    const float lo = std::max(p[a] - static_cast<float>(cell[a]) * edge, 0.0f);
+    const float hi = std::max(static_cast<float>(cell[a] + 1) * edge - p[a], 0.0f);
+    const int local = cell[a] & last_local;
+    int n = 0;
+    offsets[a][n] = 0, steps[a][n] = 0, gaps[a][n++] = 0.0f;
+    if (lo * lo < skip2) offsets[a][n] = -1, steps[a][n] = local == 0 ? -1 : 0, gaps[a][n++] = lo * lo;
+    if (hi * hi < skip2) offsets[a][n] = 1, steps[a][n] = local == last_local ? 1 : 0, gaps[a][n++] = hi * hi;
+    n_offsets[a] = n;
   }
   struct Probe {
     const Region* region;
@@ -174,34 +186,24 @@ bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, PostId* target) cons
   };
   Probe probes[27];
   int n_probes = 0;
-  // The neighbours' regions without a division: per axis, the region index
-  // steps down (up) when the cell is the region's first (last).
-  int region_step[3][3];
-  const int last_local = (1 << region_shift_) - 1;
-  for (int a = 0; a < 3; ++a) {
-    const int local = cell[a] & last_local;
-    region_step[a][0] = local == 0 ? -1 : 0;
-    region_step[a][1] = 0;
-    region_step[a][2] = local == last_local ? 1 : 0;
-  }
-  const Eigen::Vector3i home_region(cell.x() >> region_shift_, cell.y() >> region_shift_, cell.z() >> region_shift_);
-  const int64_t home = FindRegion(RegionKeyOf(cell));
-  for (int dz = -1; dz <= 1; ++dz)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (gap2[0][dx + 1] + gap2[1][dy + 1] + gap2[2][dz + 1] >= skip2) continue;
-        const int sx = region_step[0][dx + 1], sy = region_step[1][dy + 1], sz = region_step[2][dz + 1];
-        const int64_t r = (sx | sy | sz) == 0 ? home
+  for (int iz = 0; iz < n_offsets[2]; ++iz)
+    for (int iy = 0; iy < n_offsets[1]; ++iy)
+      for (int ix = 0; ix < n_offsets[0]; ++ix) {
+        if (gaps[0][ix] + gaps[1][iy] + gaps[2][iz] >= skip2) continue;
+        const int sx = steps[0][ix], sy = steps[1][iy], sz = steps[2][iz];
+        const int64_t r = (sx | sy | sz) == 0 ? search->home_region
                                                 : FindRegion(PackCell(home_region.x() + sx, home_region.y() + sy,
                                                                       home_region.z() + sz));
         if (r < 0 || regions_[r].slots.empty()) continue;
         const Region& region = regions_[r];
-        const uint64_t hash = CellHash(cell + Eigen::Vector3i(dx, dy, dz), label);
+        const uint64_t hash = (ix | iy | iz) == 0 ? search->home_hash
+                                                  : CellHash(cell + Eigen::Vector3i(offsets[0][ix], offsets[1][iy],
+                                                                                    offsets[2][iz]),
+                                                             label);
         const size_t slot = HomeSlot(hash, region.slots.size());
         __builtin_prefetch(&region.slots[slot]);
         probes[n_probes++] = {&region, hash, slot};
       }
-  bool found = false;
   float best_d2 = merge2;
   uint64_t best_q = 0;
   for (int i = 0; i < n_probes; ++i) {
@@ -217,20 +219,30 @@ bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, PostId* target) cons
       const Post& post = at(id);
       if (post.label != label) continue;  // a hash collision
       const float d2 = (post.position_W() - p).squaredNorm();
-      if (d2 < best_d2 || (found && d2 == best_d2 && post.position_q < best_q)) {
+      if (d2 < best_d2 || (search->found && d2 == best_d2 && post.position_q < best_q)) {
         best_d2 = d2;
         best_q = post.position_q;
-        *target = id;
-        found = true;
+        search->target = id;
+        search->found = true;
       }
     }
   }
-  return found;
+  return search->found;
 }
 
 PostId PostStore::Add(const Post& post) {
+  MergeSearch search;
+  const Eigen::Vector3i cell = CellOf(post.position_q);
+  search.region_key = RegionKeyOf(cell);
+  search.home_region = FindRegion(search.region_key);
+  search.home_hash = CellHash(cell, post.label);
+  return Add(post, search);
+}
+
+PostId PostStore::Add(const Post& post, const MergeSearch& search) {
   if (size_ >= (uint32_t{1} << 27)) throw Error("posts: more than 134 M posts; raise --post-merge");
-  const uint32_t r = FindOrAddRegion(RegionKeyOf(CellOf(post.position_q)));
+  const uint32_t r =
+      search.home_region >= 0 ? static_cast<uint32_t>(search.home_region) : FindOrAddRegion(search.region_key);
   Region& region = regions_[r];
   if (region.size >= kIndexMask - 1) {
     throw Error("posts: more than 4.2 M posts in one region of the map (a cube of 1-2 m); raise --post-merge");
@@ -252,7 +264,7 @@ PostId PostStore::Add(const Post& post) {
     region.lo_q[a] = std::min(region.lo_q[a], v);
     region.hi_q[a] = std::max(region.hi_q[a], v);
   }
-  TableInsert(region, id.k);
+  TableInsert(region, id.k, search.home_hash);
   return id;
 }
 
@@ -336,7 +348,11 @@ void PostStore::TableGrow(Region& region) {
   const size_t n = std::max(kTableMinSlots, region.slots.size() + region.slots.size() / 4);
   std::vector<uint32_t>(n, 0).swap(region.slots);
   region.slots_used = 0;
-  for (uint32_t k = 0; k < region.size; ++k) TableInsert(region, k);
+  for (uint32_t k = 0; k < region.size; k += 1u << kPageBits) {  // page by page: 16 records side by side
+    const Post* page = &store_[static_cast<size_t>(region.pages[k >> kPageBits]) << kPageBits];
+    const uint32_t in_page = std::min(region.size - k, 1u << kPageBits);
+    for (uint32_t j = 0; j < in_page; ++j) TableInsert(region, k + j, CellHash(CellOf(page[j].position_q), page[j].label));
+  }
 }
 
 uint64_t PostStore::HashOf(const Region& region, uint32_t k) const {
@@ -344,8 +360,9 @@ uint64_t PostStore::HashOf(const Region& region, uint32_t k) const {
   return CellHash(CellOf(post.position_q), post.label);
 }
 
-void PostStore::TableInsert(Region& region, uint32_t k) {
-  const uint64_t hash = HashOf(region, k);
+void PostStore::TableInsert(Region& region, uint32_t k) { TableInsert(region, k, HashOf(region, k)); }
+
+void PostStore::TableInsert(Region& region, uint32_t k, uint64_t hash) {
   const size_t n = region.slots.size();
   size_t slot = HomeSlot(hash, n);
   while (region.slots[slot] != 0) slot = slot + 1 == n ? 0 : slot + 1;

@@ -71,11 +71,23 @@ class PostStore {
   Post& at(PostId id) { return store_[Slot(id)]; }
   const Post& at(PostId id) const { return store_[Slot(id)]; }
 
+  /// What FindMergeTarget found, and what Add can reuse of its search.
+  struct MergeSearch {
+    bool found = false;
+    PostId target;            ///< when found
+    uint64_t region_key = 0;  ///< the region of the position searched
+    int64_t home_region = -1; ///< its index, -1 when it has none yet
+    uint64_t home_hash = 0;   ///< merge-table hash of its cell and label
+  };
   /// The same-label post nearest to `position_q` and strictly closer than
-  /// merge_m; ties go to the lower position_q. False when there is none.
-  bool FindMergeTarget(uint64_t position_q, uint16_t label, PostId* target) const;
+  /// merge_m (search->target); ties go to the lower position_q. False when
+  /// there is none.
+  bool FindMergeTarget(uint64_t position_q, uint16_t label, MergeSearch* search) const;
   /// Stores `post` (a copy) in the region of its position.
   PostId Add(const Post& post);
+  /// The same, `search` being FindMergeTarget's for post.position_q and
+  /// post.label with no change to the store since.
+  PostId Add(const Post& post, const MergeSearch& search);
   /// Sets the position of post `id`, which may move it to another region.
   PostId Move(PostId id, uint64_t position_q);
   /// Removes post `id`: the last post of its region takes its rank.
@@ -130,6 +142,7 @@ class PostStore {
   /// Merge-table hash of post k of `region` (its cell and label).
   uint64_t HashOf(const Region& region, uint32_t k) const;
   void TableInsert(Region& region, uint32_t k);
+  void TableInsert(Region& region, uint32_t k, uint64_t hash);
   size_t TableFind(const Region& region, uint32_t k) const;
   void TableErase(Region& region, uint32_t k);
   void TableGrow(Region& region);
