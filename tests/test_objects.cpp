@@ -422,10 +422,6 @@ TEST(Objects, TwoBoxesOfOneFrameOnTwoPiecesKeepThemApart) {
   }
 }
 
-/// A chair's seat and back over its base, the column between them hidden
-/// by the seat: one object without any post, as the seat stands over the
-/// base. The same pieces side by side stay two, and so do pieces further
-/// apart in height than the stack gap.
 /// A file cabinet (0.5 x 0.4 x 1 m) whose front 0.2 m the labels call a
 /// door: boxes of "file cabinet" in four frames reach its front and its
 /// back; boxes of "door" in two other frames reach the front.
@@ -502,6 +498,10 @@ TEST(Objects, TheStepRelabelsALookAlikesVoxelsOnlyWhenItRefinesTheLabels) {
   EXPECT_FALSE(none.refined_clouds.has_value());
 }
 
+/// A chair's seat and back over its base, the column between them hidden
+/// by the seat: one object without any post, as the seat stands over the
+/// base. The same pieces side by side stay two, and so do pieces further
+/// apart in height than the stack gap.
 TEST(Objects, PiecesStackedOverOneAnotherAreOneObject) {
   auto objects_of = [](const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& boxes,
                        const ObjectConfig& config) {
@@ -532,6 +532,42 @@ TEST(Objects, PiecesStackedOverOneAnotherAreOneObject) {
   // (one 10 cm column of cells in seven) stays apart.
   const std::pair<Eigen::Vector3d, Eigen::Vector3d> edge{{0.605, 0.005, 0.435}, {1.205, 0.605, 0.505}};
   EXPECT_EQ(objects_of({base, edge}, {}).size(), 2u);
+}
+
+/// Two chairs side by side over one base piece (their bases, joined by the
+/// noise over the floor): the stacking joins the three, but a frame with a
+/// box mostly on each seat, the seats 0.74 m apart, shows two objects; the
+/// base is shared out by k-means on x and y.
+TEST(Objects, TwoSeatsOverOneBaseAreTwoObjectsWhenAFramesBoxesKeepThemApart) {
+  ColorCloud cloud;
+  AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {1.305, 0.505, 0.055});
+  AddBoxSurface(cloud, {0.065, 0.065, 0.435}, {0.505, 0.445, 0.505});
+  AddBoxSurface(cloud, {0.805, 0.065, 0.435}, {1.245, 0.445, 0.505});
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  const LabelClouds clouds = AllInOneLabel(map);
+  EXPECT_EQ(ExtractObjects(map, clouds, {"chair"}, {}, {}).size(), 1u);
+  DetectionFootprints fp;
+  for (const float x : {0.285f, 1.025f}) {
+    fp.BeginBox(0, 0);
+    for (int e = 0; e < 4; ++e) fp.AddEnd(Eigen::Vector3f(x + 0.02f * e, 0.255f, 0.505f));
+  }
+  BoxJoinReport report;
+  std::vector<MapObject> objects = ExtractObjects(map, clouds, {"chair"}, {}, {}, &fp, &report);
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_EQ(report.split, 1);
+  std::sort(objects.begin(), objects.end(),
+            [](const MapObject& a, const MapObject& b) { return a.centroid_W.x() < b.centroid_W.x(); });
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(objects[i].centroid_W.x(), i == 0 ? 0.29 : 1.02, 0.1) << "object " << i;
+    EXPECT_NEAR(objects[i].aabb_min_W.z(), 0.005, 1e-4) << "object " << i << " has its part of the base";
+    EXPECT_NEAR(objects[i].aabb_max_W.z(), 0.505, 1e-4) << "object " << i;
+  }
+  // Boxes whose ends lie closer than --object-split (a box hidden behind a
+  // chair reaching its seat) keep the three one object.
+  ObjectConfig far;
+  far.split_m = 1.0;
+  EXPECT_EQ(ExtractObjects(map, clouds, {"chair"}, {}, far, &fp).size(), 1u);
 }
 
 TEST(Objects, ExpectParsesLabelCountsAndNamesBadItems) {

@@ -25,11 +25,12 @@ struct BoxReach {
 std::vector<BoxReach> ReachOfBoxes(const VoxelMap& map, const std::vector<std::vector<uint32_t>>& groups,
                                    const DetectionFootprints& fp, uint16_t label) {
   std::unordered_map<uint32_t, int> group_at;  // voxel of a beam end -> group
+  std::vector<int64_t> voxel_of_end;            // the label's ends, box by box
   for (size_t b = 0; b < fp.boxes(); ++b) {
     if (fp.label(b) != label) continue;
     for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
-      const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
-      if (v >= 0) group_at.emplace(static_cast<uint32_t>(v), -1);
+      voxel_of_end.push_back(map.Find(map.KeyOf(fp.ends()[e])));
+      if (voxel_of_end.back() >= 0) group_at.emplace(static_cast<uint32_t>(voxel_of_end.back()), -1);
     }
   }
   std::vector<BoxReach> boxes;
@@ -42,13 +43,14 @@ std::vector<BoxReach> ReachOfBoxes(const VoxelMap& map, const std::vector<std::v
   }
   std::vector<int> ends_in(groups.size(), 0), touched;
   std::vector<Eigen::Vector3f> sum(groups.size(), Eigen::Vector3f::Zero());
+  size_t end_index = 0;
   for (size_t b = 0; b < fp.boxes(); ++b) {
     if (fp.label(b) != label) continue;
     BoxReach r;
     r.frame = fp.frame(b);
     touched.clear();
     for (size_t e = fp.begin(b); e < fp.end(b); ++e) {
-      const int64_t v = map.Find(map.KeyOf(fp.ends()[e]));
+      const int64_t v = voxel_of_end[end_index++];
       const int g = v < 0 ? -1 : group_at[static_cast<uint32_t>(v)];
       if (g < 0) continue;
       ++r.in_groups;
@@ -66,7 +68,42 @@ std::vector<BoxReach> ReachOfBoxes(const VoxelMap& map, const std::vector<std::v
   return boxes;
 }
 
+// Per group, the groups that two boxes of one frame reached mostly, one
+// each, with it (their ends there at least min_distance_m apart, mean to
+// mean): a detector gives one box per object and frame.
+std::vector<std::vector<int>> ApartFrom(const std::vector<BoxReach>& boxes, size_t groups, const ObjectConfig& config,
+                                        double min_distance_m) {
+  std::unordered_set<uint64_t> apart;  // pairs (smaller << 32 | larger)
+  std::vector<std::pair<int, Eigen::Vector3f>> led_in_frame;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    const BoxReach& r = boxes[i];
+    if (i == 0 || r.frame != boxes[i - 1].frame) led_in_frame.clear();
+    for (size_t j = 0; j < r.ends.size(); ++j) {
+      const auto [g, ends] = r.ends[j];
+      if (ends < config.box_min_ends || 2 * ends <= r.in_groups) continue;
+      for (const auto& [other, mean_W] : led_in_frame) {
+        if (other != g && (mean_W - r.mean_W[j]).norm() >= min_distance_m) {
+          apart.insert((static_cast<uint64_t>(std::min(other, g)) << 32) | static_cast<uint32_t>(std::max(other, g)));
+        }
+      }
+      led_in_frame.emplace_back(g, r.mean_W[j]);
+    }
+  }
+  std::vector<std::vector<int>> apart_from(groups);
+  for (const uint64_t key : apart) {
+    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xFFFFFFFFu);
+    apart_from[a].push_back(b), apart_from[b].push_back(a);
+  }
+  return apart_from;
+}
+
 }  // namespace
+
+std::vector<std::vector<int>> PiecesApartByBoxes(const VoxelMap& map, const std::vector<std::vector<uint32_t>>& groups,
+                                                 const DetectionFootprints& fp, uint16_t label,
+                                                 const ObjectConfig& config) {
+  return ApartFrom(ReachOfBoxes(map, groups, fp, label), groups.size(), config, config.split_m);
+}
 
 void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
                  uint16_t label, const ObjectConfig& config, BoxJoinReport& report) {
@@ -78,22 +115,13 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
   std::vector<int> reached(groups.size(), 0);  // boxes per group
   std::vector<uint8_t> led_once(groups.size(), 0);  // a box reached it mostly
   std::unordered_map<uint64_t, int> together;   // pair -> boxes that reached both
-  std::unordered_set<uint64_t> apart;           // pairs two boxes of a frame each reached mostly
-  std::vector<int> hit, led_in_frame;
-  for (size_t i = 0; i < boxes.size(); ++i) {
-    const BoxReach& r = boxes[i];
-    if (i == 0 || r.frame != boxes[i - 1].frame) led_in_frame.clear();
+  std::vector<int> hit;
+  for (const BoxReach& r : boxes) {
     hit.clear();
     for (const auto& [g, ends] : r.ends) {
       if (ends < config.box_min_ends) continue;
       hit.push_back(g);
-      if (2 * ends > r.in_groups) {
-        led_once[g] = 1;
-        for (int other : led_in_frame) {
-          if (other != g) apart.insert(pair_key(other, g));
-        }
-        led_in_frame.push_back(g);
-      }
+      if (2 * ends > r.in_groups) led_once[g] = 1;
     }
     for (size_t a = 0; a < hit.size(); ++a) {
       ++reached[hit[a]];
@@ -103,11 +131,7 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
   // Joins in key order (independent of the hash's order), each only when no
   // member of the one set is apart from a member of the other: the apart
   // partners of the smaller set's members are looked up (few per piece).
-  std::vector<std::vector<int>> apart_from(groups.size());
-  for (const uint64_t key : apart) {
-    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xFFFFFFFFu);
-    apart_from[a].push_back(b), apart_from[b].push_back(a);
-  }
+  const std::vector<std::vector<int>> apart_from = ApartFrom(boxes, groups.size(), config, 0.0);
   std::vector<std::vector<int>> members(groups.size());
   for (size_t g = 0; g < groups.size(); ++g) members[g] = {static_cast<int>(g)};
   std::vector<int> set_of(groups.size());
@@ -155,6 +179,35 @@ void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups
   for (size_t g = 0; g < groups.size(); ++g) {
     if (reached_any[g] && !led[g] && !groups[g].empty()) groups[g].clear(), ++report.dropped;
   }
+}
+
+std::vector<int> ObjectsPerGroupByApartPieces(const std::vector<uint32_t>& voxels, const std::vector<int>& piece_of,
+                                              const std::vector<std::vector<int>>& apart_from,
+                                              const std::vector<std::vector<uint32_t>>& groups) {
+  std::vector<int> objects(groups.size(), 1);
+  std::vector<int> pieces, chosen;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    pieces.clear();
+    for (uint32_t v : groups[g]) {
+      const auto it = std::lower_bound(voxels.begin(), voxels.end(), v);
+      if (it == voxels.end() || *it != v) continue;
+      const int p = piece_of[static_cast<size_t>(it - voxels.begin())];
+      if (p >= 0 && !apart_from[p].empty() && (pieces.empty() || pieces.back() != p)) pieces.push_back(p);
+    }
+    if (pieces.size() < 2) continue;
+    std::sort(pieces.begin(), pieces.end());
+    pieces.erase(std::unique(pieces.begin(), pieces.end()), pieces.end());
+    // In order, each piece apart from every one chosen before it.
+    chosen.clear();
+    for (int p : pieces) {
+      const bool apart_from_all = std::all_of(chosen.begin(), chosen.end(), [&](int q) {
+        return std::find(apart_from[p].begin(), apart_from[p].end(), q) != apart_from[p].end();
+      });
+      if (apart_from_all) chosen.push_back(p);
+    }
+    objects[g] = std::max(1, static_cast<int>(chosen.size()));
+  }
+  return objects;
 }
 
 std::vector<int> ObjectsPerGroupByBoxes(const VoxelMap& map, const std::vector<std::vector<uint32_t>>& groups,

@@ -26,6 +26,25 @@ namespace semap {
 void JoinByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
                  uint16_t label, const ObjectConfig& config, BoxJoinReport& report);
 
+/// Per piece, the pieces that two boxes of one frame reached mostly, one
+/// each, with it, their ends there ObjectConfig::split_m apart (mean to
+/// mean; a box hidden behind an object reaches it near where the object's
+/// own box does), in no particular order: two objects, whatever else joins
+/// them.
+std::vector<std::vector<int>> PiecesApartByBoxes(const VoxelMap& map, const std::vector<std::vector<uint32_t>>& groups,
+                                                 const DetectionFootprints& fp, uint16_t label,
+                                                 const ObjectConfig& config);
+
+/// The objects each group holds by the pieces apart in it (`apart_from`,
+/// per piece, of the pieces before they were joined; piece_of[k]: the
+/// piece of voxels[k], voxels increasing, -1 = none): the most pieces
+/// pairwise apart (taken in order; 1 when none). The bases of two chairs
+/// side by side, joined by the noise over the floor, stand under both
+/// seats and join them.
+std::vector<int> ObjectsPerGroupByApartPieces(const std::vector<uint32_t>& voxels, const std::vector<int>& piece_of,
+                                              const std::vector<std::vector<int>>& apart_from,
+                                              const std::vector<std::vector<uint32_t>>& groups);
+
 /// The objects each piece holds by the boxes: the most boxes of one frame
 /// that reached it mostly with their ends' means ObjectConfig::split_m
 /// apart, in at least two frames (1 when none); a box hidden behind an

@@ -117,15 +117,15 @@ void SetGeometry(const VoxelMap& map, MapObject& o) {
 
 // The label's voxels as `k` groups by k-means on their positions (OpenCV,
 // k-means++ seeding, a fixed seed, 3 attempts).
-std::vector<std::vector<uint32_t>> KMeansGroups(const VoxelMap& map, const std::vector<uint32_t>& voxels, int k) {
+std::vector<std::vector<uint32_t>> KMeansGroups(const VoxelMap& map, const std::vector<uint32_t>& voxels, int k,
+                                                bool horizontal = false) {
   std::vector<std::vector<uint32_t>> groups(k);
   if (static_cast<int>(voxels.size()) < k) return groups;
-  cv::Mat points(static_cast<int>(voxels.size()), 3, CV_32F);
+  const int dims = horizontal ? 2 : 3;
+  cv::Mat points(static_cast<int>(voxels.size()), dims, CV_32F);
   for (size_t i = 0; i < voxels.size(); ++i) {
     const Eigen::Vector3f p = map.Position(voxels[i]);
-    points.at<float>(static_cast<int>(i), 0) = p.x();
-    points.at<float>(static_cast<int>(i), 1) = p.y();
-    points.at<float>(static_cast<int>(i), 2) = p.z();
+    for (int d = 0; d < dims; ++d) points.at<float>(static_cast<int>(i), d) = p[d];
   }
   cv::Mat assignment, centers;
   cv::theRNG().state = 0x5e3a9;
@@ -135,15 +135,14 @@ std::vector<std::vector<uint32_t>> KMeansGroups(const VoxelMap& map, const std::
   return groups;
 }
 
-// Splits each group that holds two or more objects by the boxes of a frame
-// (ObjectsPerGroupByBoxes) by k-means (the posts paper, Sec. IV-E: viable
-// once the number of objects is known); the parts after the first go last.
-void SplitByBoxes(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const DetectionFootprints& fp,
-                  uint16_t label, const ObjectConfig& config, BoxJoinReport& report) {
-  const std::vector<int> k = ObjectsPerGroupByBoxes(map, groups, fp, label, config);
+// Splits each group g that holds k[g] >= 2 objects by k-means (the posts
+// paper, Sec. IV-E: viable once the number of objects is known), on x and y
+// alone when `horizontal`; the parts after the first go last.
+void SplitGroups(const VoxelMap& map, std::vector<std::vector<uint32_t>>& groups, const std::vector<int>& k,
+                 bool horizontal, const ObjectConfig& config, BoxJoinReport& report) {
   for (size_t g = 0; g < k.size(); ++g) {
     if (k[g] < 2 || groups[g].size() < static_cast<size_t>(k[g]) * config.min_points) continue;
-    std::vector<std::vector<uint32_t>> parts = KMeansGroups(map, groups[g], k[g]);
+    std::vector<std::vector<uint32_t>> parts = KMeansGroups(map, groups[g], k[g], horizontal);
     ++report.split;
     groups[g] = std::move(parts[0]);
     for (int p = 1; p < k[g]; ++p) groups.push_back(std::move(parts[p]));
@@ -352,15 +351,25 @@ std::vector<MapObject> LabelObjects(const VoxelMap& map, const std::vector<uint3
                                                                     config.post_merge_m);
     const int count = group_of.empty() ? 0 : *std::max_element(group_of.begin(), group_of.end()) + 1;
     groups.assign(support.empty() ? components.count() : count, {});
+    std::vector<int> piece_of(voxels.size());
     for (size_t k = 0; k < voxels.size(); ++k) {
       const int c = components.component_of[k];
-      const int g = support.empty() ? c : group_of[c];
-      if (g >= 0) groups[g].push_back(voxels[k]);
+      piece_of[k] = support.empty() ? c : group_of[c];
+      if (piece_of[k] >= 0) groups[piece_of[k]].push_back(voxels[k]);
     }
+    const bool by_boxes = footprints && config.box_share > 0;
+    const std::vector<std::vector<int>> apart =
+        by_boxes ? PiecesApartByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config)
+                 : std::vector<std::vector<int>>{};
     JoinStacked(map, groups, config);
-    if (footprints && config.box_share > 0) {
+    if (by_boxes) {
       JoinByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config, boxes);
-      if (config.split_m > 0) SplitByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config, boxes);
+      // Pieces apart that the stacking joined (two chairs over their bases), side by side.
+      SplitGroups(map, groups, ObjectsPerGroupByApartPieces(voxels, piece_of, apart, groups), true, config, boxes);
+      if (config.split_m > 0) {
+        SplitGroups(map, groups, ObjectsPerGroupByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config),
+                    false, config, boxes);
+      }
     }
   }
   for (auto& g : groups) {
