@@ -52,6 +52,7 @@ settings=(
   "--object-split 0.3 --min-object-score 0"
   "--min-object-score 0"
   "--object-look-alike 0"
+  "--object-box-share 0.5"
   ""
 )
 echo "Each cell: sum of |count error| ; matched / ground truth ; mean centroid error [m] ; matched within 0.1 m."

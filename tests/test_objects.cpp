@@ -318,6 +318,16 @@ TEST(Objects, PiecesTheSameBoxesReachedAreOneObject) {
   ObjectConfig off;
   off.box_share = 0;
   EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, off, &fp).size(), 3u);
+  // 4 of the 9 boxes that reached piece 2 reached piece 0 too: one object
+  // by default (0.4), two with 0.5.
+  DetectionFootprints some;
+  for (uint32_t f = 0; f < 4; ++f) s.AddBox(some, f, {0, 2});
+  for (uint32_t f = 4; f < 9; ++f) s.AddBox(some, f, {2});
+  for (uint32_t f = 9; f < 18; ++f) s.AddBox(some, f, {0});
+  EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, {}, &some).size(), 2u);
+  ObjectConfig half;
+  half.box_share = 0.5;
+  EXPECT_EQ(ExtractObjects(s.map, clouds, {"desk"}, s.posts, half, &some).size(), 3u);
   // A piece that one box alone reached, mostly, is joined to the piece that
   // box reached too; two boxes are needed once a piece was reached twice.
   DetectionFootprints once;

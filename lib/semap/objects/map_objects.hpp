@@ -48,8 +48,10 @@ struct ObjectConfig {
   /// one fewer boxes reached) reached the other too, each with
   /// box_min_ends beam ends, unless two boxes of one frame each reached one
   /// of them mostly; a piece that boxes reached but none mostly is no
-  /// object; 0 = off [-] (--object-box-share)
-  double box_share = 0.5;
+  /// object; 0 = off. 0.4 (0.5 before): a desk seen on both sides of the
+  /// chair before it, 4 of the 9 boxes that reached the one reaching the
+  /// other (scripts/bench_instances.sh) [-] (--object-box-share)
+  double box_share = 0.4;
   int box_min_ends = 2;
   /// With detection footprints: two objects of two labels that no frame's
   /// boxes reached both of, one lying this share inside the other's box (or
