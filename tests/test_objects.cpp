@@ -695,6 +695,7 @@ TEST(Objects, AnObjectOnAnotherWithPostsOfItsOwnKeepsItsLabels) {
     }
   }
   ASSERT_EQ(support.size(), 77u + 6u);
+  const std::vector<SupportPoint> all_support = support;
   DominantPlanes planes;  // none: the whole scene is off the planes
   planes.plane_of.assign(map.size(), -1);
   const VoxelComponents segments = ConnectedComponents(map, std::vector<uint8_t>(map.size(), 1), 3);
@@ -714,6 +715,15 @@ TEST(Objects, AnObjectOnAnotherWithPostsOfItsOwnKeepsItsLabels) {
   config.post_share = 0.01;
   support.resize(support.size() - 4);
   EXPECT_EQ(RefineBySegments(map, clouds, planes, segments, support, config).PointCount(kMicrowave), 0u);
+  // With its 6 posts the microwave keeps its voxels in the segment taken
+  // whole when --segment-keep-posts is 6 or below; the table fills the rest.
+  config.post_share = 0;
+  config.keep_posts = 7;
+  EXPECT_EQ(RefineBySegments(map, clouds, planes, segments, all_support, config).PointCount(kMicrowave), 0u);
+  config.keep_posts = 6;
+  const LabelClouds on_table = RefineBySegments(map, clouds, planes, segments, all_support, config);
+  EXPECT_EQ(on_table.PointCount(kMicrowave), microwave.size());
+  EXPECT_EQ(on_table.PointCount(kTable), table.size());
 }
 
 TEST(Objects, TheStepsFilesHoldEveryObject) {

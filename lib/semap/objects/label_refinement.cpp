@@ -135,6 +135,7 @@ void Validate(const RefineConfig& c) {
   if (!(c.min_share > 0 && c.min_share <= 1)) throw UsageError("--segment-share", "must be in (0, 1]");
   if (!(c.plane_support_m > 0 && c.plane_support_m < 10)) throw UsageError("--plane-support", "must be in (0, 10) m");
   if (!(c.post_share >= 0 && c.post_share <= 1)) throw UsageError("--segment-post-share", "must be in [0, 1]");
+  if (c.keep_posts < 0) throw UsageError("--segment-keep-posts", "must be >= 0");
 }
 
 LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, const DominantPlanes& planes,
@@ -161,8 +162,9 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
   }
   // Support points (posts) per segment and label: a second object inside a
   // segment (a microwave on its table) has posts of its own; spill has few.
-  std::vector<uint32_t> posts_in(config.post_share > 0 ? segments.count() * labels : 0, 0);
-  if (config.post_share > 0) {
+  const bool count_posts = config.post_share > 0 || config.keep_posts > 0;
+  std::vector<uint32_t> posts_in(count_posts ? segments.count() * labels : 0, 0);
+  if (count_posts) {
     for (const SupportPoint& p : support) {
       if (p.label < 0 || p.label >= labels) continue;
       const int64_t v = map.Find(map.KeyOf(p.position_W));
@@ -218,6 +220,11 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
     const int s = segments.component_of[i];
     if (s >= 0) {
       label = whole[s] >= 0 ? whole[s] : own[i];
+      // A second label with posts of its own in the segment keeps its voxels.
+      if (whole[s] >= 0 && own[i] >= 0 && own[i] != whole[s] && config.keep_posts > 0 &&
+          posts_in[static_cast<size_t>(s) * labels + own[i]] >= static_cast<uint32_t>(config.keep_posts)) {
+        label = own[i];
+      }
     } else if (own[i] >= 0 && planes.plane_of[i] >= 0 && (config.labels_on_floor || !horizontal[planes.plane_of[i]])) {
       bool supported = false;
       if (!planar_support.empty()) {

@@ -4,7 +4,8 @@
 // split into connected segments, and each segment is labeled by the votes
 // of its voxels: a segment whose best label holds min_share of it and all
 // but min_share of its labeled voxels takes that label whole (its unlabeled
-// parts and the spill of other labels onto it included); in the others (no
+// parts and the spill of other labels onto it included, but not a second
+// label with posts of its own there: RefineConfig::keep_posts); in the others (no
 // label, or several objects joined) each voxel keeps its own label. Voxels
 // on dominant walls keep their label only near a support point (a post) of
 // that label on the same plane: a door is a plane in a wall, and its posts
@@ -40,6 +41,13 @@ struct RefineConfig {
   /// microwave on its table); its voxels keep their own labels. 0 = off, as
   /// the paper's vote [-] (--segment-post-share)
   double post_share = 0.0;
+  /// In a segment taken whole, the voxels of a second label with at least
+  /// this many posts in the segment keep that label (a monitor on a desk,
+  /// a microwave on a counter: objects of their own, not spill); 0 = off.
+  /// 50 chosen from 10, 20, 50, 100, 200 on eleven rooms of
+  /// scripts/bench_instances.sh, mean IoU 0.737 -> 0.741 there and 0.713 ->
+  /// 0.731 on the five others [posts] (--segment-keep-posts)
+  int keep_posts = 50;
   /// Voxels on horizontal dominant planes (the floor, the ceiling: normal
   /// within 30 deg of vertical) keep no label even near posts: a box around
   /// a standing object always holds floor, and its posts there are spill;

@@ -13,6 +13,10 @@ SettingTable Settings(ObjectsStepConfig& c) {
            "a segment is not labeled whole when a second label has 3 posts and this share of the best "
            "label's posts in it (an object on another); 0 = off",
            "[0, 1]"),
+      Integer("segment-keep-posts", &c.refine.keep_posts, "",
+              "in a segment labeled whole, a second label with this many posts in it keeps its voxels (a "
+              "monitor on a desk); 0 = off",
+              ">= 0"),
       Real("plane-support", &c.refine.plane_support_m, "m",
            "a voxel on a floor or wall keeps its label within this of a same-label post", "> 0"),
       Switch("labels-on-floor", &c.refine.labels_on_floor,
