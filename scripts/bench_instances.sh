@@ -5,8 +5,11 @@
 # one object, unless two boxes of one frame each reached one of them) and
 # --object-split (a piece two boxes of one frame reached is split) and
 # --min-object-score (instances the detector scored low are dropped) and
-# --object-look-alike (objects seen under look-alike labels merged); every
-# column but the first keeps the defaults of what it does not name. The
+# --object-look-alike (objects seen under look-alike labels merged), the
+# earlier --object-box-share 0.5 and --segment-keep-posts 0 (which changes
+# the labels too: the last column gives the mean IoU with it and with the
+# defaults); every column but the first keeps the defaults of what it does
+# not name. The
 # posts method with ground-truth poses, default refinement, on sixteen
 # `semap synth` multi-instance rooms. Prints one Markdown table: per setting
 # the sum of |count error| over the labels, instances matched / ground truth, the mean
@@ -53,6 +56,7 @@ settings=(
   "--min-object-score 0"
   "--object-look-alike 0"
   "--object-box-share 0.5"
+  "--segment-keep-posts 0"
   ""
 )
 echo "Each cell: sum of |count error| ; matched / ground truth ; mean centroid error [m] ; matched within 0.1 m."
@@ -62,12 +66,13 @@ for s in "${settings[@]}"; do
   if [ -n "$s" ]; then header+=" \`$s\` |"; else header+=" the defaults |"; fi
   rule+="---|"
 done
+header+=" mean IoU, \`--segment-keep-posts 0\` / the defaults |" rule+="---|"
 echo "$header"
 echo "$rule"
-totals=()
+totals=() ious=()
 for seq in "${seqs[@]}"; do
   name=$(basename "$seq")
-  row="| $name |"
+  row="| $name |" iou_cell=""
   for i in "${!settings[@]}"; do
     out="$work/out-$name-$i"
     # shellcheck disable=SC2086  # the settings are words
@@ -86,14 +91,20 @@ PY
 )
     IFS=';' read -r count matched gt mean near <<< "$cell"
     row+=" $count ; $matched / $gt ; $mean ; $near |"
+    if [ "${settings[$i]}" = "--segment-keep-posts 0" ] || [ -z "${settings[$i]}" ]; then
+      iou=$($semap eval semantic --pred "$out" --gt "$seq" | sed -n 's/^mean IoU \([0-9.]*\).*/\1/p')
+      iou_cell+="${iou_cell:+ / }$iou" ious+=("$iou")
+    fi
     totals[$i]="${totals[$i]:-0 0 0 0} $count $matched $gt $near"
     rm -rf "$out"
   done
-  echo "$row"
+  echo "$row $iou_cell |"
 done
 row="| all |"
 for i in "${!settings[@]}"; do
   row+=" $(echo "${totals[$i]}" | awk '{ c = m = g = n = 0; for (k = 5; k <= NF; k += 4) { c += $k; m += $(k+1); g += $(k+2); n += $(k+3) }
                                           printf "%d ; %d / %d ; ; %d", c, m, g, n }') |"
 done
+# ious: (keep-posts 0, defaults) per sequence, in order.
+row+=" $(printf '%s\n' "${ious[@]}" | awk '{ v[NR % 2] += $1 } END { printf "%.4f / %.4f", v[1] / (NR / 2), v[0] / (NR / 2) }') |"
 echo "$row"
