@@ -578,6 +578,9 @@ TEST(Objects, TwoSeatsOverOneBaseAreTwoObjectsWhenAFramesBoxesKeepThemApart) {
   ObjectConfig far;
   far.split_m = 1.0;
   EXPECT_EQ(ExtractObjects(map, clouds, {"chair"}, {}, far, &fp).size(), 1u);
+  ObjectConfig off;
+  off.split_m = 0;  // --object-split 0: no split of either kind
+  EXPECT_EQ(ExtractObjects(map, clouds, {"chair"}, {}, off, &fp).size(), 1u);
 }
 
 TEST(Objects, ExpectParsesLabelCountsAndNamesBadItems) {

@@ -357,19 +357,17 @@ std::vector<MapObject> LabelObjects(const VoxelMap& map, const std::vector<uint3
       piece_of[k] = support.empty() ? c : group_of[c];
       if (piece_of[k] >= 0) groups[piece_of[k]].push_back(voxels[k]);
     }
-    const bool by_boxes = footprints && config.box_share > 0;
+    const bool by_boxes = footprints && config.box_share > 0, split = by_boxes && config.split_m > 0;
     const std::vector<std::vector<int>> apart =
-        by_boxes ? PiecesApartByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config)
-                 : std::vector<std::vector<int>>{};
+        split ? PiecesApartByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config)
+              : std::vector<std::vector<int>>{};
     JoinStacked(map, groups, config);
-    if (by_boxes) {
-      JoinByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config, boxes);
+    if (by_boxes) JoinByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config, boxes);
+    if (split) {
       // Pieces apart that the stacking joined (two chairs over their bases), side by side.
       SplitGroups(map, groups, ObjectsPerGroupByApartPieces(voxels, piece_of, apart, groups), true, config, boxes);
-      if (config.split_m > 0) {
-        SplitGroups(map, groups, ObjectsPerGroupByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config),
-                    false, config, boxes);
-      }
+      SplitGroups(map, groups, ObjectsPerGroupByBoxes(map, groups, *footprints, static_cast<uint16_t>(l), config),
+                  false, config, boxes);
     }
   }
   for (auto& g : groups) {

@@ -62,6 +62,8 @@ struct ObjectConfig {
   double look_alike_share = 0.5;
   /// A piece that, in two frames, two boxes reached mostly with their ends'
   /// means this far apart holds two objects (and so on): split by k-means;
+  /// and so are pieces that one frame's boxes keep apart so but that the
+  /// stacking joined (box_instances.hpp, ObjectsPerGroupByApartPieces);
   /// 0 = off [m] (--object-split)
   double split_m = 0.5;
 };
