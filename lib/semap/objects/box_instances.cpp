@@ -194,16 +194,17 @@ std::vector<int> ObjectsPerGroupByApartPieces(const std::vector<uint32_t>& voxel
       const int p = piece_of[static_cast<size_t>(it - voxels.begin())];
       if (p >= 0 && !apart_from[p].empty() && (pieces.empty() || pieces.back() != p)) pieces.push_back(p);
     }
-    if (pieces.size() < 2) continue;
     std::sort(pieces.begin(), pieces.end());
     pieces.erase(std::unique(pieces.begin(), pieces.end()), pieces.end());
-    // In order, each piece apart from every one chosen before it.
+    auto is_apart = [&](int p, int q) {
+      return std::find(apart_from[p].begin(), apart_from[p].end(), q) != apart_from[p].end();
+    };
+    // In order, of the pieces apart from another one of the group, each
+    // apart from every one chosen before it.
     chosen.clear();
     for (int p : pieces) {
-      const bool apart_from_all = std::all_of(chosen.begin(), chosen.end(), [&](int q) {
-        return std::find(apart_from[p].begin(), apart_from[p].end(), q) != apart_from[p].end();
-      });
-      if (apart_from_all) chosen.push_back(p);
+      if (std::none_of(pieces.begin(), pieces.end(), [&](int q) { return is_apart(p, q); })) continue;
+      if (std::all_of(chosen.begin(), chosen.end(), [&](int q) { return is_apart(p, q); })) chosen.push_back(p);
     }
     objects[g] = std::max(1, static_cast<int>(chosen.size()));
   }
