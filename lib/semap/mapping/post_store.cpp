@@ -156,10 +156,7 @@ bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, MergeSearch* search)
   const Eigen::Vector3f p = UnpackPostPosition(q);
   const Eigen::Vector3i cell = CellOf(q);
   const Eigen::Vector3i home_region(cell.x() >> region_shift_, cell.y() >> region_shift_, cell.z() >> region_shift_);
-  search->region_key = PackCell(home_region.x(), home_region.y(), home_region.z());
-  search->home_region = size_ == 0 ? -1 : FindRegion(search->region_key);
-  search->home_hash = CellHash(cell, label);
-  search->found = false;
+  *search = HomeOf(cell, label);
   if (size_ == 0) return false;
   const float merge = static_cast<float>(merge_m_), merge2 = merge * merge;
   const float edge = static_cast<float>(2.0 * merge_m_);
@@ -230,14 +227,15 @@ bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, MergeSearch* search)
   return search->found;
 }
 
-PostId PostStore::Add(const Post& post) {
+PostStore::MergeSearch PostStore::HomeOf(const Eigen::Vector3i& cell, uint16_t label) const {
   MergeSearch search;
-  const Eigen::Vector3i cell = CellOf(post.position_q);
   search.region_key = RegionKeyOf(cell);
   search.home_region = FindRegion(search.region_key);
-  search.home_hash = CellHash(cell, post.label);
-  return Add(post, search);
+  search.home_hash = CellHash(cell, label);
+  return search;
 }
+
+PostId PostStore::Add(const Post& post) { return Add(post, HomeOf(CellOf(post.position_q), post.label)); }
 
 PostId PostStore::Add(const Post& post, const MergeSearch& search) {
   if (size_ >= (uint32_t{1} << 27)) throw Error("posts: more than 134 M posts; raise --post-merge");

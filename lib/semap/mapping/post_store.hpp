@@ -135,6 +135,8 @@ class PostStore {
            (id.k & ((1u << kPageBits) - 1));
   }
   Eigen::Vector3i CellOf(uint64_t position_q) const;
+  /// The region and merge-table hash of merge cell `cell` and `label` (not found).
+  MergeSearch HomeOf(const Eigen::Vector3i& cell, uint16_t label) const;
   uint64_t RegionKeyOf(const Eigen::Vector3i& cell) const;
   /// Region index of `key`, or -1.
   int64_t FindRegion(uint64_t key) const;
