@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
 #include <random>
 
 #include "semap/base/error.hpp"
@@ -51,6 +54,63 @@ TEST(VoxelMap, ManyVoxelsAcrossBlocksAndNegativeKeys) {
     const int64_t v = map.Find(map.KeyOf({i * 0.01f + 0.005f, 0.005f, -0.5f}));
     ASSERT_GE(v, 0);
     EXPECT_NEAR(map.Position(static_cast<uint32_t>(v)).x(), i * 0.01f + 0.005f, 1e-5);
+  }
+}
+
+// Reference: voxel sums accumulated point by point in a std::map.
+struct ReferenceVoxel {
+  uint32_t index = 0, count = 0;
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  uint64_t r = 0, g = 0, b = 0;
+};
+
+TEST(VoxelMap, NoisyRowsAcrossBlocksGiveThePointByPointSums) {
+  // Rows of points whose depth jitters across voxel and block borders (as
+  // depth noise does), with random colors, over blocks that share a slot of
+  // the block cache (16 blocks apart) and negative keys, in several frames.
+  VoxelMap map(0.01);
+  std::map<std::array<int, 3>, ReferenceVoxel> reference;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> jitter(-0.012f, 0.012f);
+  std::uniform_int_distribution<int> color(0, 255);
+  std::vector<uint32_t> touched;
+  for (int frame = 0; frame < 4; ++frame) {
+    ColorCloud cloud;
+    std::vector<uint32_t> expected_touched;
+    for (int row = 0; row < 30; ++row) {
+      for (int u = 0; u < 400; ++u) {
+        pcl::PointXYZRGB q;
+        q.x = -1.3f + u * 0.0037f + frame * 0.002f;
+        q.y = -0.2f + row * 0.0041f;
+        q.z = 0.64f + jitter(rng) + (u % 160 < 80 ? 0.0f : 1.28f);  // 1.28 m = 16 blocks of 8 cm
+        q.r = static_cast<uint8_t>(color(rng)), q.g = static_cast<uint8_t>(color(rng));
+        q.b = static_cast<uint8_t>(color(rng));
+        cloud.push_back(q);
+        const VoxelKey key = map.KeyOf(q.getVector3fMap());
+        auto [it, added] = reference.try_emplace({key.x(), key.y(), key.z()});
+        ReferenceVoxel& v = it->second;
+        if (added) v.index = static_cast<uint32_t>(reference.size() - 1);
+        if (std::find(expected_touched.begin(), expected_touched.end(), v.index) == expected_touched.end()) {
+          expected_touched.push_back(v.index);
+        }
+        v.sum += q.getVector3fMap();
+        v.r += q.r, v.g += q.g, v.b += q.b;
+        ++v.count;
+      }
+    }
+    map.Insert(cloud, &touched);
+    EXPECT_EQ(touched, expected_touched) << "frame " << frame;
+  }
+  ASSERT_EQ(map.size(), reference.size());
+  for (const auto& [key, v] : reference) {
+    ASSERT_EQ(map.Find(VoxelKey(key[0], key[1], key[2])), v.index);
+    EXPECT_EQ(map.Key(v.index), VoxelKey(key[0], key[1], key[2]));
+    EXPECT_EQ(map.Count(v.index), v.count);
+    EXPECT_EQ(map.Position(v.index), v.sum / static_cast<float>(v.count));  // the same sums, bit for bit
+    const pcl::PointXYZRGB p = map.Point(v.index);
+    EXPECT_EQ(p.r, std::lround(static_cast<float>(v.r) / static_cast<float>(v.count)));
+    EXPECT_EQ(p.g, std::lround(static_cast<float>(v.g) / static_cast<float>(v.count)));
+    EXPECT_EQ(p.b, std::lround(static_cast<float>(v.b) / static_cast<float>(v.count)));
   }
 }
 

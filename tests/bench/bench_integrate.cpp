@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <sys/resource.h>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -31,6 +32,14 @@ double ThreadCpuMs() {
   timespec ts;
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
+}
+
+/// Kernel (system) CPU time of the calling thread [ms]: here, the page
+/// faults that give a growing map its new memory.
+double ThreadKernelMs() {
+  rusage usage;
+  getrusage(RUSAGE_THREAD, &usage);
+  return 1e3 * usage.ru_stime.tv_sec + 1e-3 * usage.ru_stime.tv_usec;
 }
 
 double Median(std::vector<double> v) {
@@ -138,28 +147,37 @@ int main(int argc, char** argv) {
 
   // 2. Per-frame times over the sequence, each method; the run with the
   //    median total is reported.
+  struct Result {
+    double median_ms = 0, mean_ms = 0, mean_kernel_ms = 0;
+    size_t final_size = 0;
+  };
   const auto per_frame = [&](auto&& make, auto&& insert) {
     std::vector<std::vector<double>> runs;
-    std::vector<double> totals;
+    std::vector<double> totals, kernel_totals;
     size_t final_size = 0;
     for (int r = 0; r < reps; ++r) {
       auto state = make();
       std::vector<double> ms;
+      double kernel = 0;
       for (const auto& c : clouds) {
-        const double t0 = ThreadCpuMs();
+        const double t0 = ThreadCpuMs(), k0 = ThreadKernelMs();
         final_size = insert(state, c);
         ms.push_back(ThreadCpuMs() - t0);
+        kernel += ThreadKernelMs() - k0;
       }
       double total = 0;
       for (double m : ms) total += m;
       totals.push_back(total);
+      kernel_totals.push_back(kernel);
       runs.push_back(ms);
     }
     const size_t median_run = std::min_element(totals.begin(), totals.end(),
                                                [&](double a, double b) {
                                                  return std::abs(a - Median(totals)) < std::abs(b - Median(totals));
                                                }) - totals.begin();
-    return std::make_pair(Median(runs[median_run]), final_size);
+    const double frames = static_cast<double>(std::max<size_t>(1, clouds.size()));
+    return Result{Median(runs[median_run]), totals[median_run] / frames, kernel_totals[median_run] / frames,
+                  final_size};
   };
   std::vector<uint32_t> touched;
   const auto semap_result = per_frame([&] { return semap::VoxelMap(voxel_m); },
@@ -173,26 +191,35 @@ int main(int argc, char** argv) {
   std::printf("frames=%zu size=%dx%d points_per_frame=%.0f voxel=%.3f m, one core, median CPU ms per frame of the "
               "median of %d runs\n",
               clouds.size(), sequence.intrinsics.width, sequence.intrinsics.height, mean_points, voxel_m, reps);
-  std::printf("semap VoxelMap::Insert   %6.2f ms/frame  (map of %zu voxels at the end)\n", semap_result.first,
-              semap_result.second);
+  const auto print = [](const char* name, const Result& r) {
+    std::printf("%-24s %6.2f ms/frame  (mean %.2f, of which kernel %.2f: page faults)", name, r.median_ms, r.mean_ms,
+                r.mean_kernel_ms);
+  };
+  print("semap VoxelMap::Insert", semap_result);
+  std::printf("  (map of %zu voxels at the end)\n", semap_result.final_size);
   if (!baselines) return 0;
   const auto flat_result = per_frame([&] { return FlatVoxelHash(voxel_m); },
                                      [&](FlatVoxelHash& hash, const semap::WorldCloud& c) {
                                        hash.Insert(c.points_W);
                                        return hash.size();
                                      });
+  // PCL's filter takes a shared pointer: the copies are made before timing.
+  std::vector<semap::ColorCloud::ConstPtr> shared;
+  for (const auto& c : clouds) shared.push_back(c.points_W.makeShared());
   semap::ColorCloud filtered;
   const auto pcl_result = per_frame([&] { return 0; },
                                     [&](int&, const semap::WorldCloud& c) {
                                       pcl::VoxelGrid<pcl::PointXYZRGB> grid;
-                                      grid.setInputCloud(c.points_W.makeShared());
+                                      grid.setInputCloud(shared[static_cast<size_t>(&c - clouds.data())]);
                                       grid.setLeafSize(voxel_m, voxel_m, voxel_m);
                                       grid.filter(filtered);
                                       return filtered.size();
                                     });
-  std::printf("flat open-addressing     %6.2f ms/frame  (%zu voxels)  semap is %.2fx faster\n", flat_result.first,
-              flat_result.second, flat_result.first / semap_result.first);
-  std::printf("PCL VoxelGrid (frame)    %6.2f ms/frame  (%zu voxels in the last frame)  semap is %.2fx faster\n",
-              pcl_result.first, pcl_result.second, pcl_result.first / semap_result.first);
+  print("flat open-addressing", flat_result);
+  std::printf("  (%zu voxels)  semap is %.2fx faster\n", flat_result.final_size,
+              flat_result.median_ms / semap_result.median_ms);
+  print("PCL VoxelGrid (frame)", pcl_result);
+  std::printf("  (%zu voxels in the last frame)  semap is %.2fx faster\n", pcl_result.final_size,
+              pcl_result.median_ms / semap_result.median_ms);
   return 0;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <cstring>
 
 #include "semap/base/error.hpp"
 
@@ -142,55 +143,102 @@ int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& vi
   return nullptr;
 }
 
+namespace {
+
+// Lanes of a point's coordinates, key or color in the compiler's vector
+// extensions (SSE2 on x86-64, NEON on ARM; no instruction-set flag needed).
+using Float4 = float __attribute__((vector_size(16)));
+using Int4 = int32_t __attribute__((vector_size(16)));
+using Uint4 = uint32_t __attribute__((vector_size(16)));
+using Byte4 = uint8_t __attribute__((vector_size(4)));
+
+/// The voxel key of `p`, exactly as KeyOf computes it: the same products,
+/// truncated, minus one where truncation rounded up.
+inline VoxelKey KeyOfPoint(const pcl::PointXYZRGB& p, Float4 inv_voxel) {
+  Float4 v;
+  std::memcpy(&v, p.data, sizeof(v));
+  v *= inv_voxel;
+  const Int4 truncated = __builtin_convertvector(v, Int4);
+  const Int4 key = truncated + (v < __builtin_convertvector(truncated, Float4));  // true lanes are -1
+  return VoxelKey(key[0], key[1], key[2]);
+}
+
+/// The point's color as lanes (b, g, r, 1): one add sums colors and count.
+inline Uint4 ColorAndOne(const pcl::PointXYZRGB& p) {
+  Byte4 bgra;
+  std::memcpy(&bgra, &p.rgba, sizeof(bgra));
+  bgra[3] = 1;
+  return __builtin_convertvector(bgra, Uint4);
+}
+
+}  // namespace
+
 void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched, const SensorView* view) {
   if (touched) touched->clear();
   ++insert_stamp_;
   ray_block_key_ = VoxelKey::Constant(INT32_MIN), ray_block_ = nullptr;  // the cache may belong to a copy's source
   const size_t n = points_W.size();
-  // Pass 1: the voxel slot of every point. Consecutive pixels mostly fall
-  // into the same block, so most points need no hashing.
-  slot_of_point_.resize(n);
-  VoxelKey last_block(INT32_MIN, INT32_MIN, INT32_MIN);
-  int32_t* last_slots = nullptr;  // stable: chunks never move; nullptr = block absent
+  // Pass 1: the voxel slot of every point, as runs of consecutive points in
+  // one voxel. Depth noise makes consecutive pixels alternate between
+  // neighbouring blocks, and the next rows of the image come back to the
+  // same blocks, so blocks are looked up in a small cache first.
+  constexpr int kCacheMask = (1 << kCacheBits) - 1;
+  block_cache_.assign(size_t{1} << (3 * kCacheBits), CachedBlock{VoxelKey::Constant(INT32_MIN), nullptr});
+  runs_.clear();
   const bool search = view && view->merge_sigmas > 0;
+  const Float4 inv_voxel = {inv_voxel_, inv_voxel_, inv_voxel_, 0.0f};
   moved_.clear();
+  int32_t* run_slot = nullptr;
   for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f p = points_W.points[i].getVector3fMap();
-    const VoxelKey key = KeyOf(p);
+    const VoxelKey key = KeyOfPoint(points_W.points[i], inv_voxel);
     const VoxelKey block = BlockOf(key, kBlockBits);
-    if (block != last_block) {
-      last_slots = search ? const_cast<int32_t*>(FindBlock(block)) : FindOrAddBlock(block);
-      last_block = block;
+    CachedBlock& cached = block_cache_[(block.x() & kCacheMask) | (block.y() & kCacheMask) << kCacheBits |
+                                       (block.z() & kCacheMask) << (2 * kCacheBits)];
+    if (block != cached.block) {
+      cached.block = block;
+      cached.slots = search ? const_cast<int32_t*>(FindBlock(block)) : FindOrAddBlock(block);
     }
-    int32_t* slot = last_slots ? last_slots + LocalOf(key, kBlockBits) : nullptr;
+    const int local = LocalOf(key, kBlockBits);
+    int32_t* slot = cached.slots ? cached.slots + local : nullptr;
     if (search && (!slot || *slot < 0)) {
       Eigen::Vector3f moved;
-      if (int32_t* along = SlotAlongRay(p, *view, &moved)) {
+      if (int32_t* along = SlotAlongRay(points_W.points[i].getVector3fMap(), *view, &moved)) {
         slot = along;
         moved_.push_back({static_cast<uint32_t>(i), moved});
       }
     }
     if (!slot) {  // a new block, made only for a point that starts a voxel in it
-      last_slots = FindOrAddBlock(block);
-      slot = last_slots + LocalOf(key, kBlockBits);
+      cached.slots = FindOrAddBlock(block);
+      slot = cached.slots + local;
     }
-    slot_of_point_[i] = slot;
+    if (slot != run_slot) {
+      if (i > 0) runs_.push_back({run_slot, static_cast<uint32_t>(i)});
+      run_slot = slot;
+    }
   }
-  // Pass 2: accumulate. The voxels are scattered in memory, so their cache
-  // lines are prefetched a few points ahead (slot first, then voxel).
-  constexpr size_t kSlotAhead = 24, kVoxelAhead = 12;
+  if (n > 0) runs_.push_back({run_slot, static_cast<uint32_t>(n)});
+  // Pass 2: accumulate, run by run. The voxels are scattered in memory, so
+  // the slots and then the voxels of runs far enough ahead to hide a memory
+  // access are prefetched (both cache lines of a voxel).
+  constexpr size_t kSlotAhead = 64, kVoxelAhead = 32;
   size_t next_moved = 0;
-  for (size_t i = 0; i < n; ++i) {
-    if (i + kSlotAhead < n) __builtin_prefetch(slot_of_point_[i + kSlotAhead]);
-    if (i + kVoxelAhead < n) {
-      const int32_t ahead = *slot_of_point_[i + kVoxelAhead];
-      if (ahead >= 0) __builtin_prefetch(&voxels_[static_cast<size_t>(ahead)], 1);
+  size_t moved_at = moved_.empty() ? n : moved_[0].first;  // the next moved point
+  size_t first = 0;
+  for (size_t r = 0; r < runs_.size(); ++r) {
+    if (r + kSlotAhead < runs_.size()) __builtin_prefetch(runs_[r + kSlotAhead].slot);
+    if (r + kVoxelAhead < runs_.size()) {
+      const int32_t ahead = *runs_[r + kVoxelAhead].slot;
+      if (ahead >= 0) {
+        const char* line = reinterpret_cast<const char*>(&voxels_[static_cast<size_t>(ahead)]);
+        __builtin_prefetch(line, 1);
+        __builtin_prefetch(line + sizeof(Voxel) - 1, 1);
+      }
     }
-    int32_t& slot = *slot_of_point_[i];
-    const auto& p = points_W.points[i];
+    const size_t end = runs_[r].end;
+    int32_t& slot = *runs_[r].slot;
     if (slot < 0) {
       Voxel fresh;
-      fresh.key = KeyOf(p.getVector3fMap());
+      fresh.key = KeyOf(points_W.points[first].getVector3fMap());
       min_key_ = min_key_.cwiseMin(fresh.key);
       max_key_ = max_key_.cwiseMax(fresh.key);
       slot = static_cast<int32_t>(voxels_.Append(1, fresh));
@@ -210,23 +258,37 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
       voxel.stamp = insert_stamp_;
       touched->push_back(static_cast<uint32_t>(slot));
     }
-    if (next_moved < moved_.size() && moved_[next_moved].first == i) {
-      voxel.sum += moved_[next_moved++].second;  // moved along its ray into the voxel: the mean stays inside
-    } else {
-      voxel.sum += p.getVector3fMap();
+    // The positions are added one by one in point order (the sums do not
+    // depend on how points form runs); colors and count are integers.
+    Eigen::Vector3f sum = voxel.sum;
+    Uint4 bgr_count;
+    std::memcpy(&bgr_count, voxel.bgr_count, sizeof(bgr_count));
+    for (size_t i = first; i < end; ++i) {
+      const auto& p = points_W.points[i];
+      if (i == moved_at) {
+        sum += moved_[next_moved++].second;  // moved along its ray into the voxel: the mean stays inside
+        moved_at = next_moved < moved_.size() ? moved_[next_moved].first : n;
+      } else {
+        sum += p.getVector3fMap();
+      }
+      bgr_count += ColorAndOne(p);
     }
-    voxel.rgb_sum += Eigen::Vector3f(p.r, p.g, p.b);
-    ++voxel.count;
+    voxel.sum = sum;
+    std::memcpy(voxel.bgr_count, &bgr_count, sizeof(bgr_count));
+    first = end;
   }
 }
 
 Eigen::Vector3f VoxelMap::Position(uint32_t index) const {
-  return voxels_[index].sum / static_cast<float>(voxels_[index].count);
+  return voxels_[index].sum / static_cast<float>(voxels_[index].bgr_count[3]);
 }
 
 pcl::PointXYZRGB VoxelMap::Point(uint32_t index) const {
   const Eigen::Vector3f pos = Position(index);
-  const Eigen::Vector3f rgb = voxels_[index].rgb_sum / static_cast<float>(voxels_[index].count);
+  const uint32_t* bgr_count = voxels_[index].bgr_count;
+  const Eigen::Vector3f rgb = Eigen::Vector3f(static_cast<float>(bgr_count[2]), static_cast<float>(bgr_count[1]),
+                                              static_cast<float>(bgr_count[0])) /
+                              static_cast<float>(bgr_count[3]);
   pcl::PointXYZRGB p;
   p.x = pos.x(), p.y = pos.y(), p.z = pos.z();
   p.r = static_cast<uint8_t>(std::lround(rgb.x()));

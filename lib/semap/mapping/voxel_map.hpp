@@ -65,7 +65,7 @@ class VoxelMap {
   /// Mean position [m], mean color and number of points of voxel `index`.
   Eigen::Vector3f Position(uint32_t index) const;
   pcl::PointXYZRGB Point(uint32_t index) const;
-  uint32_t Count(uint32_t index) const { return voxels_[index].count; }
+  uint32_t Count(uint32_t index) const { return voxels_[index].bgr_count[3]; }
   const VoxelKey& Key(uint32_t index) const { return voxels_[index].key; }
   /// The smallest and largest key on each axis over all voxels (the map's
   /// extent); undefined while the map is empty.
@@ -89,9 +89,10 @@ class VoxelMap {
   static constexpr int kBlockVoxels = 1 << (3 * kBlockBits);
 
   struct Voxel {
-    Eigen::Vector3f sum = Eigen::Vector3f::Zero();      ///< sum of positions [m]
-    Eigen::Vector3f rgb_sum = Eigen::Vector3f::Zero();  ///< sum of colors
-    uint32_t count = 0;
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();  ///< sum of positions [m]
+    /// Sums of blue, green and red (exact integers, below 2^32 for up to
+    /// 16.8 M points), and the number of points.
+    uint32_t bgr_count[4] = {0, 0, 0, 0};
     uint32_t stamp = 0;  ///< Insert() call that last reported the voxel
     VoxelKey key = VoxelKey::Zero();
   };
@@ -115,7 +116,21 @@ class VoxelMap {
   uint32_t insert_stamp_ = 0;
   VoxelKey min_key_ = VoxelKey::Constant(INT32_MAX), max_key_ = VoxelKey::Constant(INT32_MIN);
   std::vector<VoxelKey> range_lo_, range_hi_;  ///< key box of each run of 2^kRangeBits voxels
-  std::vector<int32_t*> slot_of_point_;  ///< Insert() scratch
+  /// Insert() scratch: the points in order as runs of consecutive points in
+  /// one voxel, each with the voxel's slot and the index past its last point.
+  struct Run {
+    int32_t* slot;
+    uint32_t end;
+  };
+  std::vector<Run> runs_;
+  /// Insert() scratch: blocks used recently, direct-mapped by 4 low bits of
+  /// each block coordinate (a region of 16^3 blocks without collisions).
+  struct CachedBlock {
+    VoxelKey block;
+    int32_t* slots;  ///< nullptr = block absent
+  };
+  static constexpr int kCacheBits = 4;
+  std::vector<CachedBlock> block_cache_;
   std::vector<std::pair<uint32_t, Eigen::Vector3f>> moved_;  ///< Insert() scratch: points moved along their ray
   VoxelKey ray_block_key_ = VoxelKey::Constant(INT32_MIN);  ///< SlotAlongRay()'s last block (cache)
   int32_t* ray_block_ = nullptr;
