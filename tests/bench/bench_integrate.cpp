@@ -180,9 +180,11 @@ int main(int argc, char** argv) {
                   final_size};
   };
   std::vector<uint32_t> touched;
+  size_t map_bytes = 0;
   const auto semap_result = per_frame([&] { return semap::VoxelMap(voxel_m); },
                                       [&](semap::VoxelMap& map, const semap::WorldCloud& c) {
                                         map.Insert(c.points_W, &touched);
+                                        map_bytes = map.MemoryBytes();
                                         return map.size();
                                       });
   std::string command;
@@ -196,7 +198,7 @@ int main(int argc, char** argv) {
                 r.mean_kernel_ms);
   };
   print("semap VoxelMap::Insert", semap_result);
-  std::printf("  (map of %zu voxels at the end)\n", semap_result.final_size);
+  std::printf("  (map of %zu voxels at the end, %.1f MB)\n", semap_result.final_size, map_bytes / 1e6);
   if (!baselines) return 0;
   const auto flat_result = per_frame([&] { return FlatVoxelHash(voxel_m); },
                                      [&](FlatVoxelHash& hash, const semap::WorldCloud& c) {

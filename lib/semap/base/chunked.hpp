@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdlib>
+#include <future>
 #include <memory>
 #include <new>
 #include <type_traits>
@@ -17,8 +18,12 @@ namespace semap {
 void AdviseHugePages(void* p, size_t bytes);
 
 /// kHugePages: chunks are 2 MB aligned and advised as transparent huge pages
-/// (first-touch page faults were a fifth of integration time); choose the
-/// chunk so its bytes are close to a multiple of 2 MB.
+/// (first-touch page faults were a fifth of integration time), and the next
+/// chunk is allocated and its pages touched on a helper thread while the
+/// current one fills, so the kernel's zeroing of fresh pages (half of voxel
+/// integration on a virtual machine that backs its memory lazily) is not
+/// paid by the thread that appends; choose the chunk so its bytes are close
+/// to a multiple of 2 MB.
 template <typename T, int kChunkBits, bool kHugePages = false>
 class Chunked {
  public:
@@ -32,7 +37,7 @@ class Chunked {
   size_t Append(size_t n, const T& value) {
     const size_t first = size_;
     for (size_t k = 0; k < n; ++k) {
-      if ((size_ & kMask) == 0 && (size_ >> kChunkBits) == chunks_.size()) chunks_.emplace_back(AllocateChunk());
+      if ((size_ & kMask) == 0 && (size_ >> kChunkBits) == chunks_.size()) chunks_.push_back(NextChunk());
       new (&(*this)[size_]) T(value);
       ++size_;
     }
@@ -50,7 +55,7 @@ class Chunked {
   size_t capacity() const { return chunks_.size() * (kMask + 1); }
   /// Bytes of the chunks and of the chunk table.
   size_t MemoryBytes() const {
-    return chunks_.size() * ChunkBytes() + chunks_.capacity() * sizeof(chunks_[0]);
+    return (chunks_.size() + (ahead_.valid() ? 1 : 0)) * ChunkBytes() + chunks_.capacity() * sizeof(chunks_[0]);
   }
 
  private:
@@ -64,14 +69,34 @@ class Chunked {
     const size_t bytes = (kMask + 1) * sizeof(T);
     return kHugePages ? (bytes + kHuge - 1) / kHuge * kHuge : bytes;
   }
-  static T* AllocateChunk() {
+  using ChunkPtr = std::unique_ptr<T[], Free>;
+  static ChunkPtr AllocateChunk() {
     void* p = kHugePages ? std::aligned_alloc(kHuge, ChunkBytes()) : std::malloc(ChunkBytes());
     if (!p) throw std::bad_alloc();
     if (kHugePages) AdviseHugePages(p, ChunkBytes());
-    return static_cast<T*>(p);
+    return ChunkPtr(static_cast<T*>(p));
+  }
+  /// A chunk whose pages are all mapped: one byte written per 4 KB page.
+  static ChunkPtr AllocateTouchedChunk() {
+    ChunkPtr chunk = AllocateChunk();
+    volatile char* bytes = reinterpret_cast<char*>(chunk.get());
+    for (size_t b = 0; b < ChunkBytes(); b += 4096) bytes[b] = 0;
+    return chunk;
+  }
+  /// The chunk to append into next; with kHugePages the one touched ahead
+  /// (an allocation failure there is rethrown here), and the one after it is
+  /// started.
+  ChunkPtr NextChunk() {
+    if (!kHugePages) return AllocateChunk();
+    ChunkPtr chunk = ahead_.valid() ? ahead_.get() : AllocateChunk();
+    ahead_ = std::async(std::launch::async, &AllocateTouchedChunk);
+    return chunk;
   }
 
-  std::vector<std::unique_ptr<T[], Free>> chunks_;
+  std::vector<ChunkPtr> chunks_;
+  /// kHugePages: the next chunk, being touched (its future's destructor waits
+  /// for the helper and frees the chunk).
+  std::future<ChunkPtr> ahead_;
   size_t size_ = 0;
 };
 
