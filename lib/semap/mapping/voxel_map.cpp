@@ -184,11 +184,12 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
   // same blocks, so blocks are looked up in a small cache first.
   constexpr int kCacheMask = (1 << kCacheBits) - 1;
   block_cache_.assign(size_t{1} << (3 * kCacheBits), CachedBlock{VoxelKey::Constant(INT32_MIN), nullptr});
-  runs_.clear();
+  runs_.resize(n + 1);
+  runs_[0] = {nullptr, 0};  // a sentinel before the first run: the runs are 1 .. last_run
+  size_t last_run = 0;
   const bool search = view && view->merge_sigmas > 0;
   const Float4 inv_voxel = {inv_voxel_, inv_voxel_, inv_voxel_, 0.0f};
   moved_.clear();
-  int32_t* run_slot = nullptr;
   for (size_t i = 0; i < n; ++i) {
     const VoxelKey key = KeyOfPoint(points_W.points[i], inv_voxel);
     const VoxelKey block = BlockOf(key, kBlockBits);
@@ -211,12 +212,12 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
       cached.slots = FindOrAddBlock(block);
       slot = cached.slots + local;
     }
-    if (slot != run_slot) {
-      if (i > 0) runs_.push_back({run_slot, static_cast<uint32_t>(i)});
-      run_slot = slot;
-    }
+    // A new run where the slot changes, without a branch (depth noise makes
+    // that random: a mispredicted branch per point cost a quarter of pass 1).
+    last_run += slot != runs_[last_run].slot;
+    runs_[last_run] = {slot, static_cast<uint32_t>(i + 1)};
   }
-  if (n > 0) runs_.push_back({run_slot, static_cast<uint32_t>(n)});
+  runs_.resize(last_run + 1);
   // Pass 2: accumulate, run by run. The voxels are scattered in memory, so
   // the slots and then the voxels of runs far enough ahead to hide a memory
   // access are prefetched (both cache lines of a voxel).
@@ -224,7 +225,10 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
   size_t next_moved = 0;
   size_t moved_at = moved_.empty() ? n : moved_[0].first;  // the next moved point
   size_t first = 0;
-  for (size_t r = 0; r < runs_.size(); ++r) {
+  uint32_t* reported = nullptr;  // the touched voxels: at most one per run
+  size_t n_reported = 0;
+  if (touched) touched->resize(runs_.size()), reported = touched->data();
+  for (size_t r = 1; r < runs_.size(); ++r) {
     if (r + kSlotAhead < runs_.size()) __builtin_prefetch(runs_[r + kSlotAhead].slot);
     if (r + kVoxelAhead < runs_.size()) {
       const int32_t ahead = *runs_[r + kVoxelAhead].slot;
@@ -254,16 +258,18 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
     Voxel& voxel = voxels_[static_cast<size_t>(slot)];
     // A per-voxel stamp marks voxels already reported in this call, so the
     // cost stays proportional to the points inserted, not to the map.
-    if (touched && voxel.stamp != insert_stamp_) {
+    if (reported) {
+      reported[n_reported] = static_cast<uint32_t>(slot);
+      n_reported += voxel.stamp != insert_stamp_;  // no branch either: a first visit is random
       voxel.stamp = insert_stamp_;
-      touched->push_back(static_cast<uint32_t>(slot));
     }
     // The positions are added one by one in point order (the sums do not
     // depend on how points form runs); colors and count are integers.
     Eigen::Vector3f sum = voxel.sum;
     Uint4 bgr_count;
     std::memcpy(&bgr_count, voxel.bgr_count, sizeof(bgr_count));
-    for (size_t i = first; i < end; ++i) {
+    size_t i = first;
+    do {  // a run holds at least one point
       const auto& p = points_W.points[i];
       if (i == moved_at) {
         sum += moved_[next_moved++].second;  // moved along its ray into the voxel: the mean stays inside
@@ -272,11 +278,12 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
         sum += p.getVector3fMap();
       }
       bgr_count += ColorAndOne(p);
-    }
+    } while (++i < end);
     voxel.sum = sum;
     std::memcpy(voxel.bgr_count, &bgr_count, sizeof(bgr_count));
     first = end;
   }
+  if (touched) touched->resize(n_reported);
 }
 
 Eigen::Vector3f VoxelMap::Position(uint32_t index) const {

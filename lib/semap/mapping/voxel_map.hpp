@@ -117,7 +117,8 @@ class VoxelMap {
   VoxelKey min_key_ = VoxelKey::Constant(INT32_MAX), max_key_ = VoxelKey::Constant(INT32_MIN);
   std::vector<VoxelKey> range_lo_, range_hi_;  ///< key box of each run of 2^kRangeBits voxels
   /// Insert() scratch: the points in order as runs of consecutive points in
-  /// one voxel, each with the voxel's slot and the index past its last point.
+  /// one voxel, each with the voxel's slot and the index past its last point
+  /// (runs_[0] is a sentinel with no slot).
   struct Run {
     int32_t* slot;
     uint32_t end;
