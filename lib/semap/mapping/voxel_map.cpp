@@ -190,11 +190,16 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
   const bool search = view && view->merge_sigmas > 0;
   const Float4 inv_voxel = {inv_voxel_, inv_voxel_, inv_voxel_, 0.0f};
   moved_.clear();
+  // Raw pointers: writes through them cannot alias the vectors' own members,
+  // so the loops do not reload those.
+  const pcl::PointXYZRGB* const points = points_W.points.data();
+  Run* const runs = runs_.data();
+  CachedBlock* const cache = block_cache_.data();
   for (size_t i = 0; i < n; ++i) {
-    const VoxelKey key = KeyOfPoint(points_W.points[i], inv_voxel);
+    const VoxelKey key = KeyOfPoint(points[i], inv_voxel);
     const VoxelKey block = BlockOf(key, kBlockBits);
-    CachedBlock& cached = block_cache_[(block.x() & kCacheMask) | (block.y() & kCacheMask) << kCacheBits |
-                                       (block.z() & kCacheMask) << (2 * kCacheBits)];
+    CachedBlock& cached = cache[(block.x() & kCacheMask) | (block.y() & kCacheMask) << kCacheBits |
+                                (block.z() & kCacheMask) << (2 * kCacheBits)];
     if (block != cached.block) {
       cached.block = block;
       cached.slots = search ? const_cast<int32_t*>(FindBlock(block)) : FindOrAddBlock(block);
@@ -203,7 +208,7 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
     int32_t* slot = cached.slots ? cached.slots + local : nullptr;
     if (search && (!slot || *slot < 0)) {
       Eigen::Vector3f moved;
-      if (int32_t* along = SlotAlongRay(points_W.points[i].getVector3fMap(), *view, &moved)) {
+      if (int32_t* along = SlotAlongRay(points[i].getVector3fMap(), *view, &moved)) {
         slot = along;
         moved_.push_back({static_cast<uint32_t>(i), moved});
       }
@@ -214,10 +219,9 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
     }
     // A new run where the slot changes, without a branch (depth noise makes
     // that random: a mispredicted branch per point cost a quarter of pass 1).
-    last_run += slot != runs_[last_run].slot;
-    runs_[last_run] = {slot, static_cast<uint32_t>(i + 1)};
+    last_run += slot != runs[last_run].slot;
+    runs[last_run] = {slot, static_cast<uint32_t>(i + 1)};
   }
-  runs_.resize(last_run + 1);
   // Pass 2: accumulate, run by run. The voxels are scattered in memory, so
   // the slots and then the voxels of runs far enough ahead to hide a memory
   // access are prefetched (both cache lines of a voxel).
@@ -227,22 +231,22 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
   size_t first = 0;
   uint32_t* reported = nullptr;  // the touched voxels: at most one per run
   size_t n_reported = 0;
-  if (touched) touched->resize(runs_.size()), reported = touched->data();
-  for (size_t r = 1; r < runs_.size(); ++r) {
-    if (r + kSlotAhead < runs_.size()) __builtin_prefetch(runs_[r + kSlotAhead].slot);
-    if (r + kVoxelAhead < runs_.size()) {
-      const int32_t ahead = *runs_[r + kVoxelAhead].slot;
+  if (touched) touched->resize(last_run), reported = touched->data();
+  for (size_t r = 1; r <= last_run; ++r) {
+    if (r + kSlotAhead <= last_run) __builtin_prefetch(runs[r + kSlotAhead].slot);
+    if (r + kVoxelAhead <= last_run) {
+      const int32_t ahead = *runs[r + kVoxelAhead].slot;
       if (ahead >= 0) {
         const char* line = reinterpret_cast<const char*>(&voxels_[static_cast<size_t>(ahead)]);
         __builtin_prefetch(line, 1);
         __builtin_prefetch(line + sizeof(Voxel) - 1, 1);
       }
     }
-    const size_t end = runs_[r].end;
-    int32_t& slot = *runs_[r].slot;
+    const size_t end = runs[r].end;
+    int32_t& slot = *runs[r].slot;
     if (slot < 0) {
       Voxel fresh;
-      fresh.key = KeyOf(points_W.points[first].getVector3fMap());
+      fresh.key = KeyOf(points[first].getVector3fMap());
       min_key_ = min_key_.cwiseMin(fresh.key);
       max_key_ = max_key_.cwiseMax(fresh.key);
       slot = static_cast<int32_t>(voxels_.Append(1, fresh));
@@ -270,7 +274,7 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
     std::memcpy(&bgr_count, voxel.bgr_count, sizeof(bgr_count));
     size_t i = first;
     do {  // a run holds at least one point
-      const auto& p = points_W.points[i];
+      const auto& p = points[i];
       if (i == moved_at) {
         sum += moved_[next_moved++].second;  // moved along its ray into the voxel: the mean stays inside
         moved_at = next_moved < moved_.size() ? moved_[next_moved].first : n;
