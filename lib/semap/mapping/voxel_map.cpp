@@ -153,10 +153,14 @@ using Uint4 = uint32_t __attribute__((vector_size(16)));
 using Byte4 = uint8_t __attribute__((vector_size(4)));
 
 /// The voxel key of `p`, exactly as KeyOf computes it: the same products,
-/// truncated, minus one where truncation rounded up.
+/// truncated, minus one where truncation rounded up. The fourth float (PCL's
+/// padding) is read as 0 whatever it holds, so no NaN is ever converted.
 inline VoxelKey KeyOfPoint(const pcl::PointXYZRGB& p, Float4 inv_voxel) {
+  Int4 bits;
+  std::memcpy(&bits, p.data, sizeof(bits));
+  bits &= Int4{-1, -1, -1, 0};
   Float4 v;
-  std::memcpy(&v, p.data, sizeof(v));
+  std::memcpy(&v, &bits, sizeof(v));
   v *= inv_voxel;
   const Int4 truncated = __builtin_convertvector(v, Int4);
   const Int4 key = truncated + (v < __builtin_convertvector(truncated, Float4));  // true lanes are -1
