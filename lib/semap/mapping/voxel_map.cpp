@@ -42,15 +42,47 @@ VoxelMap::VoxelMap(double voxel_m) : voxel_m_(voxel_m), inv_voxel_(static_cast<f
 }
 
 namespace {
-/// floor() without the libm call (x86-64 without SSE4.1 has no inline floor).
-inline int FastFloor(float x) {
-  const int i = static_cast<int>(x);
-  return i - (x < static_cast<float>(i));
+
+// Lanes of a point's coordinates, key or color in the compiler's vector
+// extensions (SSE2 on x86-64, NEON on ARM; no instruction-set flag needed).
+using Float4 = float __attribute__((vector_size(16)));
+using Int4 = int32_t __attribute__((vector_size(16)));
+using Uint4 = uint32_t __attribute__((vector_size(16)));
+using Byte4 = uint8_t __attribute__((vector_size(4)));
+
+/// floor(xyz * inv_voxel) of lanes 0-2 (lane 3 of xyz must be finite):
+/// truncated, minus one where truncation rounded up (no libm call: x86-64
+/// without SSE4.1 has no inline floor).
+inline VoxelKey FloorKey(Float4 xyz, Float4 inv_voxel) {
+  xyz *= inv_voxel;
+  const Int4 truncated = __builtin_convertvector(xyz, Int4);
+  const Int4 key = truncated + (xyz < __builtin_convertvector(truncated, Float4));  // true lanes are -1
+  return VoxelKey(key[0], key[1], key[2]);
 }
+
+/// The voxel key of `p` as KeyOf computes it; the fourth float (PCL's
+/// padding) is read as 0 whatever it holds, so no NaN is ever converted.
+inline VoxelKey KeyOfPoint(const pcl::PointXYZRGB& p, Float4 inv_voxel) {
+  Int4 bits;
+  std::memcpy(&bits, p.data, sizeof(bits));
+  bits &= Int4{-1, -1, -1, 0};
+  Float4 xyz;
+  std::memcpy(&xyz, &bits, sizeof(xyz));
+  return FloorKey(xyz, inv_voxel);
+}
+
+/// The point's color as lanes (b, g, r, 1): one add sums colors and count.
+inline Uint4 ColorAndOne(const pcl::PointXYZRGB& p) {
+  Byte4 bgra;
+  std::memcpy(&bgra, &p.rgba, sizeof(bgra));
+  bgra[3] = 1;
+  return __builtin_convertvector(bgra, Uint4);
+}
+
 }  // namespace
 
 VoxelKey VoxelMap::KeyOf(const Eigen::Vector3f& p_W) const {
-  return VoxelKey(FastFloor(p_W.x() * inv_voxel_), FastFloor(p_W.y() * inv_voxel_), FastFloor(p_W.z() * inv_voxel_));
+  return FloorKey(Float4{p_W.x(), p_W.y(), p_W.z(), 0.0f}, Float4{inv_voxel_, inv_voxel_, inv_voxel_, 0.0f});
 }
 
 Eigen::Vector3f VoxelMap::CenterOf(const VoxelKey& key) const {
@@ -143,39 +175,6 @@ int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& vi
   return nullptr;
 }
 
-namespace {
-
-// Lanes of a point's coordinates, key or color in the compiler's vector
-// extensions (SSE2 on x86-64, NEON on ARM; no instruction-set flag needed).
-using Float4 = float __attribute__((vector_size(16)));
-using Int4 = int32_t __attribute__((vector_size(16)));
-using Uint4 = uint32_t __attribute__((vector_size(16)));
-using Byte4 = uint8_t __attribute__((vector_size(4)));
-
-/// The voxel key of `p`, exactly as KeyOf computes it: the same products,
-/// truncated, minus one where truncation rounded up. The fourth float (PCL's
-/// padding) is read as 0 whatever it holds, so no NaN is ever converted.
-inline VoxelKey KeyOfPoint(const pcl::PointXYZRGB& p, Float4 inv_voxel) {
-  Int4 bits;
-  std::memcpy(&bits, p.data, sizeof(bits));
-  bits &= Int4{-1, -1, -1, 0};
-  Float4 v;
-  std::memcpy(&v, &bits, sizeof(v));
-  v *= inv_voxel;
-  const Int4 truncated = __builtin_convertvector(v, Int4);
-  const Int4 key = truncated + (v < __builtin_convertvector(truncated, Float4));  // true lanes are -1
-  return VoxelKey(key[0], key[1], key[2]);
-}
-
-/// The point's color as lanes (b, g, r, 1): one add sums colors and count.
-inline Uint4 ColorAndOne(const pcl::PointXYZRGB& p) {
-  Byte4 bgra;
-  std::memcpy(&bgra, &p.rgba, sizeof(bgra));
-  bgra[3] = 1;
-  return __builtin_convertvector(bgra, Uint4);
-}
-
-}  // namespace
 
 void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched, const SensorView* view) {
   if (touched) touched->clear();
@@ -250,7 +249,7 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
     int32_t& slot = *runs[r].slot;
     if (slot < 0) {
       Voxel fresh;
-      fresh.key = KeyOf(points[first].getVector3fMap());
+      fresh.key = KeyOfPoint(points[first], inv_voxel);
       min_key_ = min_key_.cwiseMin(fresh.key);
       max_key_ = max_key_.cwiseMax(fresh.key);
       slot = static_cast<int32_t>(voxels_.Append(1, fresh));
