@@ -1,7 +1,9 @@
 // Benchmark of the hysteresis mapping pipeline with given poses (the work of
 // `semap map --poses groundtruth`, outputs excluded): frames/s including image
-// decoding, and the process's peak memory. Run one sequence per process so
-// that the peak RSS belongs to that sequence alone:
+// decoding, and the peak memory of the first run (the process's high-water
+// mark when it ends; with --reps > 1 the process's peak over all runs is
+// printed beside it). Run one sequence per process so that the peak RSS
+// belongs to that sequence alone:
 //   build/tests/bench/bench_map SEQ_DIR [--reps N] [--stride S] [--voxel V] [--noise-merge SIGMAS]
 #include <sys/resource.h>
 
@@ -56,6 +58,7 @@ int main(int argc, char** argv) {
 
   std::vector<double> fps, integrate_ms, labels_ms;
   size_t voxels = 0;
+  double first_run_peak_mb = 0.0;  // later runs reuse memory the allocator kept, so only the first is one run's peak
   for (int r = 0; r < reps; ++r) {
     semap::PoseConfig poses;
     poses.source = "groundtruth";
@@ -69,6 +72,7 @@ int main(int argc, char** argv) {
     integrate_ms.push_back((result.time.cloud_ms + result.time.integrate_ms) / result.frames_integrated);
     labels_ms.push_back(result.time.labels_ms / result.frames_integrated);
     voxels = run.mapper.map().size();
+    if (r == 0) first_run_peak_mb = PeakRssMb();
   }
   std::printf("command: bench_map %s --reps %d --stride %d --voxel %g --noise-merge %g\n", dir.c_str(), reps,
               config.cloud.stride, config.voxel_m, config.noise_merge_sigmas);
@@ -79,6 +83,6 @@ int main(int argc, char** argv) {
               Median(labels_ms));
   std::printf("frames_per_s_median=%.1f min=%.1f max=%.1f over %d runs\n", Median(fps),
               *std::min_element(fps.begin(), fps.end()), *std::max_element(fps.begin(), fps.end()), reps);
-  std::printf("peak_rss_mb=%.1f\n", PeakRssMb());
+  std::printf("peak_rss_mb=%.1f (the first run) all_runs=%.1f\n", first_run_peak_mb, PeakRssMb());
   return 0;
 }
