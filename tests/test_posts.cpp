@@ -431,6 +431,48 @@ TEST(Posts, MergingEqualsANaiveReferenceAtExactDistancesAndRegionBorders) {
   EXPECT_EQ(Sorted(posts), Sorted(ref));
 }
 
+TEST(Posts, AddPostsInBatchesEqualsOneAtATimeAndTheReference) {
+  // Batches of 50 posts (each post planned, and its merge cells prefetched,
+  // before the ones ahead of it are added): the same merges as AddPost and
+  // the naive reference, the same store in the same order. Posts on a 1 cm
+  // grid across region borders, so that batches make regions and merge into
+  // posts of the same batch; with a 2 cm merge (buckets of 2 x 2 x 2 cells)
+  // and a 0.6 m merge (one-cell regions, one cell per bucket).
+  for (const float merge : {0.02f, 0.6f}) {
+    SCOPED_TRACE(merge);
+    std::mt19937 rng(merge < 0.1f ? 17 : 19);
+    const float step = merge < 0.1f ? 0.01f : 0.3f;
+    PostsConfig config = OneBeam();
+    config.post_merge_m = merge;
+    PostMap batched(config, 0.01), single(config, 0.01);
+    ReferencePosts ref(merge);
+    std::vector<PostMap::NewPost> batch;
+    size_t merged_single = 0, merged_batched = 0;
+    for (int n = 0; n < 4000; ++n) {
+      const Eigen::Vector3f p(1.18f + step * (rng() % 20), -0.1f + step * (rng() % 20), step * (rng() % 3));
+      const uint16_t label = static_cast<uint16_t>(rng() % 2);
+      const bool merged = single.AddPost(p, label, 0.5f, 0);
+      ASSERT_EQ(merged, ref.Add(p, label)) << "post " << n;
+      merged_single += merged;
+      batch.push_back({p, label, 0.5f, 0, nullptr});
+      if (batch.size() == 50) {
+        merged_batched += batched.AddPosts(batch);
+        batch.clear();
+      }
+    }
+    EXPECT_GT(merged_single, 1000u);
+    EXPECT_EQ(merged_batched, merged_single);
+    EXPECT_EQ(Sorted(batched), Sorted(ref));
+    const std::vector<StoredPost> a = Stored(batched), b = Stored(single);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a[i].post.position_q, b[i].post.position_q) << i;
+      ASSERT_EQ(a[i].post.label, b[i].post.label) << i;
+      ASSERT_EQ(a[i].post.count, b[i].post.count) << i;
+    }
+  }
+}
+
 TEST(Posts, MergeTableStaysExactThroughDecayRemovals) {
   // Posts at z = 1 m with x < 0.6 m are seen by the frame (depth 1 m) and,
   // with decay 1, removed; the others (z = 2 m, or x > 0.9 m) survive. The

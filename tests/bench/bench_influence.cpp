@@ -335,22 +335,60 @@ int main(int argc, char** argv) {
     {
       semap::PostMap map(fine, 0.01);
       const auto t0 = std::chrono::steady_clock::now();
-      for (size_t i : coherent) map.AddPost(big.positions_W[i], static_cast<uint16_t>(big.labels[i]), big.weights[i], 0);
+      std::vector<semap::PostMap::NewPost> batch;
+      for (size_t i = 0; i < n_big; i += 1000) {
+        batch.clear();
+        for (size_t j = i; j < std::min(n_big, i + 1000); ++j) {
+          const size_t c = coherent[j];
+          batch.push_back({big.positions_W[c], static_cast<uint16_t>(big.labels[c]), big.weights[c], 0, nullptr});
+        }
+        map.AddPosts(batch);
+      }
       t_coherent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       coherent_stored = map.size();
     }
+    // One at a time (AddPost), then as AddFrame adds them: a frame's posts
+    // together (AddPosts), in batches of a frame's worth (1000 posts: about
+    // a dozen boxes of 9 x 9 beams).
+    semap::PostMap one_map(fine, 0.01);
+    const auto t_one0 = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < n_big; ++i) {
+      one_map.AddPost(big.positions_W[i], static_cast<uint16_t>(big.labels[i]), big.weights[i], 0);
+    }
+    const double t_one = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_one0).count();
+    const size_t kFramePosts = 1000;
     const double rss_before = ResidentBytes();
     const auto t0 = std::chrono::steady_clock::now();
     semap::PostMap big_map(fine, 0.01);
-    for (size_t i = 0; i < n_big; ++i) {
-      big_map.AddPost(big.positions_W[i], static_cast<uint16_t>(big.labels[i]), big.weights[i], 0);
+    std::vector<semap::PostMap::NewPost> batch;
+    batch.reserve(kFramePosts);
+    for (size_t i = 0; i < n_big; i += kFramePosts) {
+      batch.clear();
+      for (size_t j = i; j < std::min(n_big, i + kFramePosts); ++j) {
+        batch.push_back({big.positions_W[j], static_cast<uint16_t>(big.labels[j]), big.weights[j], 0, nullptr});
+      }
+      big_map.AddPosts(batch);
     }
     const double t_add = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double rss_growth = ResidentBytes() - rss_before;
-    std::printf("[post map] %zu posts stored (of %zu added, 1 mm merge) in random order in %.2f s (%.2f M posts/s, "
-                "1 thread): %.1f bytes/post counted, %.1f bytes/post RSS growth\n",
-                big_map.size(), n_big, t_add, n_big / t_add / 1e6, big_map.MemoryBytesPerPost(),
+    std::printf("[post map] %zu posts stored (of %zu added, 1 mm merge) in random order, %zu per AddPosts call (a "
+                "frame's), in %.2f s (%.2f M posts/s, 1 thread): %.1f bytes/post counted, %.1f bytes/post RSS "
+                "growth\n",
+                big_map.size(), n_big, kFramePosts, t_add, n_big / t_add / 1e6, big_map.MemoryBytesPerPost(),
                 rss_growth / big_map.size());
+    std::printf("[post map] the same posts one AddPost call each: %zu stored in %.2f s (%.2f M posts/s, 1 thread; "
+                "AddPosts is %.2fx faster)\n",
+                one_map.size(), t_one, n_big / t_one / 1e6, t_one / t_add);
+    {
+      std::vector<semap::Post> a, b;
+      one_map.ForEachPost([&](const semap::Post& p, const semap::PostAlternatives&) { a.push_back(p); });
+      big_map.ForEachPost([&](const semap::Post& p, const semap::PostAlternatives&) { b.push_back(p); });
+      const bool same = a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](const auto& x, const auto& y) {
+                          return x.position_q == y.position_q && x.label == y.label && x.count == y.count &&
+                                 x.score_sum == y.score_sum;
+                        });
+      std::printf("[post map] AddPosts and AddPost store the same posts in the same order: %s\n", same ? "yes" : "NO");
+    }
     std::printf("[post map] the same posts in camera order (0.25 m cubes one after another): %zu stored in %.2f s "
                 "(%.2f M posts/s, 1 thread)\n",
                 coherent_stored, t_coherent, n_big / t_coherent / 1e6);

@@ -110,14 +110,42 @@ uint16_t PostMap::LabelIndex(const std::string& name) {
 bool PostMap::AddPost(const Eigen::Vector3f& position_W, uint16_t label, float score, uint32_t frame,
                       const PostAlternatives& alternatives) {
   if (frame > kMaxFrames) throw Error("posts: more than 16.7 M frames");
-  const uint64_t q = PackPostPosition(position_W);
+  PostStore::MergePlan plan;
+  store_.Plan(PackPostPosition(position_W), label, &plan);
+  return AddPlanned(plan, score, frame, alternatives);
+}
+
+size_t PostMap::AddPosts(const std::vector<NewPost>& posts) {
+  // Post i + kAhead is planned (its merge-table slots prefetched) once post
+  // i is added: far enough for the slots to arrive, near enough that the
+  // plans stay in L1.
+  constexpr size_t kAhead = 8;
+  static const PostAlternatives kNone;
+  PostStore::MergePlan plans[kAhead];
+  const auto plan = [&](size_t i) {
+    if (posts[i].frame > kMaxFrames) throw Error("posts: more than 16.7 M frames");
+    store_.Plan(PackPostPosition(posts[i].position_W), posts[i].label, &plans[i % kAhead]);
+  };
+  for (size_t i = 0; i < std::min(posts.size(), kAhead); ++i) plan(i);
+  size_t merged = 0;
+  for (size_t i = 0; i < posts.size(); ++i) {
+    const NewPost& post = posts[i];
+    merged += AddPlanned(plans[i % kAhead], post.score, post.frame, post.alternatives ? *post.alternatives : kNone);
+    if (i + kAhead < posts.size()) plan(i + kAhead);
+  }
+  return merged;
+}
+
+bool PostMap::AddPlanned(const PostStore::MergePlan& plan, float score, uint32_t frame,
+                         const PostAlternatives& alternatives) {
+  const uint64_t q = plan.position_q;
   PostStore::MergeSearch search;
-  if (!store_.FindMergeTarget(q, label, &search)) {
+  if (!store_.FindMergeTarget(plan, &search)) {
     Post post;
     post.position_q = q;
     post.score_max = post.score_sum = score;
     post.frame_misses = frame;
-    post.label = label;
+    post.label = plan.label;
     const PostId id = store_.Add(post, search);
     if (!alternatives.empty()) store_.SetAlternatives(id, alternatives);
     return false;
@@ -192,12 +220,16 @@ PostsReport PostMap::AddFrame(const VoxelMap& map_W, const RgbdImage& frame, con
   Decay(frame, T_W_C, k, detections, report);
   // 2. Beam casting (Sec. IV-B): each beam's first occupied voxel, else the
   //    frame's depth at the pixel, becomes a post; 3. merge (Sec. IV-E).
+  //    The frame's posts are added together, in the order of the beams.
   const Eigen::Vector3d origin_W = T_W_C.translation();
   const Eigen::Isometry3d T_C_W = T_W_C.inverse();
-  for (const BoxDetection& d : detections) {
+  std::vector<PostAlternatives> alternatives_of_box(detections.size());  // NewPost points into it
+  std::vector<NewPost> new_posts;
+  for (size_t b = 0; b < detections.size(); ++b) {
+    const BoxDetection& d = detections[b];
     ++report.boxes;
     const uint16_t label = LabelIndex(d.label);
-    PostAlternatives alternatives;
+    PostAlternatives& alternatives = alternatives_of_box[b];
     for (const ScoredLabel& alt : d.alternatives) alternatives.emplace_back(LabelIndex(alt.label), alt.score);
     // The box's beam ends (first hit, else the frame's depth) and their depth in the camera [m].
     std::vector<std::pair<Eigen::Vector3f, double>> ends;
@@ -240,13 +272,11 @@ PostsReport PostMap::AddFrame(const VoxelMap& map_W, const RgbdImage& frame, con
         continue;
       }
       footprints_.AddEnd(p_W);
-      if (AddPost(p_W, label, d.score, frame_index, alternatives)) {
-        ++report.merged;
-      } else {
-        ++report.posts_placed;
-      }
+      new_posts.push_back({p_W, label, d.score, frame_index, &alternatives});
     }
   }
+  report.merged = static_cast<int64_t>(AddPosts(new_posts));
+  report.posts_placed = static_cast<int64_t>(new_posts.size()) - report.merged;
   total_ += report;
   return report;
 }

@@ -111,10 +111,25 @@ class PostMap {
   /// `frame` < 2^24. Public for tests and tools.
   bool AddPost(const Eigen::Vector3f& position_W, uint16_t label, float score, uint32_t frame,
                const PostAlternatives& alternatives = {});
+  /// A post for AddPosts.
+  struct NewPost {
+    Eigen::Vector3f position_W = Eigen::Vector3f::Zero();
+    uint16_t label = 0;
+    float score = 0.0f;
+    uint32_t frame = 0;
+    const PostAlternatives* alternatives = nullptr;  ///< nullptr = none
+  };
+  /// AddPost for each post in order, with the same merges and the same
+  /// store, faster: each post's merge cells are found and prefetched a few
+  /// posts before its turn. Returns how many merged. On Error, a prefix of
+  /// the posts (those before the failing one, or fewer) has been added.
+  size_t AddPosts(const std::vector<NewPost>& posts);
   /// Label index of `name`, added when new.
   uint16_t LabelIndex(const std::string& name);
 
  private:
+  bool AddPlanned(const PostStore::MergePlan& plan, float score, uint32_t frame,
+                  const PostAlternatives& alternatives);
   void Decay(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, const Intrinsics& intrinsics,
              const std::vector<BoxDetection>& detections, PostsReport& report);
 

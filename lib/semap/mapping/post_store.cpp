@@ -42,14 +42,31 @@ inline uint64_t MixKey(uint64_t key) {  // splitmix64 finalizer
   return key ^ (key >> 31);
 }
 
-/// Merge-table hash of a post's cell and label: posts of other labels in the
-/// same cell are neither probed nor read. Collisions only cost a probe.
-uint64_t CellHash(const Eigen::Vector3i& cell, uint16_t label) {
-  return MixKey(PackCell(cell.x(), cell.y(), cell.z()) ^ (static_cast<uint64_t>(label) * 0x9E3779B97F4A7C15ull));
+/// Merge-table key of a post's cell and label. Tables are keyed by bucket
+/// (2 x 2 x 2 merge cells, `bucket_shift` 1; one cell when 0): the key's high
+/// bits hash the bucket and label (posts of other labels are neither probed
+/// nor read), bits 3..9 are a fingerprint of that hash and bits 0..2 the
+/// cell's place in its bucket, so the cells a merge search wants in one
+/// bucket are one probe run (a cache line or two) instead of one each.
+/// Collisions only cost a probe.
+inline uint64_t BucketHash(const Eigen::Vector3i& bucket, uint16_t label) {
+  return MixKey(PackCell(bucket.x(), bucket.y(), bucket.z()) ^
+                (static_cast<uint64_t>(label) * 0x9E3779B97F4A7C15ull)) & ~uint64_t{7};
 }
+inline uint32_t PlaceInBucket(const Eigen::Vector3i& cell, int bucket_shift) {
+  return bucket_shift == 0 ? 0 : static_cast<uint32_t>((cell.x() & 1) << 2 | (cell.y() & 1) << 1 | (cell.z() & 1));
+}
+inline uint64_t CellHash(const Eigen::Vector3i& cell, uint16_t label, int bucket_shift) {
+  const Eigen::Vector3i bucket(cell.x() >> bucket_shift, cell.y() >> bucket_shift, cell.z() >> bucket_shift);
+  return BucketHash(bucket, label) | PlaceInBucket(cell, bucket_shift);
+}
+/// Entry bits above the rank: the fingerprint (7 bits) and the cell's place (3).
 uint32_t Fingerprint(uint64_t hash) { return static_cast<uint32_t>(hash & 1023u) << kIndexBits; }
+constexpr uint32_t kBucketFingerprintMask = ~((uint32_t{1} << (kIndexBits + 3)) - 1);
+uint32_t PlaceOf(uint32_t entry) { return (entry >> kIndexBits) & 7u; }
+/// The home slot of a bucket: every cell of a bucket (and label) has the same.
 size_t HomeSlot(uint64_t hash, size_t slots) {
-  return static_cast<size_t>((static_cast<unsigned __int128>(hash) * slots) >> 64);
+  return static_cast<size_t>((static_cast<unsigned __int128>(hash & ~uint64_t{1023}) * slots) >> 64);
 }
 
 /// floor() without the libm call (x86-64 without SSE4.1 has no inline floor).
@@ -101,6 +118,7 @@ PostStore::PostStore(double merge_m) : merge_m_(merge_m) {
   // least one cell): a cell's region is a shift.
   region_shift_ = 0;
   while (region_shift_ < 20 && (2 << region_shift_) * 2.0 * merge_m_ <= kRegionM) ++region_shift_;
+  bucket_shift_ = region_shift_ >= 1 ? 1 : 0;  // a bucket never spans two regions
   region_slot_key_.assign(64, 0);
   region_slot_index_.assign(64, 0);
 }
@@ -148,16 +166,19 @@ uint32_t PostStore::FindOrAddRegion(uint64_t key) {
   return r;
 }
 
-bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, MergeSearch* search) const {
+void PostStore::Plan(uint64_t q, uint16_t label, MergePlan* plan) const {
   // Sec. IV-E/F: merge cells have edges of 2 merge_m, so the posts strictly
   // closer than merge_m lie in the cell of q and in the neighbour on the
   // nearer side of each axis: at most 8 cells, the ones farther than
-  // merge_m skipped. Their home slots are prefetched before any is probed.
+  // merge_m skipped. Their home slots are prefetched.
   const Eigen::Vector3f p = UnpackPostPosition(q);
   const Eigen::Vector3i cell = CellOf(q);
   const Eigen::Vector3i home_region(cell.x() >> region_shift_, cell.y() >> region_shift_, cell.z() >> region_shift_);
-  *search = HomeOf(cell, label);
-  if (size_ == 0) return false;
+  plan->position_q = q;
+  plan->label = label;
+  plan->home = HomeOf(cell, label);
+  plan->regions_seen = regions_.size();
+  plan->n_probes = 0;
   const float merge = static_cast<float>(merge_m_), merge2 = merge * merge;
   const float edge = static_cast<float>(2.0 * merge_m_);
   const float skip2 = merge2 * (1.0f + 1e-4f);  // a margin for rounding: an extra cell costs a probe, no result
@@ -176,42 +197,77 @@ bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, MergeSearch* search)
     if (hi * hi < skip2) offsets[a][n] = 1, steps[a][n] = local == last_local ? 1 : 0, gaps[a][n++] = hi * hi;
     n_offsets[a] = n;
   }
-  struct Probe {
-    const Region* region;
-    uint64_t hash;
-    size_t slot;
-  };
-  Probe probes[27];
-  int n_probes = 0;
+  // The candidate cells by bucket: bucket offsets -1..1 per axis from the
+  // post's bucket (index 9 bx + 3 by + bz over offsets + 1), each with the
+  // places of its cells wanted and the region step it takes.
+  const int bs = bucket_shift_;
+  int bucket_step[3][3];  // per axis and candidate: bucket offset
+  for (int a = 0; a < 3; ++a) {
+    for (int i = 0; i < n_offsets[a]; ++i) bucket_step[a][i] = ((cell[a] + offsets[a][i]) >> bs) - (cell[a] >> bs);
+  }
+  uint32_t places[27] = {};
+  int8_t region_step[27][3];
+  int used[27], n_used = 0;
   for (int iz = 0; iz < n_offsets[2]; ++iz)
     for (int iy = 0; iy < n_offsets[1]; ++iy)
       for (int ix = 0; ix < n_offsets[0]; ++ix) {
         if (gaps[0][ix] + gaps[1][iy] + gaps[2][iz] >= skip2) continue;
-        const int sx = steps[0][ix], sy = steps[1][iy], sz = steps[2][iz];
-        const int64_t r = (sx | sy | sz) == 0 ? search->home_region
-                                                : FindRegion(PackCell(home_region.x() + sx, home_region.y() + sy,
-                                                                      home_region.z() + sz));
-        if (r < 0 || regions_[r].slots.empty()) continue;
-        const Region& region = regions_[r];
-        const uint64_t hash = (ix | iy | iz) == 0 ? search->home_hash
-                                                  : CellHash(cell + Eigen::Vector3i(offsets[0][ix], offsets[1][iy],
-                                                                                    offsets[2][iz]),
-                                                             label);
-        const size_t slot = HomeSlot(hash, region.slots.size());
-        __builtin_prefetch(&region.slots[slot]);
-        probes[n_probes++] = {&region, hash, slot};
+        const int g = 9 * (bucket_step[0][ix] + 1) + 3 * (bucket_step[1][iy] + 1) + (bucket_step[2][iz] + 1);
+        if (places[g] == 0) {
+          used[n_used++] = g;
+          region_step[g][0] = static_cast<int8_t>(steps[0][ix]);
+          region_step[g][1] = static_cast<int8_t>(steps[1][iy]);
+          region_step[g][2] = static_cast<int8_t>(steps[2][iz]);
+        }
+        const Eigen::Vector3i c = cell + Eigen::Vector3i(offsets[0][ix], offsets[1][iy], offsets[2][iz]);
+        places[g] |= 1u << PlaceInBucket(c, bs);
       }
-  float best_d2 = merge2;
+  const Eigen::Vector3i home_bucket(cell.x() >> bs, cell.y() >> bs, cell.z() >> bs);
+  for (int u = 0; u < n_used; ++u) {
+    const int g = used[u];
+    const int sx = region_step[g][0], sy = region_step[g][1], sz = region_step[g][2];
+    const int64_t r = (sx | sy | sz) == 0 ? plan->home.home_region
+                                            : FindRegion(PackCell(home_region.x() + sx, home_region.y() + sy,
+                                                                  home_region.z() + sz));
+    if (r < 0) continue;  // no region there yet: nothing to merge with
+    const uint64_t key = g == 13 ? plan->home.home_hash & ~uint64_t{7}
+                                 : BucketHash(home_bucket + Eigen::Vector3i(g / 9 - 1, (g / 3) % 3 - 1, g % 3 - 1), label);
+    const Region& region = regions_[r];
+    if (!region.slots.empty()) __builtin_prefetch(&region.slots[HomeSlot(key, region.slots.size())]);
+    plan->probes[plan->n_probes++] = {static_cast<uint32_t>(r), places[g], key};
+  }
+}
+
+bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, MergeSearch* search) const {
+  MergePlan plan;
+  Plan(q, label, &plan);
+  return FindMergeTarget(plan, search);
+}
+
+bool PostStore::FindMergeTarget(const MergePlan& planned, MergeSearch* search) const {
+  // A region made since the plan may hold candidates the plan skipped.
+  MergePlan replanned;
+  const MergePlan* plan = &planned;
+  if (planned.regions_seen != regions_.size()) {
+    Plan(planned.position_q, planned.label, &replanned);
+    plan = &replanned;
+  }
+  *search = plan->home;
+  if (size_ == 0) return false;
+  const Eigen::Vector3f p = UnpackPostPosition(plan->position_q);
+  const uint16_t label = plan->label;
+  float best_d2 = static_cast<float>(merge_m_) * static_cast<float>(merge_m_);
   uint64_t best_q = 0;
-  for (int i = 0; i < n_probes; ++i) {
-    const Region& region = *probes[i].region;
-    const uint32_t fingerprint = Fingerprint(probes[i].hash);
+  for (int i = 0; i < plan->n_probes; ++i) {
+    const uint32_t r = static_cast<uint32_t>(plan->probes[i].region);
+    const Region& region = regions_[r];
     const size_t n = region.slots.size();
-    const uint32_t r = static_cast<uint32_t>(&region - regions_.data());
-    for (size_t slot = probes[i].slot;; slot = slot + 1 == n ? 0 : slot + 1) {
+    if (n == 0) continue;
+    const uint32_t fingerprint = Fingerprint(plan->probes[i].hash), places = plan->probes[i].places;
+    for (size_t slot = HomeSlot(plan->probes[i].hash, n);; slot = slot + 1 == n ? 0 : slot + 1) {
       const uint32_t entry = region.slots[slot];
       if (entry == 0) break;
-      if ((entry & ~kIndexMask) != fingerprint) continue;
+      if ((entry & kBucketFingerprintMask) != fingerprint || !((places >> PlaceOf(entry)) & 1u)) continue;
       const PostId id{r, (entry & kIndexMask) - 1};
       const Post& post = at(id);
       if (post.label != label) continue;  // a hash collision
@@ -231,7 +287,7 @@ PostStore::MergeSearch PostStore::HomeOf(const Eigen::Vector3i& cell, uint16_t l
   MergeSearch search;
   search.region_key = RegionKeyOf(cell);
   search.home_region = FindRegion(search.region_key);
-  search.home_hash = CellHash(cell, label);
+  search.home_hash = CellHash(cell, label, bucket_shift_);
   return search;
 }
 
@@ -346,16 +402,21 @@ void PostStore::TableGrow(Region& region) {
   const size_t n = std::max(kTableMinSlots, region.slots.size() + region.slots.size() / 4);
   std::vector<uint32_t>(n, 0).swap(region.slots);
   region.slots_used = 0;
-  for (uint32_t k = 0; k < region.size; k += 1u << kPageBits) {  // page by page: 16 records side by side
+  constexpr uint32_t kPage = 1u << kPageBits;
+  for (uint32_t k = 0; k < region.size; k += kPage) {  // page by page: 16 records side by side
     const Post* page = &store_[static_cast<size_t>(region.pages[k >> kPageBits]) << kPageBits];
-    const uint32_t in_page = std::min(region.size - k, 1u << kPageBits);
-    for (uint32_t j = 0; j < in_page; ++j) TableInsert(region, k + j, CellHash(CellOf(page[j].position_q), page[j].label));
+    if (k + 2 * kPage <= region.size) {  // the page after next, whole: its 384 B arrive while these are hashed
+      const char* ahead = reinterpret_cast<const char*>(&store_[static_cast<size_t>(region.pages[(k >> kPageBits) + 2]) << kPageBits]);
+      for (size_t b = 0; b < kPage * sizeof(Post); b += 64) __builtin_prefetch(ahead + b);
+    }
+    const uint32_t in_page = std::min(region.size - k, kPage);
+    for (uint32_t j = 0; j < in_page; ++j) TableInsert(region, k + j, CellHash(CellOf(page[j].position_q), page[j].label, bucket_shift_));
   }
 }
 
 uint64_t PostStore::HashOf(const Region& region, uint32_t k) const {
   const Post& post = at({static_cast<uint32_t>(&region - regions_.data()), k});
-  return CellHash(CellOf(post.position_q), post.label);
+  return CellHash(CellOf(post.position_q), post.label, bucket_shift_);
 }
 
 void PostStore::TableInsert(Region& region, uint32_t k) { TableInsert(region, k, HashOf(region, k)); }

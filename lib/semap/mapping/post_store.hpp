@@ -2,8 +2,9 @@
 // 2^-11 m, grouped by region (cubes of 1-2 m) so that a frame's decay
 // visits only the regions in its view and a merge search touches one
 // region's small table. Each region keeps its posts in pages of 16 records
-// and a merge table keyed by merge cell (cubes of twice the merge distance, so
-// a search looks at 8 cells at most). Positions in metres in frame W.
+// and a merge table keyed by bucket (2 x 2 x 2 merge cells, each cell a cube
+// of twice the merge distance): a search looks at 8 cells at most, in about
+// 3 buckets on average, one probe run each. Positions in metres in frame W.
 #pragma once
 
 #include <Eigen/Core>
@@ -77,12 +78,33 @@ class PostStore {
     PostId target;            ///< when found
     uint64_t region_key = 0;  ///< the region of the position searched
     int64_t home_region = -1; ///< its index, -1 when it has none yet
-    uint64_t home_hash = 0;   ///< merge-table hash of its cell and label
+    uint64_t home_hash = 0;   ///< merge-table key of its cell and label
   };
   /// The same-label post nearest to `position_q` and strictly closer than
   /// merge_m (search->target); ties go to the lower position_q. False when
   /// there is none.
   bool FindMergeTarget(uint64_t position_q, uint16_t label, MergeSearch* search) const;
+
+  /// The buckets and cells a merge search will probe, found ahead of the
+  /// search with their merge-table slots prefetched, so that posts added in
+  /// a batch find their slots in cache (PostMap::AddPosts). A plan stays
+  /// valid across Add, Move and Remove; FindMergeTarget(plan) redoes it when
+  /// regions were made since.
+  struct MergePlan {
+    uint64_t position_q = 0;
+    uint16_t label = 0;
+    MergeSearch home;         ///< region key, region index and hash of the post's own cell
+    size_t regions_seen = 0;  ///< regions() when planned
+    int n_probes = 0;
+    struct Probe {  ///< one bucket of merge cells
+      uint32_t region;
+      uint32_t places;    ///< the bucket's cells to look at: bit i = place i
+      uint64_t hash;      ///< of the bucket and label (place bits 0)
+    } probes[27];
+  };
+  void Plan(uint64_t position_q, uint16_t label, MergePlan* plan) const;
+  /// FindMergeTarget for a planned position and label (the same result).
+  bool FindMergeTarget(const MergePlan& plan, MergeSearch* search) const;
   /// Stores `post` (a copy) in the region of its position.
   PostId Add(const Post& post);
   /// The same, `search` being FindMergeTarget's for post.position_q and
@@ -122,8 +144,9 @@ class PostStore {
     uint32_t size = 0;
     std::vector<uint32_t> pages;  ///< page indices into store_
     // Merge table: open addressing (linear probing) over ranks, keyed by the
-    // post's merge cell and label; an entry is (10-bit fingerprint << 22) | (k + 1),
-    // 0 = empty. Grows by 1.25 so the load stays in 0.6 .. 0.75.
+    // post's bucket and label; an entry is (7-bit fingerprint << 25) | (the
+    // cell's place in its bucket << 22) | (k + 1), 0 = empty. Grows by 1.25 so
+    // the load stays in 0.6 .. 0.75.
     std::vector<uint32_t> slots;
     uint32_t slots_used = 0;
     int32_t lo_q[3] = {INT32_MAX, INT32_MAX, INT32_MAX}, hi_q[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
@@ -152,6 +175,7 @@ class PostStore {
   double merge_m_;
   double cells_per_unit_;   ///< lattice units -> merge cells (edge 2 merge_m)
   int region_shift_;        ///< 2^region_shift_ merge cells per region edge
+  int bucket_shift_;        ///< 2^bucket_shift_ merge cells per merge-table bucket edge (1, or 0 in one-cell regions)
   size_t size_ = 0;
   Chunked<Post, 12> store_;  ///< pages of all regions, 256 pages per 96 KB chunk
   std::vector<uint32_t> free_pages_;
