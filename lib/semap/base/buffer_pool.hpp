@@ -14,7 +14,10 @@ template <typename T>
 class BufferPool {
  public:
   /// Holds at most `capacity` buffers; more given back are freed.
-  explicit BufferPool(size_t capacity) : capacity_(capacity) {}
+  /// Room for all of them is reserved: the pool never reallocates, so
+  /// buffers whose move may throw (a WorldCloud, through Eigen's
+  /// AlignedBox) are never copied.
+  explicit BufferPool(size_t capacity) : capacity_(capacity) { free_.reserve(capacity); }
 
   /// A buffer given back earlier (its contents are stale), or a new one.
   T Take() {

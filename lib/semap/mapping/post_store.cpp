@@ -404,13 +404,17 @@ void PostStore::TableGrow(Region& region) {
   region.slots_used = 0;
   constexpr uint32_t kPage = 1u << kPageBits;
   for (uint32_t k = 0; k < region.size; k += kPage) {  // page by page: 16 records side by side
-    const Post* page = &store_[static_cast<size_t>(region.pages[k >> kPageBits]) << kPageBits];
-    if (k + 2 * kPage <= region.size) {  // the page after next, whole: its 384 B arrive while these are hashed
-      const char* ahead = reinterpret_cast<const char*>(&store_[static_cast<size_t>(region.pages[(k >> kPageBits) + 2]) << kPageBits]);
+    const size_t page_index = k >> kPageBits;
+    const Post* page = &store_[static_cast<size_t>(region.pages[page_index]) << kPageBits];
+    if (page_index + 2 < region.pages.size()) {  // the page after next: its 384 B arrive while these are hashed
+      const char* ahead = reinterpret_cast<const char*>(&store_[static_cast<size_t>(region.pages[page_index + 2]) << kPageBits]);
       for (size_t b = 0; b < kPage * sizeof(Post); b += 64) __builtin_prefetch(ahead + b);
     }
+    // The page's hashes first (independent of each other), then the inserts.
     const uint32_t in_page = std::min(region.size - k, kPage);
-    for (uint32_t j = 0; j < in_page; ++j) TableInsert(region, k + j, CellHash(CellOf(page[j].position_q), page[j].label, bucket_shift_));
+    uint64_t hashes[kPage];
+    for (uint32_t j = 0; j < in_page; ++j) hashes[j] = CellHash(CellOf(page[j].position_q), page[j].label, bucket_shift_);
+    for (uint32_t j = 0; j < in_page; ++j) TableInsert(region, k + j, hashes[j]);
   }
 }
 
