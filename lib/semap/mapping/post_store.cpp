@@ -208,20 +208,46 @@ void PostStore::Plan(uint64_t q, uint16_t label, MergePlan* plan) const {
   uint32_t places[27] = {};
   int8_t region_step[27][3];
   int used[27], n_used = 0;
-  for (int iz = 0; iz < n_offsets[2]; ++iz)
-    for (int iy = 0; iy < n_offsets[1]; ++iy)
-      for (int ix = 0; ix < n_offsets[0]; ++ix) {
-        if (gaps[0][ix] + gaps[1][iy] + gaps[2][iz] >= skip2) continue;
-        const int g = 9 * (bucket_step[0][ix] + 1) + 3 * (bucket_step[1][iy] + 1) + (bucket_step[2][iz] + 1);
-        if (places[g] == 0) {
-          used[n_used++] = g;
-          region_step[g][0] = static_cast<int8_t>(steps[0][ix]);
-          region_step[g][1] = static_cast<int8_t>(steps[1][iy]);
-          region_step[g][2] = static_cast<int8_t>(steps[2][iz]);
-        }
-        const Eigen::Vector3i c = cell + Eigen::Vector3i(offsets[0][ix], offsets[1][iy], offsets[2][iz]);
-        places[g] |= 1u << PlaceInBucket(c, bs);
+  if (n_offsets[0] == 2 && n_offsets[1] == 2 && n_offsets[2] == 2) {
+    // The usual case, one neighbour per axis: the 8 cells by subsets m of
+    // the axes that take their neighbour (bit a = axis a), each subset's gap,
+    // bucket and place built from the subset without its lowest axis.
+    const uint32_t home_place = PlaceInBucket(cell, bs);
+    float gap_of[8];
+    int bucket_of[8];
+    uint32_t flip_of[8];
+    gap_of[0] = 0.0f, bucket_of[0] = 13, flip_of[0] = 0;
+    for (int m = 1; m < 8; ++m) {
+      const int a = __builtin_ctz(m), rest = m & (m - 1);
+      gap_of[m] = gap_of[rest] + gaps[a][1];
+      bucket_of[m] = bucket_of[rest] + (a == 0 ? 9 : a == 1 ? 3 : 1) * bucket_step[a][1];
+      flip_of[m] = flip_of[rest] | (bs == 0 ? 0u : 4u >> a);
+    }
+    for (int m = 0; m < 8; ++m) {
+      if (gap_of[m] >= skip2) continue;
+      const int g = bucket_of[m];
+      if (places[g] == 0) {
+        used[n_used++] = g;
+        for (int a = 0; a < 3; ++a) region_step[g][a] = static_cast<int8_t>((m >> a) & 1 ? steps[a][1] : 0);
       }
+      places[g] |= 1u << (home_place ^ flip_of[m]);
+    }
+  } else {  // an axis with both neighbours near, or none (a point at a cell's centre, to rounding)
+    for (int iz = 0; iz < n_offsets[2]; ++iz)
+      for (int iy = 0; iy < n_offsets[1]; ++iy)
+        for (int ix = 0; ix < n_offsets[0]; ++ix) {
+          if (gaps[0][ix] + gaps[1][iy] + gaps[2][iz] >= skip2) continue;
+          const int g = 9 * (bucket_step[0][ix] + 1) + 3 * (bucket_step[1][iy] + 1) + (bucket_step[2][iz] + 1);
+          if (places[g] == 0) {
+            used[n_used++] = g;
+            region_step[g][0] = static_cast<int8_t>(steps[0][ix]);
+            region_step[g][1] = static_cast<int8_t>(steps[1][iy]);
+            region_step[g][2] = static_cast<int8_t>(steps[2][iz]);
+          }
+          const Eigen::Vector3i c = cell + Eigen::Vector3i(offsets[0][ix], offsets[1][iy], offsets[2][iz]);
+          places[g] |= 1u << PlaceInBucket(c, bs);
+        }
+  }
   const Eigen::Vector3i home_bucket(cell.x() >> bs, cell.y() >> bs, cell.z() >> bs);
   for (int u = 0; u < n_used; ++u) {
     const int g = used[u];
