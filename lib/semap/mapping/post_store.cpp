@@ -2,36 +2,23 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "semap/base/error.hpp"
 
 namespace semap {
 namespace {
 
-constexpr int kLatticeBits = 21;
-constexpr int64_t kLatticeOffset = int64_t{1} << (kLatticeBits - 1);
-constexpr uint64_t kLatticeMask = (uint64_t{1} << kLatticeBits) - 1;
 constexpr int kIndexBits = 22;  ///< merge-table entries: rank + 1 below 2^22, 10 fingerprint bits
 constexpr uint32_t kIndexMask = (uint32_t{1} << kIndexBits) - 1;
 constexpr size_t kTableMinSlots = 16;
 constexpr double kRegionM = 2.0;  ///< largest region edge, in whole merge cells [m]
 
-int64_t LatticeAxis(uint64_t q, int axis) {  // axis 0 = x (high bits)
-  return static_cast<int64_t>((q >> ((2 - axis) * kLatticeBits)) & kLatticeMask) - kLatticeOffset;
-}
-
-uint64_t PackLattice(const int64_t (&c)[3]) {
-  return (static_cast<uint64_t>(c[0] + kLatticeOffset) << (2 * kLatticeBits)) |
-         (static_cast<uint64_t>(c[1] + kLatticeOffset) << kLatticeBits) | static_cast<uint64_t>(c[2] + kLatticeOffset);
-}
-
 /// 21 bits per axis; cells beyond that range wrap, which only makes hash
 /// collisions (every candidate's distance is checked).
 uint64_t PackCell(int64_t x, int64_t y, int64_t z) {
-  return ((static_cast<uint64_t>(x + kLatticeOffset) & kLatticeMask) << (2 * kLatticeBits)) |
-         ((static_cast<uint64_t>(y + kLatticeOffset) & kLatticeMask) << kLatticeBits) |
-         (static_cast<uint64_t>(z + kLatticeOffset) & kLatticeMask);
+  return ((static_cast<uint64_t>(x + kPostLatticeOffset) & kPostLatticeMask) << (2 * kPostLatticeBits)) |
+         ((static_cast<uint64_t>(y + kPostLatticeOffset) & kPostLatticeMask) << kPostLatticeBits) |
+         (static_cast<uint64_t>(z + kPostLatticeOffset) & kPostLatticeMask);
 }
 
 inline uint64_t MixKey(uint64_t key) {  // splitmix64 finalizer
@@ -77,38 +64,6 @@ inline int FastFloor(double x) {
 
 }  // namespace
 
-uint64_t PackPostPosition(const Eigen::Vector3f& p_W) {
-  int64_t c[3];
-  for (int a = 0; a < 3; ++a) {
-    const double v = std::round(p_W[a] / kPostLatticeM);
-    if (!(v >= -kLatticeOffset && v < kLatticeOffset)) {
-      std::ostringstream what;
-      what << "posts: a post at (" << p_W.x() << ", " << p_W.y() << ", " << p_W.z() << ") m lies outside +-"
-           << kPostRangeM << " m of the world origin, the range of stored posts (express the poses in a "
-                                "local frame)";
-      throw Error(what.str());
-    }
-    c[a] = static_cast<int64_t>(v);
-  }
-  return PackLattice(c);
-}
-
-Eigen::Vector3f UnpackPostPosition(uint64_t q) {
-  return Eigen::Vector3f(static_cast<float>(LatticeAxis(q, 0) * kPostLatticeM),
-                         static_cast<float>(LatticeAxis(q, 1) * kPostLatticeM),
-                         static_cast<float>(LatticeAxis(q, 2) * kPostLatticeM));
-}
-
-uint64_t MergedPosition(uint64_t mean_q, int count, uint64_t q) {
-  // round((mean * n + new) / (n + 1)) per axis, halves away from 0.
-  const double n = count;
-  int64_t c[3];
-  for (int a = 0; a < 3; ++a) {
-    c[a] = static_cast<int64_t>(std::round((LatticeAxis(mean_q, a) * n + LatticeAxis(q, a)) / (n + 1.0)));
-  }
-  return PackLattice(c);
-}
-
 Eigen::Vector3f Post::position_W() const { return UnpackPostPosition(position_q); }
 
 PostStore::PostStore(double merge_m) : merge_m_(merge_m) {
@@ -124,9 +79,9 @@ PostStore::PostStore(double merge_m) : merge_m_(merge_m) {
 }
 
 Eigen::Vector3i PostStore::CellOf(uint64_t q) const {
-  return Eigen::Vector3i(FastFloor(static_cast<double>(LatticeAxis(q, 0)) * cells_per_unit_),
-                         FastFloor(static_cast<double>(LatticeAxis(q, 1)) * cells_per_unit_),
-                         FastFloor(static_cast<double>(LatticeAxis(q, 2)) * cells_per_unit_));
+  return Eigen::Vector3i(FastFloor(static_cast<double>(PostLatticeAxis(q, 0)) * cells_per_unit_),
+                         FastFloor(static_cast<double>(PostLatticeAxis(q, 1)) * cells_per_unit_),
+                         FastFloor(static_cast<double>(PostLatticeAxis(q, 2)) * cells_per_unit_));
 }
 
 uint64_t PostStore::RegionKeyOf(const Eigen::Vector3i& cell) const {
@@ -340,7 +295,7 @@ PostId PostStore::Add(const Post& post, const MergeSearch& search) {
   ++size_;
   at(id) = post;
   for (int a = 0; a < 3; ++a) {
-    const int32_t v = static_cast<int32_t>(LatticeAxis(post.position_q, a));
+    const int32_t v = static_cast<int32_t>(PostLatticeAxis(post.position_q, a));
     region.lo_q[a] = std::min(region.lo_q[a], v);
     region.hi_q[a] = std::max(region.hi_q[a], v);
   }
@@ -368,7 +323,7 @@ PostId PostStore::Move(PostId id, uint64_t q) {
     return to;
   }
   for (int a = 0; a < 3; ++a) {
-    const int32_t v = static_cast<int32_t>(LatticeAxis(q, a));
+    const int32_t v = static_cast<int32_t>(PostLatticeAxis(q, a));
     region.lo_q[a] = std::min(region.lo_q[a], v);
     region.hi_q[a] = std::max(region.hi_q[a], v);
   }

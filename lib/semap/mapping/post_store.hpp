@@ -14,13 +14,9 @@
 #include <vector>
 
 #include "semap/base/chunked.hpp"
+#include "semap/mapping/post_lattice.hpp"
 
 namespace semap {
-
-/// Posts are kept on a lattice of 2^-11 m (about 0.5 mm) within +-512 m of
-/// the world origin; a post outside that range is an Error.
-constexpr double kPostLatticeM = 1.0 / 2048.0;
-constexpr double kPostRangeM = 512.0;
 
 /// A stored post: 24 bytes, so that with its region's merge table a post
 /// costs at most 32 bytes (100 M posts in 3.2 GB). Top-k alternatives live
@@ -43,13 +39,6 @@ struct Post {
   float score_mean() const { return score_sum / count; }
 };
 static_assert(sizeof(Post) == 24, "a post must fit in 24 bytes");
-
-/// Lattice coordinates of `p_W`; throws Error when p_W is outside +-kPostRangeM.
-uint64_t PackPostPosition(const Eigen::Vector3f& p_W);
-Eigen::Vector3f UnpackPostPosition(uint64_t position_q);
-/// The running mean of `count` merged positions at `mean_q` and one more at
-/// `q`, rounded to the lattice per axis (halves away from 0).
-uint64_t MergedPosition(uint64_t mean_q, int count, uint64_t q);
 
 /// Top-k alternatives of a post: (label index, score).
 using PostAlternatives = std::vector<std::pair<uint16_t, float>>;
