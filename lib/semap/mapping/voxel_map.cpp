@@ -136,7 +136,6 @@ int32_t* VoxelMap::FindOrAddBlock(const VoxelKey& block) {
   }
   slots_key_[i] = packed;
   slots_block_[i] = static_cast<uint32_t>(blocks);
-  if (block == ray_block_key_) ray_block_ = nullptr, ray_block_key_ = VoxelKey::Constant(INT32_MIN);
   // A chunk holds a whole number of blocks, so a block's slots are contiguous.
   return &block_voxels_[block_voxels_.Append(kBlockVoxels, -1)];
 }
@@ -144,6 +143,17 @@ int32_t* VoxelMap::FindOrAddBlock(const VoxelKey& block) {
 int64_t VoxelMap::Find(const VoxelKey& key) const {
   const int32_t* block = FindBlock(BlockOf(key, kBlockBits));
   return block ? block[LocalOf(key, kBlockBits)] : -1;
+}
+
+VoxelMap::CachedBlock& VoxelMap::LookUpBlock(const VoxelKey& block, bool add) {
+  constexpr int kCacheMask = (1 << kCacheBits) - 1;
+  CachedBlock& cached = block_cache_[(block.x() & kCacheMask) | (block.y() & kCacheMask) << kCacheBits |
+                                     (block.z() & kCacheMask) << (2 * kCacheBits)];
+  if (block != cached.block) {
+    cached.block = block;
+    cached.slots = add ? FindOrAddBlock(block) : const_cast<int32_t*>(FindBlock(block));
+  }
+  return cached;
 }
 
 int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& view, Eigen::Vector3f* moved_W) {
@@ -159,13 +169,9 @@ int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& vi
     for (const float side : {-1.0f, 1.0f}) {  // the nearer side first: a tie goes to the camera's side
       const Eigen::Vector3f q = p_W + (side * static_cast<float>(j)) * step;
       const VoxelKey key = KeyOf(q);
-      const VoxelKey block_key = BlockOf(key, kBlockBits);
-      if (block_key != ray_block_key_) {
-        ray_block_key_ = block_key;
-        ray_block_ = const_cast<int32_t*>(FindBlock(block_key));
-      }
-      if (!ray_block_) continue;
-      int32_t* slot = ray_block_ + LocalOf(key, kBlockBits);
+      int32_t* const block = LookUpBlock(BlockOf(key, kBlockBits), false).slots;
+      if (!block) continue;
+      int32_t* slot = block + LocalOf(key, kBlockBits);
       if (*slot >= 0) {
         *moved_W = q;
         return slot;
@@ -175,17 +181,14 @@ int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& vi
   return nullptr;
 }
 
-
 void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched, const SensorView* view) {
   if (touched) touched->clear();
   ++insert_stamp_;
-  ray_block_key_ = VoxelKey::Constant(INT32_MIN), ray_block_ = nullptr;  // the cache may belong to a copy's source
   const size_t n = points_W.size();
   // Pass 1: the voxel slot of every point, as runs of consecutive points in
   // one voxel. Depth noise makes consecutive pixels alternate between
   // neighbouring blocks, and the next rows of the image come back to the
   // same blocks, so blocks are looked up in a small cache first.
-  constexpr int kCacheMask = (1 << kCacheBits) - 1;
   block_cache_.assign(size_t{1} << (3 * kCacheBits), CachedBlock{VoxelKey::Constant(INT32_MIN), nullptr});
   runs_.resize(n + 1);
   runs_[0] = {nullptr, 0};  // a sentinel before the first run: the runs are 1 .. last_run
@@ -197,18 +200,12 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
   // so the loops do not reload those.
   const pcl::PointXYZRGB* const points = points_W.points.data();
   Run* const runs = runs_.data();
-  CachedBlock* const cache = block_cache_.data();
   for (size_t i = 0; i < n; ++i) {
     const VoxelKey key = KeyOfPoint(points[i], inv_voxel);
     const VoxelKey block = BlockOf(key, kBlockBits);
-    CachedBlock& cached = cache[(block.x() & kCacheMask) | (block.y() & kCacheMask) << kCacheBits |
-                                (block.z() & kCacheMask) << (2 * kCacheBits)];
-    if (block != cached.block) {
-      cached.block = block;
-      cached.slots = search ? const_cast<int32_t*>(FindBlock(block)) : FindOrAddBlock(block);
-    }
     const int local = LocalOf(key, kBlockBits);
-    int32_t* slot = cached.slots ? cached.slots + local : nullptr;
+    int32_t* const block_slots = LookUpBlock(block, !search).slots;
+    int32_t* slot = block_slots ? block_slots + local : nullptr;
     if (search && (!slot || *slot < 0)) {
       Eigen::Vector3f moved;
       if (int32_t* along = SlotAlongRay(points[i].getVector3fMap(), *view, &moved)) {
@@ -217,6 +214,7 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
       }
     }
     if (!slot) {  // a new block, made only for a point that starts a voxel in it
+      CachedBlock& cached = LookUpBlock(block, false);  // again: the ray search shares the cache
       cached.slots = FindOrAddBlock(block);
       slot = cached.slots + local;
     }

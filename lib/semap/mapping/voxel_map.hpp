@@ -124,17 +124,18 @@ class VoxelMap {
     uint32_t end;
   };
   std::vector<Run> runs_;
-  /// Insert() scratch: blocks used recently, direct-mapped by 4 low bits of
-  /// each block coordinate (a region of 16^3 blocks without collisions).
+  /// Insert() scratch: blocks used recently (by the points and by the ray
+  /// search), direct-mapped by 4 low bits of each block coordinate (a region
+  /// of 16^3 blocks without collisions); reset by every Insert().
   struct CachedBlock {
     VoxelKey block;
     int32_t* slots;  ///< nullptr = block absent
   };
   static constexpr int kCacheBits = 4;
   std::vector<CachedBlock> block_cache_;
+  /// The cache's entry for `block`, looked up (and with `add` made) on a miss.
+  CachedBlock& LookUpBlock(const VoxelKey& block, bool add);
   std::vector<std::pair<uint32_t, Eigen::Vector3f>> moved_;  ///< Insert() scratch: points moved along their ray
-  VoxelKey ray_block_key_ = VoxelKey::Constant(INT32_MIN);  ///< SlotAlongRay()'s last block (cache)
-  int32_t* ray_block_ = nullptr;
 };
 
 }  // namespace semap
