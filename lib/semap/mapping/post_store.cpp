@@ -219,12 +219,6 @@ void PostStore::Plan(uint64_t q, uint16_t label, MergePlan* plan) const {
   }
 }
 
-bool PostStore::FindMergeTarget(uint64_t q, uint16_t label, MergeSearch* search) const {
-  MergePlan plan;
-  Plan(q, label, &plan);
-  return FindMergeTarget(plan, search);
-}
-
 bool PostStore::FindMergeTarget(const MergePlan& planned, MergeSearch* search) const {
   // A region made since the plan may hold candidates the plan skipped.
   MergePlan replanned;

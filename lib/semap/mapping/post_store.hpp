@@ -69,11 +69,6 @@ class PostStore {
     int64_t home_region = -1; ///< its index, -1 when it has none yet
     uint64_t home_hash = 0;   ///< merge-table key of its cell and label
   };
-  /// The same-label post nearest to `position_q` and strictly closer than
-  /// merge_m (search->target); ties go to the lower position_q. False when
-  /// there is none.
-  bool FindMergeTarget(uint64_t position_q, uint16_t label, MergeSearch* search) const;
-
   /// The buckets and cells a merge search will probe, found ahead of the
   /// search with their merge-table slots prefetched, so that posts added in
   /// a batch find their slots in cache (PostMap::AddPosts). A plan stays
@@ -92,7 +87,9 @@ class PostStore {
     } probes[27];
   };
   void Plan(uint64_t position_q, uint16_t label, MergePlan* plan) const;
-  /// FindMergeTarget for a planned position and label (the same result).
+  /// The post with the plan's label nearest to its position and strictly
+  /// closer than merge_m (search->target); ties go to the lower position_q.
+  /// False when there is none.
   bool FindMergeTarget(const MergePlan& plan, MergeSearch* search) const;
   /// Stores `post` (a copy) in the region of its position.
   PostId Add(const Post& post);
