@@ -179,6 +179,45 @@ TEST(VoxelMap, NoisyDepthJoinsTheSurfaceSeenBeforeAlongTheRay) {
   }
 }
 
+TEST(VoxelMap, TheRaySearchVisitsEveryVoxelTheRayCrosses) {
+  SensorView view;  // at the origin, looking along +z: sigma(3 m) = 14 mm, 2 sigma = 2.8 voxels
+  view.merge_sigmas = 2.0f;
+  {
+    // A ray along (1, 1, 1) from a point near a corner of voxel (300, 300, 300)
+    // crosses (301, 300, 300) for 7 mm only; steps of one voxel along the ray
+    // land in (301, 301, 300) and (302, 301, 301) and miss it.
+    VoxelMap map(0.01);
+    map.Insert(Cloud({{3.015f, 3.005f, 3.005f}}), nullptr, &view);
+    ASSERT_EQ(map.size(), 1u);
+    map.Insert(Cloud({{3.0095f, 3.0055f, 3.0015f}}), nullptr, &view);
+    EXPECT_EQ(map.size(), 1u);
+    EXPECT_EQ(map.Count(0), 2u);
+    EXPECT_EQ(map.KeyOf(map.Position(0)), map.Key(0));  // moved along its ray into the voxel
+  }
+  {
+    // The nearer of two voxels on the ray: the one behind the point (1.05
+    // voxels away), not the one on the camera's side (1.95 voxels).
+    VoxelMap map(0.01);
+    map.Insert(Cloud({{0.005f, 0.005f, 3.025f}, {0.005f, 0.005f, 2.985f}}), nullptr, &view);
+    ASSERT_EQ(map.size(), 2u);
+    map.Insert(Cloud({{0.005f, 0.005f, 3.0095f}}), nullptr, &view);
+    EXPECT_EQ(map.size(), 2u);
+    EXPECT_EQ(map.Count(static_cast<uint32_t>(map.Find(map.KeyOf({0.005f, 0.005f, 3.025f})))), 2u);
+  }
+  {
+    // Voxels are kept in blocks of 8 per side. The first point of the second
+    // call starts a voxel (the one seen before is 3.5 voxels away) and with
+    // it a block, which the second point's ray crosses without finding a
+    // voxel that existed before (its voxels are this call's); the voxel seen
+    // before, in the next block 2.45 voxels away, still takes the point.
+    VoxelMap map(0.01);
+    map.Insert(Cloud({{0.005f, 0.005f, 3.045f}}), nullptr, &view);  // voxel z 304: block 38
+    map.Insert(Cloud({{0.005f, 0.005f, 3.005f}, {0.005f, 0.005f, 3.0155f}}), nullptr, &view);  // z 300 and 301: block 37
+    EXPECT_EQ(map.size(), 2u);
+    EXPECT_EQ(map.Count(0), 2u);
+  }
+}
+
 TEST(LabelClouds, AddAndCropAabb) {
   VoxelMap map(0.1);
   std::vector<uint32_t> touched;

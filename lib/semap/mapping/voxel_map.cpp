@@ -4,6 +4,7 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "semap/base/error.hpp"
 
@@ -152,9 +153,78 @@ VoxelMap::CachedBlock& VoxelMap::LookUpBlock(const VoxelKey& block, bool add) {
   if (block != cached.block) {
     cached.block = block;
     cached.slots = add ? FindOrAddBlock(block) : const_cast<int32_t*>(FindBlock(block));
+    cached.fresh = false;  // not known: a block made earlier in this call may have left the cache
   }
   return cached;
 }
+
+namespace {
+
+/// One direction of a walk through the voxels a ray crosses, in order
+/// (Amanatides and Woo's traversal), from the voxel of its start, in voxel
+/// units (the voxel of key k is [k, k + 1) on each axis). It keeps the
+/// voxel's place in its block of 2^kBits voxels per side, so that a block is
+/// looked up only when the walk enters it.
+template <int kBits>
+struct RayWalk {
+  static constexpr int kMask = (1 << kBits) - 1;
+  VoxelKey key;
+  int local;               ///< index of `key` in its block
+  bool new_block = false;  ///< the last Advance() entered another block
+  float entry = 0.0f;      ///< distance from the start at which the ray entered `key`
+  float leave;             ///< ... and leaves it: the smallest of `next`
+  float next[3];           ///< distance from the start to the next border on each axis
+  const float* delta;      ///< distance between borders on each axis (infinite: parallel)
+  int step[3];             ///< +1 or -1 on each axis
+  int local_step[3];       ///< the change of `local` for a step on each axis
+  int first[3];            ///< key & kMask on entering a block on each axis
+
+  /// `up[a]`: the walk goes towards larger keys on axis a.
+  RayWalk(const Eigen::Vector3f& start, const VoxelKey& start_key, const bool up[3], const float delta_in[3])
+      : key(start_key), local(LocalOf(start_key, kBits)), delta(delta_in) {
+    for (int a = 0; a < 3; ++a) {
+      step[a] = up[a] ? 1 : -1;
+      local_step[a] = step[a] * (1 << ((2 - a) * kBits));
+      first[a] = up[a] ? 0 : kMask;
+      const float to_border = up[a] ? static_cast<float>(key[a] + 1) - start[a] : start[a] - static_cast<float>(key[a]);
+      next[a] = std::isfinite(delta[a]) ? to_border * delta[a] : delta[a];
+    }
+    leave = Nearest();
+  }
+  float Nearest() const { return std::min(next[0], std::min(next[1], next[2])); }
+  /// Enters the next voxel.
+  void Advance() {
+    // The axis whose border comes first (the lowest on a tie), without a
+    // branch: which one it is is random.
+    const int a = next[0] <= next[1] ? (next[0] <= next[2] ? 0 : 2) : (next[1] <= next[2] ? 1 : 2);
+    entry = leave;
+    key[a] += step[a];
+    new_block = (key[a] & kMask) == first[a];
+    local = new_block ? LocalOf(key, kBits) : local + local_step[a];
+    next[a] += delta[a];
+    leave = Nearest();
+  }
+  /// Moves to the last voxel of the current block on the ray, without
+  /// visiting those between: the next Advance() enters another block.
+  void SkipToBlockEnd() {
+    int left[3];  // borders on each axis before the block's own
+    float block_end = std::numeric_limits<float>::infinity();  // where the ray leaves the block
+    for (int a = 0; a < 3; ++a) {
+      left[a] = step[a] > 0 ? kMask - (key[a] & kMask) : key[a] & kMask;
+      if (std::isfinite(delta[a])) block_end = std::min(block_end, next[a] + static_cast<float>(left[a]) * delta[a]);
+    }
+    for (int a = 0; a < 3; ++a) {
+      if (!(next[a] < block_end)) continue;
+      const int crossed = std::min(left[a], static_cast<int>(std::ceil((block_end - next[a]) / delta[a])));
+      key[a] += step[a] * crossed;
+      next[a] += static_cast<float>(crossed) * delta[a];
+    }
+    local = LocalOf(key, kBits);
+    leave = Nearest();
+  }
+};
+
+}  // namespace
 
 int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& view, Eigen::Vector3f* moved_W) {
   const Eigen::Vector3f ray = p_W - view.origin_W;
@@ -162,23 +232,50 @@ int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& vi
   const float range = ray.norm();
   if (!(z > 0) || !(range > 0)) return nullptr;
   const float sigma = view.sigma_base_m + view.sigma_quad_per_m * (z - view.sigma_offset_m) * (z - view.sigma_offset_m);
-  constexpr int kMaxSteps = 16;  // bounds the search whatever the model says
-  const int steps = std::min(kMaxSteps, static_cast<int>(view.merge_sigmas * sigma * inv_voxel_));
-  const Eigen::Vector3f step = ray * (static_cast<float>(voxel_m_) / range);  // one voxel along the ray
-  for (int j = 1; j <= steps; ++j) {
-    for (const float side : {-1.0f, 1.0f}) {  // the nearer side first: a tie goes to the camera's side
-      const Eigen::Vector3f q = p_W + (side * static_cast<float>(j)) * step;
-      const VoxelKey key = KeyOf(q);
-      int32_t* const block = LookUpBlock(BlockOf(key, kBlockBits), false).slots;
-      if (!block) continue;
-      int32_t* slot = block + LocalOf(key, kBlockBits);
-      if (*slot >= 0) {
-        *moved_W = q;
-        return slot;
-      }
-    }
+  // The band searched on each side [voxels], bounded whatever the model says.
+  constexpr float kMaxBand = 24.0f;
+  const float band = std::min(kMaxBand, view.merge_sigmas * sigma * inv_voxel_);
+  if (!(band >= 0.0f)) return nullptr;
+  const Eigen::Vector3f direction = ray / range;
+  bool away[3], towards[3];  // the walk away from the camera goes up on axis a; the other one down
+  float delta[3];
+  for (int a = 0; a < 3; ++a) {
+    away[a] = direction[a] > 0, towards[a] = !away[a];
+    delta[a] = direction[a] != 0 ? 1.0f / std::abs(direction[a]) : std::numeric_limits<float>::infinity();
   }
-  return nullptr;
+  const Eigen::Vector3f start = p_W * inv_voxel_;
+  const VoxelKey start_key = KeyOf(p_W);
+  RayWalk<kBlockBits> walks[2] = {{start, start_key, towards, delta}, {start, start_key, away, delta}};
+  // The block of each walk's voxel, or nullptr where it holds no voxel that
+  // existed before this call (absent, or made by this call: its voxels get
+  // their slots only after the search), which the walk then crosses without
+  // looking at its voxels.
+  const CachedBlock& start_block = LookUpBlock(BlockOf(start_key, kBlockBits), false);
+  const int32_t* blocks[2];
+  blocks[0] = blocks[1] = start_block.fresh ? nullptr : start_block.slots;
+  for (;;) {
+    // The nearer of the two next voxels; a tie goes to the camera's side.
+    const int side = walks[1].leave < walks[0].leave ? 1 : 0;
+    RayWalk<kBlockBits>& walk = walks[side];
+    if (!(walk.leave <= band)) return nullptr;  // the nearer one is past the band: so is the other
+    walk.Advance();
+    if (walk.new_block) {
+      const CachedBlock& cached = LookUpBlock(BlockOf(walk.key, kBlockBits), false);
+      blocks[side] = cached.fresh ? nullptr : cached.slots;
+    }
+    if (!blocks[side]) {
+      walk.SkipToBlockEnd();
+      continue;
+    }
+    int32_t* const slot = const_cast<int32_t*>(blocks[side]) + walk.local;
+    if (*slot < 0) continue;
+    // Moved to the middle of the ray's chord through the voxel; should
+    // rounding put that outside (a chord through a corner), to its centre.
+    const float along = 0.5f * (walk.entry + walk.leave) * static_cast<float>(voxel_m_) * (side ? 1.0f : -1.0f);
+    *moved_W = p_W + along * direction;
+    if (KeyOf(*moved_W) != walk.key) *moved_W = CenterOf(walk.key);
+    return slot;
+  }
 }
 
 void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched, const SensorView* view) {
@@ -189,7 +286,7 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
   // one voxel. Depth noise makes consecutive pixels alternate between
   // neighbouring blocks, and the next rows of the image come back to the
   // same blocks, so blocks are looked up in a small cache first.
-  block_cache_.assign(size_t{1} << (3 * kCacheBits), CachedBlock{VoxelKey::Constant(INT32_MIN), nullptr});
+  block_cache_.assign(size_t{1} << (3 * kCacheBits), CachedBlock{VoxelKey::Constant(INT32_MIN), nullptr, false});
   runs_.resize(n + 1);
   runs_[0] = {nullptr, 0};  // a sentinel before the first run: the runs are 1 .. last_run
   size_t last_run = 0;
@@ -216,6 +313,7 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
     if (!slot) {  // a new block, made only for a point that starts a voxel in it
       CachedBlock& cached = LookUpBlock(block, false);  // again: the ray search shares the cache
       cached.slots = FindOrAddBlock(block);
+      cached.fresh = true;
       slot = cached.slots + local;
     }
     // A new run where the slot changes, without a branch (depth noise makes

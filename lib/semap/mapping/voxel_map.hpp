@@ -51,7 +51,8 @@ class VoxelMap {
   /// receives the index of every voxel the points fell into, each once.
   /// With a `view`, a point whose voxel is empty joins the nearest voxel that
   /// existed before this call on its viewing ray within merge_sigmas x
-  /// sigma(z) (searched in steps of one voxel), moved along the ray into it,
+  /// sigma(z) (every voxel the ray crosses, by the distance at which the ray
+  /// enters it; a tie goes to the camera's side), moved along the ray into it,
   /// so repeated views of a surface do not thicken it by the depth noise and
   /// every voxel's mean stays inside the voxel; only where no such voxel
   /// exists does the point start a voxel of its own.
@@ -130,6 +131,7 @@ class VoxelMap {
   struct CachedBlock {
     VoxelKey block;
     int32_t* slots;  ///< nullptr = block absent
+    bool fresh;      ///< made by this Insert() (false also where not known)
   };
   static constexpr int kCacheBits = 4;
   std::vector<CachedBlock> block_cache_;
