@@ -4,7 +4,7 @@
 # `semap synth` and runs build/tests/bench/bench_map on each in its own
 # process (so each peak RSS belongs to one sequence length), with every
 # point in its own voxel (--noise-merge 0, the default) and with noisy depth
-# joining the surface seen before (--noise-merge 2).
+# joining the surface seen before (--noise-merge 2, and 5).
 #   scripts/bench_map.sh [WORK_DIR]      (default /tmp/semap-bench)
 # SEMAP_BUILD=DIR: the build directory to run (default build).
 set -euo pipefail
@@ -16,7 +16,7 @@ for n in 63 250 500 1000; do
   [ -f "$work/spin$n/rgb.txt" ] || "$build/apps/semap" synth "$work/spin$n" --trajectory spin --frames "$n" -q > /dev/null
 done
 printf "%-12s %-8s %-10s %-12s %-14s %-12s\n" noise-merge frames voxels "frames/s" "integrate ms" "peak MB"
-for merge in 0 2; do
+for merge in 0 2 5; do
 for n in 63 250 500 1000; do
   reps=5; [ "$n" -gt 63 ] && reps=1
   out=$("$build/tests/bench/bench_map" "$work/spin$n" --reps "$reps" --noise-merge "$merge")

@@ -1,19 +1,22 @@
 #!/usr/bin/env bash
-# --noise-merge 0 (every point into its own voxel, the default) against 2
-# (a point whose voxel is empty joins a voxel seen before on its ray within
-# 2 sigma of the depth noise), 2 with --min-voxel-samples 6 (merged voxels
-# gather more samples, so the noise filter's default of 3 passes more
-# spill), and that with --segment-post-share 0.25 (a segment holding a
-# second label's posts is not labeled whole): the whole `semap map` command
-# with the posts method on ground-truth poses, on `semap synth` rooms at
-# 640x480 and 5 Hz. Prints one Markdown table: voxels, mean IoU (eval
-# semantic), wall time and peak RSS of the command, per setting.
+# --noise-merge 0 (every point into its own voxel, the default) against a
+# point whose voxel is empty joining a voxel seen before on its ray: within 2
+# sigma of the depth noise with --min-voxel-samples 6 (merged voxels gather
+# more samples, so the noise filter's default of 3 passes more spill), and
+# within 5 sigma (where the map stops growing with the frames) with the
+# default 3 and with 10 samples: the whole `semap map` command with the posts
+# method on ground-truth poses, on `semap synth` rooms at 640x480 and 5 Hz.
+# Prints one Markdown table: voxels, mean IoU (eval semantic), wall time and
+# peak RSS of the command, per setting.
 #   scripts/bench_noise_merge.sh [WORK_DIR]      (default /tmp/semap-noise-merge)
-# Tuned on the first four rooms: 2 sigma was set from the noise model,
-# half-voxel steps along the ray were tried and dropped, and 6 samples was the
-# best of 4 / 6 / 8 / 12 with --noise-merge 2. The post share 0.25 was the
-# better of 0.25 / 0.5 on the first eight. The last three (other seeds) are
-# held out from every choice.
+# Tuned on the first four rooms: 2 sigma was set from the noise model and 6
+# samples was the best of 4 / 6 / 8 / 12 with --noise-merge 2 (with the
+# search in steps of one voxel, before it visited every voxel the ray
+# crosses). 5 sigma is the band's upper bound, set by the memory of long
+# spins (scripts/bench_map.sh); 10 samples the better of 3 / 6 / 10 on six
+# walks and spins of bench_instances.sh (the default seeds), three of them
+# the scenes and trajectories of rows 3, 4 and 7. Rows 5-6 and 8-11 (other
+# seeds) are held out from every choice.
 # SEMAP_BUILD=DIR: the build directory to run (default build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,10 +37,10 @@ seqs=(
   "$(synth office-spin-s7 --scene office --seed 7)"
   "$(synth open-office-walk-s9 --scene open-office --trajectory walk --frames 90 --rate 5 --seed 9)"
 )
-settings=("--noise-merge 0" "--noise-merge 2" "--noise-merge 2 --min-voxel-samples 6"
-          "--noise-merge 2 --min-voxel-samples 6 --segment-post-share 0.25")
+settings=("--noise-merge 0" "--noise-merge 2 --min-voxel-samples 6" "--noise-merge 5"
+          "--noise-merge 5 --min-voxel-samples 10")
 echo "Each cell: ${settings[0]} / ${settings[1]} / ${settings[2]} / ${settings[3]}."
-echo "Rows 1-4 chose the merge settings, rows 1-8 the post share; rows 9-11 are held out from both."
+echo "Rows 1-4 chose the 2-sigma settings; rows 5-6 and 8-11 are held out from every choice."
 echo
 echo "| sequence | voxels | mean IoU | wall [s] | peak RSS [MB] |"
 echo "|---|---|---|---|---|"
