@@ -218,6 +218,44 @@ TEST(VoxelMap, TheRaySearchVisitsEveryVoxelTheRayCrosses) {
   }
 }
 
+TEST(VoxelMap, TheRaySearchGivesTheSameMapOnAnyNumberOfThreads) {
+  // Noisy views of a wall 3 m away from three camera positions, 20 000
+  // points each (ParallelFor splits from 4096 points on).
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0.0f, 0.014f);
+  std::uniform_real_distribution<float> across(-0.7f, 0.7f);
+  std::vector<ColorCloud> views(3);
+  std::vector<SensorView> sensors(3);
+  for (size_t f = 0; f < views.size(); ++f) {
+    sensors[f].merge_sigmas = 2.0f;
+    sensors[f].origin_W = Eigen::Vector3f(0.3f * static_cast<float>(f), 0.0f, 0.0f);
+    std::vector<Eigen::Vector3f> points;
+    for (int i = 0; i < 20000; ++i) {
+      const Eigen::Vector3f on_wall(across(rng), across(rng), 3.0f);
+      const Eigen::Vector3f ray = (on_wall - sensors[f].origin_W).normalized();
+      points.push_back(on_wall + noise(rng) * ray);
+    }
+    views[f] = Cloud(points);
+  }
+  const auto map_on = [&](int threads) {
+    VoxelMap map(0.01);
+    std::vector<uint32_t> touched;
+    for (size_t f = 0; f < views.size(); ++f) map.Insert(views[f], &touched, &sensors[f], threads);
+    return map;
+  };
+  const VoxelMap one = map_on(1);
+  ASSERT_LT(one.size(), 60000u);  // the later views joined voxels of the earlier ones
+  for (const int threads : {2, 3, 8}) {
+    const VoxelMap many = map_on(threads);
+    ASSERT_EQ(many.size(), one.size()) << threads << " threads";
+    for (uint32_t v = 0; v < one.size(); ++v) {
+      ASSERT_EQ(many.Key(v), one.Key(v)) << threads << " threads, voxel " << v;
+      ASSERT_EQ(many.Count(v), one.Count(v));
+      ASSERT_EQ(many.Position(v), one.Position(v));  // the same sums in the same order
+    }
+  }
+}
+
 TEST(LabelClouds, AddAndCropAabb) {
   VoxelMap map(0.1);
   std::vector<uint32_t> touched;

@@ -65,7 +65,8 @@ SettingTable Settings(MapConfig& c) {
            "[0, 5]"),
       Real("max-dt", &c.max_dt_s, "s", "time window matching depth, labels and poses to color frames", ">= 0"),
       Integer("threads", &c.threads, "",
-              "worker threads of influence labeling, and above 1 the pictures drawn while the files are written "
+              "worker threads of influence labeling and of the --noise-merge ray search, and above 1 the pictures "
+              "drawn while the files are written "
               "(decoding and registration always run in their own stages); results do not depend "
               "on it",
               "[1, 256]"),

@@ -76,7 +76,7 @@ Eigen::Isometry3d ParsePoseText(const std::string& text) {
 
 Mapper::Mapper(const Intrinsics& intrinsics, const MapConfig& config, std::unique_ptr<LabelingMethod> method)
     : intrinsics_(intrinsics), cloud_config_(config.cloud),
-      noise_merge_sigmas_(config.noise_merge_sigmas),
+      noise_merge_sigmas_(config.noise_merge_sigmas), threads_(config.threads),
       map_(config.voxel_m), method_(std::move(method)) {}
 
 void Mapper::BackProjectFrame(const RgbdImage& frame, const Eigen::Isometry3d& T_W_C, WorldCloud& cloud) const {
@@ -104,7 +104,7 @@ FrameReport Mapper::ProcessFrame(const RgbdImage& frame, const Eigen::Isometry3d
   view.origin_W = T_W_C.translation().cast<float>();
   view.axis_W = T_W_C.linear().col(2).cast<float>().normalized();
   view.merge_sigmas = static_cast<float>(noise_merge_sigmas_);
-  map_.Insert(cloud.points_W, &touched_, &view);
+  map_.Insert(cloud.points_W, &touched_, &view, threads_);
   report.voxels = touched_.size();
   report.time.integrate_ms = watch.Lap();
 

@@ -33,7 +33,7 @@ struct MapConfig {
   /// 0 = every point into the voxel it falls in [sigma]
   double noise_merge_sigmas = 0.0;
   double max_dt_s = 0.02;         ///< label/detection/pose time matching window [s]
-  int threads = 2;                ///< worker threads of the parallel steps (influence labeling)
+  int threads = 2;                ///< worker threads of the parallel steps (influence labeling, ray search)
   BackProjectConfig cloud;        ///< depth to cloud
   PreselectConfig preselect;      ///< hysteresis: label preselection (Sec. III-B)
   HysteresisConfig hysteresis;    ///< hysteresis: Th1/Th2 and cropping (Algorithm 1)
@@ -110,6 +110,7 @@ class Mapper {
   Intrinsics intrinsics_;
   BackProjectConfig cloud_config_;
   double noise_merge_sigmas_;
+  int threads_;  // of the --noise-merge ray search
   VoxelMap map_;
   std::unique_ptr<LabelingMethod> method_;
   WorldCloud cloud_;               // reused buffers

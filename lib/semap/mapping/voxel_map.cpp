@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "semap/base/error.hpp"
+#include "semap/base/parallel_for.hpp"
 
 namespace semap {
 
@@ -146,14 +147,17 @@ int64_t VoxelMap::Find(const VoxelKey& key) const {
   return block ? block[LocalOf(key, kBlockBits)] : -1;
 }
 
-VoxelMap::CachedBlock& VoxelMap::LookUpBlock(const VoxelKey& block, bool add) {
+void VoxelMap::ResetCache(BlockCache& cache) {
+  cache.assign(size_t{1} << (3 * kCacheBits), CachedBlock{VoxelKey::Constant(INT32_MIN), nullptr});
+}
+
+VoxelMap::CachedBlock& VoxelMap::LookUpBlock(BlockCache& cache, const VoxelKey& block, bool add) {
   constexpr int kCacheMask = (1 << kCacheBits) - 1;
-  CachedBlock& cached = block_cache_[(block.x() & kCacheMask) | (block.y() & kCacheMask) << kCacheBits |
-                                     (block.z() & kCacheMask) << (2 * kCacheBits)];
+  CachedBlock& cached = cache[(block.x() & kCacheMask) | (block.y() & kCacheMask) << kCacheBits |
+                              (block.z() & kCacheMask) << (2 * kCacheBits)];
   if (block != cached.block) {
     cached.block = block;
     cached.slots = add ? FindOrAddBlock(block) : const_cast<int32_t*>(FindBlock(block));
-    cached.fresh = false;  // not known: a block made earlier in this call may have left the cache
   }
   return cached;
 }
@@ -226,7 +230,8 @@ struct RayWalk {
 
 }  // namespace
 
-int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& view, Eigen::Vector3f* moved_W) {
+int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& view, BlockCache& cache,
+                                Eigen::Vector3f* moved_W) {
   const Eigen::Vector3f ray = p_W - view.origin_W;
   const float z = ray.dot(view.axis_W);
   const float range = ray.norm();
@@ -246,23 +251,18 @@ int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& vi
   const Eigen::Vector3f start = p_W * inv_voxel_;
   const VoxelKey start_key = KeyOf(p_W);
   RayWalk<kBlockBits> walks[2] = {{start, start_key, towards, delta}, {start, start_key, away, delta}};
-  // The block of each walk's voxel, or nullptr where it holds no voxel that
-  // existed before this call (absent, or made by this call: its voxels get
-  // their slots only after the search), which the walk then crosses without
-  // looking at its voxels.
-  const CachedBlock& start_block = LookUpBlock(BlockOf(start_key, kBlockBits), false);
+  // The block of each walk's voxel, or nullptr where there is none (the
+  // search runs before this call makes blocks), which the walk then crosses
+  // without looking at its voxels.
   const int32_t* blocks[2];
-  blocks[0] = blocks[1] = start_block.fresh ? nullptr : start_block.slots;
+  blocks[0] = blocks[1] = LookUpBlock(cache, BlockOf(start_key, kBlockBits), false).slots;
   for (;;) {
     // The nearer of the two next voxels; a tie goes to the camera's side.
     const int side = walks[1].leave < walks[0].leave ? 1 : 0;
     RayWalk<kBlockBits>& walk = walks[side];
     if (!(walk.leave <= band)) return nullptr;  // the nearer one is past the band: so is the other
     walk.Advance();
-    if (walk.new_block) {
-      const CachedBlock& cached = LookUpBlock(BlockOf(walk.key, kBlockBits), false);
-      blocks[side] = cached.fresh ? nullptr : cached.slots;
-    }
+    if (walk.new_block) blocks[side] = LookUpBlock(cache, BlockOf(walk.key, kBlockBits), false).slots;
     if (!blocks[side]) {
       walk.SkipToBlockEnd();
       continue;
@@ -278,43 +278,65 @@ int32_t* VoxelMap::SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& vi
   }
 }
 
-void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched, const SensorView* view) {
+void VoxelMap::SearchAlongRays(const ColorCloud& points_W, const SensorView& view, int threads) {
+  const size_t n = points_W.size();
+  const pcl::PointXYZRGB* const points = points_W.points.data();
+  const Float4 inv_voxel = {inv_voxel_, inv_voxel_, inv_voxel_, 0.0f};
+  threads = std::max(1, threads);
+  found_.resize(n);
+  search_caches_.resize(static_cast<size_t>(threads));
+  search_moved_.resize(static_cast<size_t>(threads));
+  for (auto& moved : search_moved_) moved.clear();
+  // Only reads the map: the blocks and voxels this call makes come after.
+  ParallelFor(threads, n, [&](int part, size_t begin, size_t end) {
+    BlockCache& cache = search_caches_[static_cast<size_t>(part)];
+    ResetCache(cache);
+    auto& moved = search_moved_[static_cast<size_t>(part)];
+    for (size_t i = begin; i < end; ++i) {
+      const VoxelKey key = KeyOfPoint(points[i], inv_voxel);
+      int32_t* const block_slots = LookUpBlock(cache, BlockOf(key, kBlockBits), false).slots;
+      int32_t* slot = block_slots ? block_slots + LocalOf(key, kBlockBits) : nullptr;
+      if (!slot || *slot < 0) {
+        Eigen::Vector3f along;
+        slot = SlotAlongRay(points[i].getVector3fMap(), view, cache, &along);
+        if (slot) moved.push_back({static_cast<uint32_t>(i), along});
+      }
+      found_[i] = slot;
+    }
+  });
+  moved_.clear();  // the parts are consecutive ranges of points: in point order
+  for (const auto& part : search_moved_) moved_.insert(moved_.end(), part.begin(), part.end());
+}
+
+void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched, const SensorView* view,
+                      int threads) {
   if (touched) touched->clear();
   ++insert_stamp_;
   const size_t n = points_W.size();
+  const bool search = view && view->merge_sigmas > 0;
+  if (search) {
+    SearchAlongRays(points_W, *view, threads);
+  } else {
+    moved_.clear();
+  }
   // Pass 1: the voxel slot of every point, as runs of consecutive points in
   // one voxel. Depth noise makes consecutive pixels alternate between
   // neighbouring blocks, and the next rows of the image come back to the
   // same blocks, so blocks are looked up in a small cache first.
-  block_cache_.assign(size_t{1} << (3 * kCacheBits), CachedBlock{VoxelKey::Constant(INT32_MIN), nullptr, false});
+  ResetCache(block_cache_);
   runs_.resize(n + 1);
   runs_[0] = {nullptr, 0};  // a sentinel before the first run: the runs are 1 .. last_run
   size_t last_run = 0;
-  const bool search = view && view->merge_sigmas > 0;
   const Float4 inv_voxel = {inv_voxel_, inv_voxel_, inv_voxel_, 0.0f};
-  moved_.clear();
   // Raw pointers: writes through them cannot alias the vectors' own members,
   // so the loops do not reload those.
   const pcl::PointXYZRGB* const points = points_W.points.data();
   Run* const runs = runs_.data();
   for (size_t i = 0; i < n; ++i) {
-    const VoxelKey key = KeyOfPoint(points[i], inv_voxel);
-    const VoxelKey block = BlockOf(key, kBlockBits);
-    const int local = LocalOf(key, kBlockBits);
-    int32_t* const block_slots = LookUpBlock(block, !search).slots;
-    int32_t* slot = block_slots ? block_slots + local : nullptr;
-    if (search && (!slot || *slot < 0)) {
-      Eigen::Vector3f moved;
-      if (int32_t* along = SlotAlongRay(points[i].getVector3fMap(), *view, &moved)) {
-        slot = along;
-        moved_.push_back({static_cast<uint32_t>(i), moved});
-      }
-    }
-    if (!slot) {  // a new block, made only for a point that starts a voxel in it
-      CachedBlock& cached = LookUpBlock(block, false);  // again: the ray search shares the cache
-      cached.slots = FindOrAddBlock(block);
-      cached.fresh = true;
-      slot = cached.slots + local;
+    int32_t* slot = search ? found_[i] : nullptr;
+    if (!slot) {  // with the search: a point that starts a voxel, and its block where it is new
+      const VoxelKey key = KeyOfPoint(points[i], inv_voxel);
+      slot = LookUpBlock(block_cache_, BlockOf(key, kBlockBits), true).slots + LocalOf(key, kBlockBits);
     }
     // A new run where the slot changes, without a branch (depth noise makes
     // that random: a mispredicted branch per point cost a quarter of pass 1).

@@ -55,9 +55,10 @@ class VoxelMap {
   /// enters it; a tie goes to the camera's side), moved along the ray into it,
   /// so repeated views of a surface do not thicken it by the depth noise and
   /// every voxel's mean stays inside the voxel; only where no such voxel
-  /// exists does the point start a voxel of its own.
+  /// exists does the point start a voxel of its own. The search runs on
+  /// `threads` threads; the map does not depend on their number.
   void Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched = nullptr,
-              const SensorView* view = nullptr);
+              const SensorView* view = nullptr, int threads = 1);
 
   /// Index of the voxel or -1.
   int64_t Find(const VoxelKey& key) const;
@@ -100,10 +101,26 @@ class VoxelMap {
 
   int32_t* FindOrAddBlock(const VoxelKey& block);
   const int32_t* FindBlock(const VoxelKey& block) const;
-  /// The slot of an existing voxel on the ray of p_W within the view's
-  /// noise band (nearest first), or nullptr; `moved_W` receives the point
-  /// moved along its ray into that voxel.
-  int32_t* SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& view, Eigen::Vector3f* moved_W);
+  struct CachedBlock {
+    VoxelKey block;
+    int32_t* slots;  ///< nullptr = block absent
+  };
+  /// Blocks used recently, direct-mapped by 4 low bits of each block
+  /// coordinate (a region of 16^3 blocks without collisions).
+  using BlockCache = std::vector<CachedBlock>;
+  static constexpr int kCacheBits = 4;
+  static void ResetCache(BlockCache& cache);
+  /// The cache's entry for `block`, looked up (and with `add` made) on a miss.
+  CachedBlock& LookUpBlock(BlockCache& cache, const VoxelKey& block, bool add);
+  /// The slot of a voxel that existed before this Insert() on the ray of p_W
+  /// within the view's noise band (nearest first), or nullptr; `moved_W`
+  /// receives the point moved along its ray into that voxel. Only reads the
+  /// map (so threads may search at once, each with a cache of its own).
+  int32_t* SlotAlongRay(const Eigen::Vector3f& p_W, const SensorView& view, BlockCache& cache,
+                        Eigen::Vector3f* moved_W);
+  /// Insert() with a view: each point's voxel that existed before the call,
+  /// its own or one on its ray (found_, moved_), on `threads` threads.
+  void SearchAlongRays(const ColorCloud& points_W, const SensorView& view, int threads);
 
   double voxel_m_;
   float inv_voxel_;
@@ -125,19 +142,15 @@ class VoxelMap {
     uint32_t end;
   };
   std::vector<Run> runs_;
-  /// Insert() scratch: blocks used recently (by the points and by the ray
-  /// search), direct-mapped by 4 low bits of each block coordinate (a region
-  /// of 16^3 blocks without collisions); reset by every Insert().
-  struct CachedBlock {
-    VoxelKey block;
-    int32_t* slots;  ///< nullptr = block absent
-    bool fresh;      ///< made by this Insert() (false also where not known)
-  };
-  static constexpr int kCacheBits = 4;
-  std::vector<CachedBlock> block_cache_;
-  /// The cache's entry for `block`, looked up (and with `add` made) on a miss.
-  CachedBlock& LookUpBlock(const VoxelKey& block, bool add);
-  std::vector<std::pair<uint32_t, Eigen::Vector3f>> moved_;  ///< Insert() scratch: points moved along their ray
+  /// Insert() scratch: the blocks of the points, reset by every Insert().
+  BlockCache block_cache_;
+  /// Insert() scratch of the ray search: each point's voxel that existed
+  /// before (its slot, or nullptr), the points moved along their ray (in
+  /// point order), and each search thread's block cache and moved points.
+  std::vector<int32_t*> found_;
+  std::vector<std::pair<uint32_t, Eigen::Vector3f>> moved_;
+  std::vector<BlockCache> search_caches_;
+  std::vector<std::vector<std::pair<uint32_t, Eigen::Vector3f>>> search_moved_;
 };
 
 }  // namespace semap
