@@ -198,8 +198,7 @@ struct RayWalk {
   float Nearest() const { return std::min(next[0], std::min(next[1], next[2])); }
   /// Enters the next voxel.
   void Advance() {
-    // The axis whose border comes first (the lowest on a tie), without a
-    // branch: which one it is is random.
+    // The axis whose border comes first (the lowest on a tie).
     const int a = next[0] <= next[1] ? (next[0] <= next[2] ? 0 : 2) : (next[1] <= next[2] ? 1 : 2);
     entry = leave;
     key[a] += step[a];
