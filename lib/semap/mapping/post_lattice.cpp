@@ -6,15 +6,6 @@
 #include "semap/base/error.hpp"
 
 namespace semap {
-namespace {
-
-uint64_t PackLattice(const int64_t (&c)[3]) {
-  return (static_cast<uint64_t>(c[0] + kPostLatticeOffset) << (2 * kPostLatticeBits)) |
-         (static_cast<uint64_t>(c[1] + kPostLatticeOffset) << kPostLatticeBits) |
-         static_cast<uint64_t>(c[2] + kPostLatticeOffset);
-}
-
-}  // namespace
 
 uint64_t PackPostPosition(const Eigen::Vector3f& p_W) {
   int64_t c[3];
@@ -29,7 +20,7 @@ uint64_t PackPostPosition(const Eigen::Vector3f& p_W) {
     }
     c[a] = static_cast<int64_t>(v);
   }
-  return PackLattice(c);
+  return PackPostLattice(c[0], c[1], c[2]);
 }
 
 uint64_t MergedPosition(uint64_t mean_q, int count, uint64_t q) {
@@ -39,7 +30,7 @@ uint64_t MergedPosition(uint64_t mean_q, int count, uint64_t q) {
   for (int a = 0; a < 3; ++a) {
     c[a] = static_cast<int64_t>(std::round((PostLatticeAxis(mean_q, a) * n + PostLatticeAxis(q, a)) / (n + 1.0)));
   }
-  return PackLattice(c);
+  return PackPostLattice(c[0], c[1], c[2]);
 }
 
 }  // namespace semap

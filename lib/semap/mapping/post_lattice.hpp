@@ -17,6 +17,13 @@ constexpr int kPostLatticeBits = 21;  ///< per axis: x high, z low
 constexpr int64_t kPostLatticeOffset = int64_t{1} << (kPostLatticeBits - 1);
 constexpr uint64_t kPostLatticeMask = (uint64_t{1} << kPostLatticeBits) - 1;
 
+/// Lattice coordinates (or merge cells) packed in one word, 21 bits per axis;
+/// coordinates outside +-2^20 wrap (for cells that only makes hash collisions).
+inline uint64_t PackPostLattice(int64_t x, int64_t y, int64_t z) {
+  return ((static_cast<uint64_t>(x + kPostLatticeOffset) & kPostLatticeMask) << (2 * kPostLatticeBits)) |
+         ((static_cast<uint64_t>(y + kPostLatticeOffset) & kPostLatticeMask) << kPostLatticeBits) |
+         (static_cast<uint64_t>(z + kPostLatticeOffset) & kPostLatticeMask);
+}
 /// Lattice coordinates of `p_W`; throws Error when p_W is outside +-kPostRangeM.
 uint64_t PackPostPosition(const Eigen::Vector3f& p_W);
 /// Lattice coordinate of axis 0 (x), 1 or 2 of packed coordinates.

@@ -8,18 +8,10 @@
 namespace semap {
 namespace {
 
-constexpr int kIndexBits = 22;  ///< merge-table entries: rank + 1 below 2^22, 10 fingerprint bits
+constexpr int kIndexBits = 22;  ///< merge-table entries: rank + 1 below 2^22, above it a fingerprint and a place
 constexpr uint32_t kIndexMask = (uint32_t{1} << kIndexBits) - 1;
 constexpr size_t kTableMinSlots = 16;
 constexpr double kRegionM = 2.0;  ///< largest region edge, in whole merge cells [m]
-
-/// 21 bits per axis; cells beyond that range wrap, which only makes hash
-/// collisions (every candidate's distance is checked).
-uint64_t PackCell(int64_t x, int64_t y, int64_t z) {
-  return ((static_cast<uint64_t>(x + kPostLatticeOffset) & kPostLatticeMask) << (2 * kPostLatticeBits)) |
-         ((static_cast<uint64_t>(y + kPostLatticeOffset) & kPostLatticeMask) << kPostLatticeBits) |
-         (static_cast<uint64_t>(z + kPostLatticeOffset) & kPostLatticeMask);
-}
 
 inline uint64_t MixKey(uint64_t key) {  // splitmix64 finalizer
   key ^= key >> 30;
@@ -37,7 +29,7 @@ inline uint64_t MixKey(uint64_t key) {  // splitmix64 finalizer
 /// bucket are one probe run (a cache line or two) instead of one each.
 /// Collisions only cost a probe.
 inline uint64_t BucketHash(const Eigen::Vector3i& bucket, uint16_t label) {
-  return MixKey(PackCell(bucket.x(), bucket.y(), bucket.z()) ^
+  return MixKey(PackPostLattice(bucket.x(), bucket.y(), bucket.z()) ^
                 (static_cast<uint64_t>(label) * 0x9E3779B97F4A7C15ull)) & ~uint64_t{7};
 }
 inline uint32_t PlaceInBucket(const Eigen::Vector3i& cell, int bucket_shift) {
@@ -86,7 +78,7 @@ Eigen::Vector3i PostStore::CellOf(uint64_t q) const {
 
 uint64_t PostStore::RegionKeyOf(const Eigen::Vector3i& cell) const {
   // Arithmetic shifts floor negative cells.
-  return PackCell(cell.x() >> region_shift_, cell.y() >> region_shift_, cell.z() >> region_shift_);
+  return PackPostLattice(cell.x() >> region_shift_, cell.y() >> region_shift_, cell.z() >> region_shift_);
 }
 
 int64_t PostStore::FindRegion(uint64_t key) const {
@@ -208,7 +200,7 @@ void PostStore::Plan(uint64_t q, uint16_t label, MergePlan* plan) const {
     const int g = used[u];
     const int sx = region_step[g][0], sy = region_step[g][1], sz = region_step[g][2];
     const int64_t r = (sx | sy | sz) == 0 ? plan->home.home_region
-                                            : FindRegion(PackCell(home_region.x() + sx, home_region.y() + sy,
+                                            : FindRegion(PackPostLattice(home_region.x() + sx, home_region.y() + sy,
                                                                   home_region.z() + sz));
     if (r < 0) continue;  // no region there yet: nothing to merge with
     const uint64_t key = g == 13 ? plan->home.home_hash & ~uint64_t{7}
