@@ -6,10 +6,11 @@
 # --object-split (a piece two boxes of one frame reached is split) and
 # --min-object-score (instances the detector scored low are dropped) and
 # --object-look-alike (objects seen under look-alike labels merged), the
-# earlier --object-box-share 0.5 and --segment-keep-posts 0 (which changes
-# the labels too: the last column gives the mean IoU with it and with the
-# defaults); every column but the first keeps the defaults of what it does
-# not name. The
+# earlier --object-box-share 0.5, --segment-keep-posts 0 and
+# --noise-merge 5 --min-voxel-samples 10 (noisy depth joining the surface
+# seen before); the last two change the labels too: the last column gives
+# the mean IoU with each and with the defaults. Every column but the first
+# keeps the defaults of what it does not name. The
 # posts method with ground-truth poses, default refinement, on sixteen
 # `semap synth` multi-instance rooms. Prints one Markdown table: per setting
 # the sum of |count error| over the labels, instances matched / ground truth, the mean
@@ -57,8 +58,12 @@ settings=(
   "--object-look-alike 0"
   "--object-box-share 0.5"
   "--segment-keep-posts 0"
+  "--noise-merge 5 --min-voxel-samples 10"
   ""
 )
+# The settings whose labels differ from the defaults' (the others change
+# only the instances): the last column gives their mean IoU and the defaults'.
+iou_settings=("--segment-keep-posts 0" "--noise-merge 5 --min-voxel-samples 10" "")
 echo "Each cell: sum of |count error| ; matched / ground truth ; mean centroid error [m] ; matched within 0.1 m."
 echo
 header="| sequence |" rule="|---|"
@@ -66,7 +71,7 @@ for s in "${settings[@]}"; do
   if [ -n "$s" ]; then header+=" \`$s\` |"; else header+=" the defaults |"; fi
   rule+="---|"
 done
-header+=" mean IoU, \`--segment-keep-posts 0\` / the defaults |" rule+="---|"
+header+=" mean IoU, \`--segment-keep-posts 0\` / \`--noise-merge 5 --min-voxel-samples 10\` / the defaults |" rule+="---|"
 echo "$header"
 echo "$rule"
 totals=() ious=()
@@ -91,7 +96,7 @@ PY
 )
     IFS=';' read -r count matched gt mean near <<< "$cell"
     row+=" $count ; $matched / $gt ; $mean ; $near |"
-    if [ "${settings[$i]}" = "--segment-keep-posts 0" ] || [ -z "${settings[$i]}" ]; then
+    if printf '%s\n' "${iou_settings[@]}" | grep -qxF -- "${settings[$i]}"; then
       iou=$($semap eval semantic --pred "$out" --gt "$seq" | sed -n 's/^mean IoU \([0-9.]*\).*/\1/p')
       iou_cell+="${iou_cell:+ / }$iou" ious+=("$iou")
     fi
@@ -105,6 +110,7 @@ for i in "${!settings[@]}"; do
   row+=" $(echo "${totals[$i]}" | awk '{ c = m = g = n = 0; for (k = 5; k <= NF; k += 4) { c += $k; m += $(k+1); g += $(k+2); n += $(k+3) }
                                           printf "%d ; %d / %d ; ; %d", c, m, g, n }') |"
 done
-# ious: (keep-posts 0, defaults) per sequence, in order.
-row+=" $(printf '%s\n' "${ious[@]}" | awk '{ v[NR % 2] += $1 } END { printf "%.4f / %.4f", v[1] / (NR / 2), v[0] / (NR / 2) }') |"
+# ious: one per iou_settings entry per sequence, in order.
+row+=" $(printf '%s\n' "${ious[@]}" | awk -v k="${#iou_settings[@]}" '{ v[(NR - 1) % k] += $1 }
+                                      END { for (j = 0; j < k; ++j) printf "%s%.4f", j ? " / " : "", v[j] / (NR / k) }') |"
 echo "$row"

@@ -16,7 +16,7 @@
 #   robust              bench_robust.sh (5 Hz synthetic spins and walks + the recordings, each part on/off,
 #                       PCL GICP, Open3D odometry; about 40 min, Open3D most of it)
 #   objects             bench_objects.sh (posts labels point by point vs by segments, instances; 5 min)
-#   instances           bench_instances.sh (how pieces are joined into instances, nine settings on sixteen rooms; 7 min)
+#   instances           bench_instances.sh (how pieces are joined into instances, ten settings on sixteen rooms; 8 min)
 #   voxel-samples       bench_voxel_samples.sh (--min-voxel-samples 0..8 on five rooms; 15 min)
 #   noise-merge         bench_noise_merge.sh (--noise-merge and --segment-post-share on eleven rooms; 6 min)
 #   run                 bench_run.sh (the whole semap map command on spins and the recordings, 3 reps; 4 min)
