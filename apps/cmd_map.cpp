@@ -15,6 +15,7 @@
 #include "semap/mapping/mapping_settings.hpp"
 #include "semap/registration/registration_settings.hpp"
 #include "semap/mapping/pipeline.hpp"
+#include "semap/mapping/posts_method.hpp"
 #include "semap/objects/objects_file.hpp"
 #include "semap/objects/objects_settings.hpp"
 
@@ -311,6 +312,8 @@ int RunMap(int argc, char** argv) {
   progress.Finish();
   // The files the objects step does not change are written while it runs
   // (it keeps one core busy); with --threads 1 after it.
+  // An object's centroid leaves out the voxels of too few depth samples.
+  objects_config.objects.centroid_min_samples = MinVoxelSamples(config.posts.min_voxel_samples, run.result.intrinsics);
   std::future<RunFileTimes> run_files;
   if (config.threads > 1) run_files = std::async(std::launch::async, [&] { return WriteRunFiles(out, run, config); });
   const ObjectsStepResult objects = RunObjects(run, objects_config, geometry ? &*geometry : nullptr);

@@ -18,6 +18,7 @@
 #include "semap/mapping/map_output.hpp"
 #include "semap/mapping/map_plots.hpp"
 #include "semap/mapping/mapping_settings.hpp"
+#include "semap/mapping/posts_method.hpp"
 #include "semap/mapping/saved_map.hpp"
 #include "semap/objects/objects_file.hpp"
 #include "semap/objects/objects_settings.hpp"
@@ -97,6 +98,13 @@ int RunObjects(int argc, char** argv) {
     PrintNote("the labels of " + map_dir + " were refined by its run already; they are refined again");
   }
 
+  if (!quiet && saved.samples.empty()) {
+    PrintNote(map_dir + "/cloud.pcd has no depth samples per voxel (a result of an older semap): object centroids "
+              "take every voxel");
+  }
+  if (!saved.samples.empty()) {
+    config.objects.centroid_min_samples = MinVoxelSamples(saved.min_voxel_samples, saved.intrinsics);
+  }
   if (!quiet && !saved.support.empty() && !saved.footprints) {
     PrintNote(map_dir + " has no beam_ends.csv (a result of an older semap): its pieces are joined by their posts only");
   }
@@ -104,14 +112,15 @@ int RunObjects(int argc, char** argv) {
   std::vector<Eigen::Isometry3d> poses_T_W_C;
   for (const StampedPose& p : saved.poses) poses_T_W_C.push_back(p.T_W_C);
   const ObjectsStepResult r = RunObjectsStep(saved.map, saved.label_names, saved.clouds, saved.support, poses_T_W_C,
-                                             saved.intrinsics, config, saved.footprints ? &*saved.footprints : nullptr);
+                                             saved.intrinsics, config, saved.footprints ? &*saved.footprints : nullptr,
+                                             nullptr, &saved.samples);
   const LabelClouds& labels = r.refined_clouds ? *r.refined_clouds : saved.clouds;
 
   const auto write_start = std::chrono::steady_clock::now();
   size_t merged_points = 0;
   const nlohmann::json labels_json = WriteLabelFiles(out, saved.map, saved.label_names, labels, &merged_points);
   WriteObjectFiles(out, saved.map, r.objects, saved.label_names);
-  WriteMapCloud(out, saved.map);
+  WriteMapCloud(out, saved.map, &saved.samples);
   WriteTumTrajectory(out.Path("poses.txt"), saved.poses);
   for (const char* name : {"posts.csv", "beam_ends.csv"}) {
     const fs::path from = fs::path(map_dir) / name;

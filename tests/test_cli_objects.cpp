@@ -1,13 +1,15 @@
 // semap objects through the real binary on semap map results of a synthetic
 // room: a --refine none map refined afterwards gives the same objects and
 // labels as semap map refining in the run; other settings change the result;
-// the result is itself a map semap objects and query read; MAP_DIR is never
+// the result is itself a map semap objects and query read; an older
+// cloud.pcd without depth sample counts is read with a note; MAP_DIR is never
 // written; bad inputs are named.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "semap/io/cloud_file.hpp"
 #include "semap/io/object_records.hpp"
 #include "test_util.hpp"
 
@@ -94,6 +96,39 @@ TEST_F(CliObjects, AMapWhoseNoisyDepthJoinedItsSurfacesReloadsVoxelForVoxel) {
   ASSERT_EQ(after.size(), run.size());
   for (size_t i = 0; i < run.size(); ++i) EXPECT_EQ(after[i].points, run[i].points) << i;
   EXPECT_EQ(test::ReadText(dir / "merged-after/map.pcd"), test::ReadText(dir / "merged/map.pcd"));
+}
+
+TEST_F(CliObjects, ACloudWithoutDepthSampleCountsTakesEveryVoxelWithANote) {
+  // cloud.pcd holds each voxel's depth samples ("count", at least 1); the
+  // cloud.pcd of an older semap has none: semap objects says so, its
+  // centroids take every voxel, and its own cloud.pcd gives 0 (unknown).
+  const test::TempDir& dir = *dir_;
+  pcl::PointCloud<pcl::PointXYZRGBL> counted;
+  ASSERT_TRUE(LoadCountedCloud(dir / "none/cloud.pcd", counted));
+  ASSERT_FALSE(counted.empty());
+  for (const auto& p : counted) ASSERT_GE(p.label, 1u);
+  fs::copy(dir / "none", dir / "uncounted", fs::copy_options::recursive);
+  pcl::PointCloud<pcl::PointXYZRGB> plain;
+  for (const auto& p : counted) {
+    pcl::PointXYZRGB q;
+    q.x = p.x, q.y = p.y, q.z = p.z, q.rgba = p.rgba;
+    plain.push_back(q);
+  }
+  SavePcd(dir / "uncounted/cloud.pcd", plain);
+  std::string err;
+  ASSERT_EQ(test::RunSemap("objects " + (dir / "uncounted") + " --out " + (dir / "uncounted-after") + " --no-plots",
+                           nullptr, &err),
+            0)
+      << err;
+  EXPECT_NE(err.find("has no depth samples per voxel"), std::string::npos) << err;
+  ASSERT_TRUE(LoadCountedCloud(dir / "uncounted-after/cloud.pcd", counted));
+  for (const auto& p : counted) ASSERT_EQ(p.label, 0u);
+  // With the counts, no note.
+  ASSERT_EQ(test::RunSemap("objects " + (dir / "none") + " --out " + (dir / "counted-after") + " --no-plots", nullptr,
+                           &err),
+            0)
+      << err;
+  EXPECT_EQ(err.find("has no depth samples per voxel"), std::string::npos) << err;
 }
 
 TEST_F(CliObjects, OtherSettingsChangeTheObjectsAndTheResultIsAMapAgain) {

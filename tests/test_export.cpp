@@ -76,6 +76,33 @@ TEST(Export, PcdAndPlyRoundTrip) {
   EXPECT_EQ(xyzl[4].label, 12u);
 }
 
+TEST(Export, ACountedCloudKeepsItsCountsAsTheFieldCount) {
+  // cloud.pcd: x y z rgb and the depth samples per voxel as "count", which
+  // PCL reads like any uint field and semap reads back; a cloud without the
+  // field (an older cloud.pcd) reads with no counts.
+  test::TempDir dir("export");
+  const auto cloud = Sample();
+  SaveCountedPcd(dir / "c.pcd", cloud.size(), [&](size_t first, size_t count, pcl::PointXYZRGBL* p) {
+    std::copy(cloud.begin() + first, cloud.begin() + first + count, p);
+  });
+  EXPECT_NE(test::ReadText(dir / "c.pcd").find("FIELDS x y z rgb count\n"), std::string::npos);
+  pcl::PointCloud<pcl::PointXYZRGBL> back;
+  ASSERT_TRUE(LoadCountedCloud(dir / "c.pcd", back));
+  ExpectSame(cloud, back);
+  pcl::PCLPointCloud2 blob;
+  ASSERT_EQ(pcl::io::loadPCDFile(dir / "c.pcd", blob), 0);
+  ASSERT_EQ(blob.fields.size(), 5u);
+  EXPECT_EQ(blob.fields[4].name, "count");
+  EXPECT_EQ(blob.fields[4].datatype, pcl::PCLPointField::UINT32);
+  // Read as a labeled cloud, it has no "label".
+  LoadCloud(dir / "c.pcd", back);
+  EXPECT_EQ(back[4].label, 0u);
+  SavePcd(dir / "plain.pcd", cloud);
+  EXPECT_FALSE(LoadCountedCloud(dir / "plain.pcd", back));
+  EXPECT_EQ(back.size(), cloud.size());
+  EXPECT_EQ(back[4].label, 0u);
+}
+
 /// A cloud of more than two write blocks: written from the cloud and from a
 /// block fill, the files are the same bytes, the fill sees consecutive
 /// ranges of at most 32768 points, and PCL reads every point back.

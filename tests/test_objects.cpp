@@ -172,6 +172,49 @@ TEST(Objects, TheCentroidWeighsASurfaceThickenedByDepthNoiseByItsArea) {
   EXPECT_LT((objects[0].aabb_min_W - Eigen::Vector3f(0.475f, 0.505f, 0.505f)).norm(), 1e-4);
 }
 
+TEST(Objects, TheCentroidLeavesOutVoxelsOfTooFewDepthSamples) {
+  // A 0.4 m box seen 4 times, and depth noise 4 cm in front of its x = 0.505
+  // face: single samples every 3 cm, which the object's segment took in.
+  // Sparse, each noise voxel weighs as much as a patch of surface and pulls
+  // the centroid towards the noise; left out (fewer than 3 samples), the
+  // centroid is that of the box alone (within 5 mm of its centre: the 2 cm
+  // cells' grid does not centre on it).
+  ColorCloud box, noise;
+  const Eigen::Vector3d lo(0.505, 0.505, 0.505), hi(0.905, 0.905, 0.905);
+  AddBoxSurface(box, lo, hi);
+  for (double y = lo.y(); y <= hi.y() + 1e-9; y += 3 * kVoxelM) {
+    for (double z = lo.z(); z <= hi.z() + 1e-9; z += 3 * kVoxelM) AddPoint(noise, lo.x() - 4 * kVoxelM, y, z);
+  }
+  VoxelMap map(kVoxelM);
+  for (int view = 0; view < 4; ++view) map.Insert(box);
+  const Eigen::Vector3f alone = ExtractObjects(map, AllInOneLabel(map), {"box"}, {}).at(0).centroid_W;
+  map.Insert(noise);
+  const Eigen::Vector3f centre(0.705f, 0.705f, 0.705f);
+  EXPECT_LT((alone - centre).norm(), 0.005);
+  ObjectConfig config;
+  const std::vector<MapObject> all = ExtractObjects(map, AllInOneLabel(map), {"box"}, {}, config);
+  ASSERT_EQ(all.size(), 1u);
+  ASSERT_EQ(all[0].voxels.size(), map.size());  // the noise is part of the object
+  EXPECT_LT(all[0].centroid_W.x(), centre.x() - 0.02f);
+  config.centroid_min_samples = 3;
+  const std::vector<MapObject> surface = ExtractObjects(map, AllInOneLabel(map), {"box"}, {}, config);
+  ASSERT_EQ(surface.size(), 1u);
+  EXPECT_EQ(surface[0].centroid_W, alone);
+  // The boxes still hold every voxel.
+  EXPECT_EQ(surface[0].aabb_min_W, all[0].aabb_min_W);
+  EXPECT_NEAR(surface[0].aabb_min_W.x(), 0.465f, 1e-4);
+  // Counts given with the map (a map read back from cloud.pcd) replace its own.
+  std::vector<uint32_t> samples(map.size(), 1);
+  const std::vector<MapObject> none_enough =
+      ExtractObjects(map, AllInOneLabel(map), {"box"}, {}, config, nullptr, nullptr, &samples);
+  ASSERT_EQ(none_enough.size(), 1u);
+  EXPECT_EQ(none_enough[0].centroid_W, all[0].centroid_W);  // fewer than 10 qualify: every voxel counts
+  for (uint32_t v = 0; v < map.size(); ++v) samples[v] = map.Count(v);
+  const std::vector<MapObject> given =
+      ExtractObjects(map, AllInOneLabel(map), {"box"}, {}, config, nullptr, nullptr, &samples);
+  EXPECT_EQ(given[0].centroid_W, surface[0].centroid_W);
+}
+
 TEST(Objects, KMeansWithAGivenCountSplitsTwoTouchingBoxes) {
   ColorCloud cloud;
   AddBoxSurface(cloud, {0.005, 0.005, 0.005}, {0.405, 0.405, 0.405});

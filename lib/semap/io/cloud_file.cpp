@@ -54,11 +54,12 @@ namespace {
 
 constexpr size_t kBlockPoints = size_t{1} << 15;
 
+/// `label_field`: the name of PointT's label in the file.
 template <typename PointT>
-std::string PcdHeader(size_t n) {
+std::string PcdHeader(size_t n, const std::string& label_field = "label") {
   std::string fields = "x y z", sizes = "4 4 4", types = "F F F", counts = "1 1 1";
   if constexpr (kHasRgb<PointT>) fields += " rgb", sizes += " 4", types += " F", counts += " 1";
-  if constexpr (kHasLabel<PointT>) fields += " label", sizes += " 4", types += " U", counts += " 1";
+  if constexpr (kHasLabel<PointT>) fields += " " + label_field, sizes += " 4", types += " U", counts += " 1";
   std::ostringstream header;
   header << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " << fields
          << "\nSIZE " << sizes << "\nTYPE " << types << "\nCOUNT " << counts << "\nWIDTH " << n
@@ -163,6 +164,13 @@ void SaveClouds(const std::string& pcd_path, const std::string& ply_path, size_t
 template <typename PointT>
 void SavePcd(const std::string& path, size_t n, const PointBlockFill<PointT>& fill) {
   SaveClouds<PointT>(path, "", n, fill);
+}
+
+void SaveCountedPcd(const std::string& path, size_t n, const PointBlockFill<pcl::PointXYZRGBL>& fill) {
+  WriteFileAtomic(path, [&](std::ostream& pcd) {
+    pcd << PcdHeader<pcl::PointXYZRGBL>(n, "count");
+    WriteRecords<pcl::PointXYZRGBL>(&pcd, nullptr, n, fill);
+  });
 }
 
 template <typename PointT>
@@ -364,8 +372,12 @@ uint32_t ToUnsigned(double v, double max, const char* what, const std::string& p
 
 }  // namespace
 
+namespace {
+
+/// LoadCloud with PointT's label read from the field `label_field`; false
+/// when the file has no such field (the labels are then 0).
 template <typename PointT>
-void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
+bool LoadFields(const std::string& path, pcl::PointCloud<PointT>& cloud, const char* label_field) {
   cloud.clear();
   const bool ply = EndsWith(path, ".ply");
   if (!ply && !EndsWith(path, ".pcd")) throw InputError(path, "unknown point cloud format (expected .pcd or .ply)");
@@ -381,7 +393,7 @@ void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
   };
   const int ix = index({"x"}), iy = index({"y"}), iz = index({"z"});
   const int irgb = index({"rgb", "rgba"}), ired = index({"red", "r"}), igreen = index({"green", "g"}),
-            iblue = index({"blue", "b"}), ilabel = index({"label"});
+            iblue = index({"blue", "b"}), ilabel = index({label_field});
   if (ix < 0 || iy < 0 || iz < 0) throw InputError(path, "point cloud has no x y z fields");
   if (irgb >= 0 && h.fields[irgb].size != 4) throw InputError(path, "field 'rgb' must have 4 bytes (packed colour)");
   // The counts of the header must fit the file before anything is allocated:
@@ -431,10 +443,22 @@ void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
       }
     }
     if constexpr (kHasLabel<PointT>) {
-      p.label = ilabel >= 0 ? ToUnsigned(values[ilabel], 4294967295.0, "label", path, n) : 0u;
+      p.label = ilabel >= 0 ? ToUnsigned(values[ilabel], 4294967295.0, label_field, path, n) : 0u;
     }
     cloud.push_back(p);
   }
+  return ilabel >= 0;
+}
+
+}  // namespace
+
+template <typename PointT>
+void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
+  LoadFields(path, cloud, "label");
+}
+
+bool LoadCountedCloud(const std::string& path, pcl::PointCloud<pcl::PointXYZRGBL>& cloud) {
+  return LoadFields(path, cloud, "count");
 }
 
 #define SEMAP_INSTANTIATE(T)                                                 \

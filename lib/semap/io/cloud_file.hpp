@@ -55,4 +55,11 @@ void SaveClouds(const std::string& pcd_path, const std::string& ply_path, size_t
 template <typename PointT>
 void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud);
 
+/// A map's voxels as binary PCD with a count per point (x y z rgb count:
+/// PointXYZRGBL with `label` written as the uint field "count"), and read
+/// back the same way; LoadCountedCloud returns false when the file has no
+/// "count" field (the counts are then 0).
+void SaveCountedPcd(const std::string& path, size_t points, const PointBlockFill<pcl::PointXYZRGBL>& fill);
+bool LoadCountedCloud(const std::string& path, pcl::PointCloud<pcl::PointXYZRGBL>& cloud);
+
 }  // namespace semap

@@ -56,6 +56,10 @@ void ReadSummary(const std::string& path, SavedMap& m) {
   k.height = static_cast<int>(std::clamp(Number(path, j, "camera", "height"), 0.0, 1e5));
   k.depth_scale = Number(path, j, "camera", "depth_scale");
   m.poses_source = Text(j, "config", "poses");
+  const auto config = j.find("config");
+  if (config != j.end() && config->is_object() && config->contains("min-voxel-samples")) {
+    m.min_voxel_samples = Number(path, j, "config", "min-voxel-samples");
+  }
   m.initial_pose = Text(j, "config", "initial-pose");
   const auto objects = j.find("objects");
   m.labels_refined = objects != j.end() && objects->is_object() && objects->value("refined", false);
@@ -139,9 +143,23 @@ SavedMap ReadSavedMap(const std::string& dir) {
   SavedMap m;
   m.dir = dir;
   ReadSummary((d / "summary.json").string(), m);
+  pcl::PointCloud<pcl::PointXYZRGBL> counted;
+  const bool has_counts = LoadCountedCloud((d / "cloud.pcd").string(), counted);
   ColorCloud cloud;
-  LoadCloud((d / "cloud.pcd").string(), cloud);
+  cloud.reserve(counted.size());
+  for (const auto& p : counted) {
+    pcl::PointXYZRGB q;
+    q.x = p.x, q.y = p.y, q.z = p.z, q.rgba = p.rgba;
+    cloud.push_back(q);
+  }
   m.map.Insert(cloud);
+  if (has_counts) {
+    m.samples.assign(m.map.size(), 0);
+    for (const auto& p : counted) {
+      const int64_t v = m.map.Find(m.map.KeyOf(p.getVector3fMap()));
+      if (v >= 0) m.samples[v] = static_cast<uint32_t>(std::min<uint64_t>(UINT32_MAX, uint64_t{m.samples[v]} + p.label));
+    }
+  }
   ReadLabels(d, m);
   m.poses = ReadTumTrajectory((d / "poses.txt").string());
   if (fs::exists(d / "posts.csv")) ReadSupport((d / "posts.csv").string(), m);

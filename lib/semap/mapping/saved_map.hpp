@@ -1,6 +1,6 @@
 // A finished `semap map` result read back from its directory, for the steps
 // that run again on it (`semap objects`): the voxel map from cloud.pcd (each
-// voxel's mean position and colour, in the map's order), the label clouds
+// voxel's mean position, colour and depth samples, in the map's order), the label clouds
 // from labels/index.csv and labels/<file>.pcd, the posts from posts.csv
 // and their boxes' beam ends from beam_ends.csv (posts method only; older
 // results have no beam_ends.csv), the poses from poses.txt and the camera and voxel size
@@ -27,6 +27,11 @@ struct SavedMap {
   std::string poses_source, initial_pose;  ///< summary.json's config: where the poses came from
   Intrinsics intrinsics;
   VoxelMap map{0.01};
+  /// Per voxel of `map`, the depth samples that fell into it (cloud.pcd's
+  /// "count"); empty for a cloud.pcd of an older semap, which has none.
+  std::vector<uint32_t> samples;
+  /// summary.json's config "min-voxel-samples" (0 when absent) [samples at 640x480]
+  double min_voxel_samples = 0;
   std::vector<std::string> label_names;   ///< labels/index.csv order (label l = index l)
   LabelClouds clouds{0};
   std::vector<SupportPoint> support;      ///< posts.csv rows (id = row, 0-based); none without the file

@@ -1,6 +1,5 @@
 #include "semap/objects/map_objects.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -15,6 +14,7 @@
 #include "semap/base/error.hpp"
 #include "semap/base/text.hpp"
 #include "semap/objects/box_instances.hpp"
+#include "semap/objects/object_geometry.hpp"
 #include "semap/objects/voxel_components.hpp"
 
 namespace semap {
@@ -25,94 +25,6 @@ std::string JoinNames(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
   return out;
-}
-
-// Each voxel's weight in its object's centroid, 1 / (the object's voxels
-// in the 3^3 cells of kSurfaceCellVoxels^3 voxels around its cell, a 6 cm
-// cube at 1 cm): depth noise spreads a surface over several voxels, more
-// the farther it was seen, so the plain mean leans towards the surfaces seen
-// from afar; with these weights each patch of surface counts by its area.
-// Box sums over a dense grid of the cells of the voxels' bounding box, one
-// axis after another; a box of more than kMaxDenseCells cells keeps the
-// plain mean (all weights 1).
-constexpr int kSurfaceCellVoxels = 2;
-constexpr size_t kMaxDenseCells = size_t{1} << 24;
-
-std::vector<float> SurfaceWeights(const VoxelMap& map, const std::vector<Eigen::Vector3f>& position) {
-  std::vector<float> weight(position.size(), 1.0f);
-  std::vector<VoxelKey> cells(position.size());
-  VoxelKey lo = VoxelKey::Constant(std::numeric_limits<int>::max()), hi = -lo;
-  for (size_t i = 0; i < position.size(); ++i) {
-    const VoxelKey k = map.KeyOf(position[i]);
-    for (int a = 0; a < 3; ++a) cells[i][a] = static_cast<int>(std::floor(k[a] / double{kSurfaceCellVoxels}));
-    lo = lo.cwiseMin(cells[i]), hi = hi.cwiseMax(cells[i]);
-  }
-  const Eigen::Array3i size = (hi - lo).array() + 1;
-  if (position.empty() || (size.cast<double>().prod() > static_cast<double>(kMaxDenseCells))) return weight;
-  auto index = [&](const VoxelKey& c) {
-    const VoxelKey d = c - lo;
-    return (static_cast<size_t>(d.z()) * size.y() + d.y()) * size.x() + d.x();
-  };
-  std::vector<uint8_t> count(static_cast<size_t>(size.prod()), 0);  // at most 8 x 3^3 = 216
-  for (const VoxelKey& c : cells) ++count[index(c)];
-  // The sum over 3 cells along each axis in turn, in place with a copy of the line.
-  const size_t stride[3] = {1, static_cast<size_t>(size.x()), static_cast<size_t>(size.x()) * size.y()};
-  std::vector<uint8_t> line;
-  for (int axis = 0; axis < 3; ++axis) {
-    const int n = size[axis], a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-    line.resize(n);
-    for (int i2 = 0; i2 < size[a2]; ++i2) {
-      for (int i1 = 0; i1 < size[a1]; ++i1) {
-        uint8_t* first = &count[i1 * stride[a1] + i2 * stride[a2]];
-        for (int j = 0; j < n; ++j) line[j] = first[j * stride[axis]];
-        for (int j = 0; j < n; ++j) {
-          const int sum = line[j] + (j > 0 ? line[j - 1] : 0) + (j + 1 < n ? line[j + 1] : 0);
-          first[j * stride[axis]] = static_cast<uint8_t>(sum);
-        }
-      }
-    }
-  }
-  for (size_t i = 0; i < cells.size(); ++i) weight[i] = 1.0f / static_cast<float>(count[index(cells[i])]);
-  return weight;
-}
-
-// The centroid of the object's surface (SurfaceWeights), and boxes of the
-// voxels' mean positions: axis-aligned, and oriented along the principal
-// axes of their covariance (a right-handed frame).
-void SetGeometry(const VoxelMap& map, MapObject& o) {
-  std::vector<Eigen::Vector3f> position(o.voxels.size());  // read from the map once, used four times
-  for (size_t i = 0; i < o.voxels.size(); ++i) position[i] = map.Position(o.voxels[i]);
-  const std::vector<float> weight = SurfaceWeights(map, position);
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), weighted = Eigen::Vector3d::Zero();
-  double weights = 0;
-  o.aabb_min_W = o.aabb_max_W = position.front();
-  for (size_t i = 0; i < position.size(); ++i) {
-    const Eigen::Vector3f& p = position[i];
-    sum += p.cast<double>();
-    weighted += weight[i] * p.cast<double>();
-    weights += weight[i];
-    o.aabb_min_W = o.aabb_min_W.cwiseMin(p);
-    o.aabb_max_W = o.aabb_max_W.cwiseMax(p);
-  }
-  const Eigen::Vector3d mean = sum / static_cast<double>(o.voxels.size());
-  o.centroid_W = (weighted / weights).cast<float>();
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  for (const Eigen::Vector3f& p : position) {
-    const Eigen::Vector3d d = p.cast<double>() - mean;
-    covariance += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance);
-  Eigen::Matrix3f R = eigen.eigenvectors().rowwise().reverse().cast<float>();  // largest axis first
-  if (R.determinant() < 0) R.col(2) = -R.col(2);
-  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-  const Eigen::Vector3f mean_f = mean.cast<float>();
-  for (const Eigen::Vector3f& p : position) {
-    const Eigen::Vector3f q = R.transpose() * (p - mean_f);
-    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
-  }
-  o.obb.R_W_B = R.cast<double>();
-  o.obb.extents_m = (hi - lo).cast<double>();
-  o.obb.center_W = (mean_f + R * (0.5f * (lo + hi))).cast<double>();
 }
 
 // The label's voxels as `k` groups by k-means on their positions (OpenCV,
@@ -338,7 +250,7 @@ namespace {
 std::vector<MapObject> LabelObjects(const VoxelMap& map, const std::vector<uint32_t>& voxels, int l,
                                     const std::vector<Eigen::Vector3f>& support, int expected,
                                     const ObjectConfig& config, const DetectionFootprints* footprints,
-                                    BoxJoinReport& boxes) {
+                                    BoxJoinReport& boxes, const VoxelSamples& samples) {
   std::vector<MapObject> objects;
   if (voxels.empty()) return objects;
   std::vector<std::vector<uint32_t>> groups;
@@ -375,7 +287,7 @@ std::vector<MapObject> LabelObjects(const VoxelMap& map, const std::vector<uint3
     MapObject o;
     o.label = l;
     o.voxels = std::move(g);
-    SetGeometry(map, o);
+    SetGeometry(map, o, config.centroid_min_samples, samples);
     objects.push_back(std::move(o));
   }
   return objects;
@@ -386,8 +298,10 @@ std::vector<MapObject> LabelObjects(const VoxelMap& map, const std::vector<uint3
 std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
                                       const std::vector<std::string>& label_names,
                                       const std::vector<SupportPoint>& support, const ObjectConfig& config,
-                                      const DetectionFootprints* footprints, BoxJoinReport* report) {
+                                      const DetectionFootprints* footprints, BoxJoinReport* report,
+                                      const std::vector<uint32_t>* samples_read) {
   BoxJoinReport boxes;
+  const VoxelSamples samples{map, samples_read};
   Validate(config);
   if (static_cast<int>(label_names.size()) != clouds.num_labels()) {
     throw Error("ExtractObjects: label names do not match the label clouds");
@@ -416,7 +330,7 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
       const auto expected = config.expect.find(label_names[l]);
       per_label[l] = LabelObjects(map, members[l], l, by_label_support[l],
                                   expected == config.expect.end() ? 0 : expected->second, config, footprints,
-                                  per_label_boxes[l]);
+                                  per_label_boxes[l], samples);
     }
   };
   std::vector<std::future<void>> helpers;
@@ -437,7 +351,7 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
   }
   // Objects seen under look-alike labels are one (box_instances.hpp).
   if (footprints) {
-    for (size_t o : MergeLookAlikes(map, objects, *footprints, config)) SetGeometry(map, objects[o]);
+    for (size_t o : MergeLookAlikes(map, objects, *footprints, config)) SetGeometry(map, objects[o], config.centroid_min_samples, samples);
     const size_t before = objects.size();
     objects.erase(std::remove_if(objects.begin(), objects.end(), [](const MapObject& o) { return o.voxels.empty(); }),
                   objects.end());

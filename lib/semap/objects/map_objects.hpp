@@ -32,6 +32,11 @@ struct ObjectConfig {
   int cell_voxels = 3;                 ///< connectivity cell (two cells bridge a gap of up to 2 cells) [voxels]
   std::map<std::string, int> expect;   ///< label -> expected instances: k-means (--expect chair=4,desk=3)
   double max_view_depth_m = 6.0;       ///< a frame saw an object when its centroid is in view this near [m]
+  /// A voxel counts in its object's centroid when at least this many depth
+  /// samples fell into it (fewer: depth noise off the surface); an object
+  /// with fewer than 10 such voxels takes all of them. semap map sets it to
+  /// the --min-voxel-samples threshold; 0 = every voxel [samples]
+  uint32_t centroid_min_samples = 0;
   /// With support points (posts): posts of a label closer than this are one
   /// object, and so are the voxel components that hold them; components
   /// without a post are no object [m] (--object-merge)
@@ -101,11 +106,14 @@ struct BoxJoinReport {
 /// Support points are assigned to the object that holds their voxel.
 /// `footprints` (label indices of label_names; may be null) join the pieces
 /// that the same boxes reached (ObjectConfig::box_share).
+/// `samples`: the depth samples per voxel when they are not the map's own
+/// counts (a map read back from its cloud.pcd); null = map.Count.
 std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
                                       const std::vector<std::string>& label_names,
                                       const std::vector<SupportPoint>& support, const ObjectConfig& config = {},
                                       const DetectionFootprints* footprints = nullptr,
-                                      BoxJoinReport* report = nullptr);
+                                      BoxJoinReport* report = nullptr,
+                                      const std::vector<uint32_t>* samples = nullptr);
 
 /// Sets each object's frames: those whose camera T_W_C (poses[f]) sees its
 /// centroid inside the image, in front and within max_view_depth_m
