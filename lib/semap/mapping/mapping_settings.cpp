@@ -42,8 +42,8 @@ SettingTable Settings(PostsConfig& c) {
       Real("post-decay", &c.decay, "", "strength lost per unsupported view (0 = keep all posts)", "[0, 1]"),
       Real("post-remove-below", &c.remove_below, "", "a post whose strength falls below this is removed", "[0, 1]"),
       Real("min-voxel-samples", &c.min_voxel_samples, "",
-           "a voxel with fewer depth samples (at 640x480; scaled with the image's side) takes no label: "
-           "depth noise; 0 = every voxel",
+           "a voxel with fewer depth samples (at 640x480; scaled with the image's side) takes no label "
+           "and counts in no object's centroid: depth noise; 0 = every voxel",
            "[0, 1000]"),
   };
   Append(table, Settings(c.influence));
