@@ -98,12 +98,11 @@ int RunObjects(int argc, char** argv) {
     PrintNote("the labels of " + map_dir + " were refined by its run already; they are refined again");
   }
 
-  if (!quiet && saved.samples.empty()) {
-    PrintNote(map_dir + "/cloud.pcd has no depth samples per voxel (a result of an older semap): object centroids "
-              "take every voxel");
-  }
   if (!saved.samples.empty()) {
     config.objects.centroid_min_samples = MinVoxelSamples(saved.min_voxel_samples, saved.intrinsics);
+  } else if (!quiet) {
+    PrintNote(map_dir + "/cloud.pcd has no depth samples per voxel (a result of an older semap): object centroids "
+              "take every voxel");
   }
   if (!quiet && !saved.support.empty() && !saved.footprints) {
     PrintNote(map_dir + " has no beam_ends.csv (a result of an older semap): its pieces are joined by their posts only");

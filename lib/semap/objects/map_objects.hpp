@@ -34,8 +34,9 @@ struct ObjectConfig {
   double max_view_depth_m = 6.0;       ///< a frame saw an object when its centroid is in view this near [m]
   /// A voxel counts in its object's centroid when at least this many depth
   /// samples fell into it (fewer: depth noise off the surface); an object
-  /// with fewer than 10 such voxels takes all of them. semap map sets it to
-  /// the --min-voxel-samples threshold; 0 = every voxel [samples]
+  /// with fewer than 10 such voxels takes all of them. semap map and semap
+  /// objects set it to the run's --min-voxel-samples threshold; 0 = every
+  /// voxel [samples]
   uint32_t centroid_min_samples = 0;
   /// With support points (posts): posts of a label closer than this are one
   /// object, and so are the voxel components that hold them; components
