@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "semap/base/cell_key.hpp"
 #include "semap/io/rgbd.hpp"
 #include "semap/io/sequence.hpp"
 #include "semap/io/trajectory.hpp"
@@ -78,18 +79,10 @@ class FlatVoxelHash {
     uint32_t count = 0;
   };
   uint64_t Key(float x, float y, float z) const {
-    const auto axis = [&](float v) {
-      return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v * inv_voxel_)) + (1 << 20)) & 0x1FFFFF;
-    };
-    return axis(x) << 42 | axis(y) << 21 | axis(z);
+    const auto axis = [&](float v) { return static_cast<int64_t>(std::floor(v * inv_voxel_)); };
+    return semap::PackCell(axis(x), axis(y), axis(z));
   }
-  static uint64_t Hash(uint64_t k) {
-    k ^= k >> 30;
-    k *= 0xbf58476d1ce4e5b9ULL;
-    k ^= k >> 27;
-    k *= 0x94d049bb133111ebULL;
-    return k ^ (k >> 31);
-  }
+  static uint64_t Hash(uint64_t k) { return semap::MixBits(k); }
   void Resize(size_t n) {
     std::vector<uint64_t> old_keys(n, kEmpty);
     std::vector<Cell> old_cells(n);

@@ -7,6 +7,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 
+#include "semap/base/cell_key.hpp"
+
 namespace semap {
 
 /// Posts are kept on a lattice of 2^-11 m within +-512 m of the world
@@ -19,11 +21,7 @@ constexpr uint64_t kPostLatticeMask = (uint64_t{1} << kPostLatticeBits) - 1;
 
 /// Lattice coordinates (or merge cells) packed in one word, 21 bits per axis;
 /// coordinates outside +-2^20 wrap (for cells that only makes hash collisions).
-inline uint64_t PackPostLattice(int64_t x, int64_t y, int64_t z) {
-  return ((static_cast<uint64_t>(x + kPostLatticeOffset) & kPostLatticeMask) << (2 * kPostLatticeBits)) |
-         ((static_cast<uint64_t>(y + kPostLatticeOffset) & kPostLatticeMask) << kPostLatticeBits) |
-         (static_cast<uint64_t>(z + kPostLatticeOffset) & kPostLatticeMask);
-}
+inline uint64_t PackPostLattice(int64_t x, int64_t y, int64_t z) { return PackCell(x, y, z); }
 /// Lattice coordinates of `p_W`; throws Error when p_W is outside +-kPostRangeM.
 uint64_t PackPostPosition(const Eigen::Vector3f& p_W);
 /// Lattice coordinate of axis 0 (x), 1 or 2 of packed coordinates.

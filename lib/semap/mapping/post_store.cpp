@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "semap/base/cell_key.hpp"
 #include "semap/base/error.hpp"
 
 namespace semap {
@@ -13,14 +14,6 @@ constexpr uint32_t kIndexMask = (uint32_t{1} << kIndexBits) - 1;
 constexpr size_t kTableMinSlots = 16;
 constexpr double kRegionM = 2.0;  ///< largest region edge, in whole merge cells [m]
 
-inline uint64_t MixKey(uint64_t key) {  // splitmix64 finalizer
-  key ^= key >> 30;
-  key *= 0xbf58476d1ce4e5b9ULL;
-  key ^= key >> 27;
-  key *= 0x94d049bb133111ebULL;
-  return key ^ (key >> 31);
-}
-
 /// Merge-table key of a post's cell and label. Tables are keyed by bucket
 /// (2 x 2 x 2 merge cells, `bucket_shift` 1; one cell when 0): the key's high
 /// bits hash the bucket and label (posts of other labels are neither probed
@@ -29,7 +22,7 @@ inline uint64_t MixKey(uint64_t key) {  // splitmix64 finalizer
 /// bucket are one probe run (a cache line or two) instead of one each.
 /// Collisions only cost a probe.
 inline uint64_t BucketHash(const Eigen::Vector3i& bucket, uint16_t label) {
-  return MixKey(PackPostLattice(bucket.x(), bucket.y(), bucket.z()) ^
+  return MixBits(PackPostLattice(bucket.x(), bucket.y(), bucket.z()) ^
                 (static_cast<uint64_t>(label) * 0x9E3779B97F4A7C15ull)) & ~uint64_t{7};
 }
 inline uint32_t PlaceInBucket(const Eigen::Vector3i& cell, int bucket_shift) {
@@ -83,7 +76,7 @@ uint64_t PostStore::RegionKeyOf(const Eigen::Vector3i& cell) const {
 
 int64_t PostStore::FindRegion(uint64_t key) const {
   const size_t mask = region_slot_key_.size() - 1;
-  for (size_t s = MixKey(key) & mask;; s = (s + 1) & mask) {
+  for (size_t s = MixBits(key) & mask;; s = (s + 1) & mask) {
     if (region_slot_key_[s] == key + 1) return region_slot_index_[s];
     if (region_slot_key_[s] == 0) return -1;
   }
@@ -97,13 +90,13 @@ uint32_t PostStore::FindOrAddRegion(uint64_t key) {
     std::vector<uint64_t>(2 * region_slot_key_.size(), 0).swap(region_slot_key_);
     region_slot_index_.assign(region_slot_key_.size(), 0);
     for (uint32_t r = 0; r < regions_.size(); ++r) {
-      size_t s = MixKey(regions_[r].key) & (region_slot_key_.size() - 1);
+      size_t s = MixBits(regions_[r].key) & (region_slot_key_.size() - 1);
       while (region_slot_key_[s] != 0) s = (s + 1) & (region_slot_key_.size() - 1);
       region_slot_key_[s] = regions_[r].key + 1;
       region_slot_index_[s] = r;
     }
   }
-  size_t s = MixKey(key) & (region_slot_key_.size() - 1);
+  size_t s = MixBits(key) & (region_slot_key_.size() - 1);
   while (region_slot_key_[s] != 0) s = (s + 1) & (region_slot_key_.size() - 1);
   const uint32_t r = static_cast<uint32_t>(regions_.size());
   region_slot_key_[s] = key + 1;

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 
+#include "semap/base/cell_key.hpp"
 #include "semap/base/error.hpp"
 #include "semap/base/parallel_for.hpp"
 
@@ -14,26 +15,6 @@ namespace semap {
 namespace {
 
 constexpr uint64_t kEmpty = ~uint64_t{0};
-constexpr int kAxisBits = 21;
-constexpr int64_t kAxisOffset = int64_t{1} << (kAxisBits - 1);
-constexpr uint64_t kAxisMask = (uint64_t{1} << kAxisBits) - 1;
-
-/// 21 bits per axis of block coordinates.
-uint64_t Pack(const VoxelKey& k) {
-  return ((static_cast<uint64_t>(k.x() + kAxisOffset) & kAxisMask) << (2 * kAxisBits)) |
-         ((static_cast<uint64_t>(k.y() + kAxisOffset) & kAxisMask) << kAxisBits) |
-         (static_cast<uint64_t>(k.z() + kAxisOffset) & kAxisMask);
-}
-
-uint64_t Hash(uint64_t key) {
-  // splitmix64 finalizer
-  key ^= key >> 30;
-  key *= 0xbf58476d1ce4e5b9ULL;
-  key ^= key >> 27;
-  key *= 0x94d049bb133111ebULL;
-  key ^= key >> 31;
-  return key;
-}
 
 }  // namespace
 
@@ -106,9 +87,9 @@ inline int LocalOf(const VoxelKey& key, int bits) {
 }  // namespace
 
 const int32_t* VoxelMap::FindBlock(const VoxelKey& block) const {
-  const uint64_t packed = Pack(block);
+  const uint64_t packed = PackCell(block);
   const size_t mask = slots_key_.size() - 1;
-  for (size_t i = Hash(packed) & mask;; i = (i + 1) & mask) {
+  for (size_t i = MixBits(packed) & mask;; i = (i + 1) & mask) {
     if (slots_key_[i] == packed) return &block_voxels_[static_cast<size_t>(slots_block_[i]) * kBlockVoxels];
     if (slots_key_[i] == kEmpty) return nullptr;
   }
@@ -124,15 +105,15 @@ int32_t* VoxelMap::FindOrAddBlock(const VoxelKey& block) {
     const size_t mask = slots_key_.size() - 1;
     for (size_t s = 0; s < old_keys.size(); ++s) {
       if (old_keys[s] == kEmpty) continue;
-      size_t i = Hash(old_keys[s]) & mask;
+      size_t i = MixBits(old_keys[s]) & mask;
       while (slots_key_[i] != kEmpty) i = (i + 1) & mask;
       slots_key_[i] = old_keys[s];
       slots_block_[i] = old_blocks[s];
     }
   }
-  const uint64_t packed = Pack(block);
+  const uint64_t packed = PackCell(block);
   const size_t mask = slots_key_.size() - 1;
-  size_t i = Hash(packed) & mask;
+  size_t i = MixBits(packed) & mask;
   for (; slots_key_[i] != kEmpty; i = (i + 1) & mask) {
     if (slots_key_[i] == packed) return &block_voxels_[static_cast<size_t>(slots_block_[i]) * kBlockVoxels];
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "semap/base/cell_key.hpp"
 #include "semap/base/error.hpp"
 #include "semap/objects/voxel_components.hpp"
 
@@ -21,7 +22,7 @@ constexpr double kClusterCellM = 0.25;
 class SupportGrid {
  public:
   SupportGrid(const std::vector<SupportPoint>& support, double cell_m) : support_(support), cell_m_(cell_m) {
-    for (size_t i = 0; i < support.size(); ++i) cells_[Key(CellOf(support[i].position_W))].push_back(i);
+    for (size_t i = 0; i < support.size(); ++i) cells_[PackCell(CellOf(support[i].position_W))].push_back(i);
   }
 
   /// Calls visit(i) for each support point of `label` within radius_m (<= the cell size) of p.
@@ -31,7 +32,7 @@ class SupportGrid {
     for (int dx = -1; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(Key(c + Eigen::Vector3i(dx, dy, dz)));
+          const auto it = cells_.find(PackCell(c + Eigen::Vector3i(dx, dy, dz)));
           if (it == cells_.end()) continue;
           for (size_t i : it->second) {
             const SupportPoint& s = support_[i];
@@ -45,10 +46,6 @@ class SupportGrid {
  private:
   Eigen::Vector3i CellOf(const Eigen::Vector3f& p) const {
     return (p.cast<double>() / cell_m_).array().floor().cast<int>();
-  }
-  static uint64_t Key(const Eigen::Vector3i& c) {
-    return (static_cast<uint64_t>(c.x() + (1 << 20)) << 42) | (static_cast<uint64_t>(c.y() + (1 << 20)) << 21) |
-           static_cast<uint64_t>(c.z() + (1 << 20));
   }
 
   const std::vector<SupportPoint>& support_;

@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 #include <unordered_map>
 
+#include "semap/base/cell_key.hpp"
 #include "semap/base/error.hpp"
 #include "semap/base/text.hpp"
 #include "semap/objects/box_instances.hpp"
@@ -75,12 +76,8 @@ std::vector<int> JoinByPosts(const VoxelMap& map, const std::vector<uint32_t>& v
   auto cell_of = [&](const Eigen::Vector3f& p) {
     return Eigen::Vector3i((p.cast<double>() / merge_m).array().floor().cast<int>());
   };
-  auto key = [](const Eigen::Vector3i& c) {
-    return (static_cast<uint64_t>(c.x() + (1 << 20)) << 42) | (static_cast<uint64_t>(c.y() + (1 << 20)) << 21) |
-           static_cast<uint64_t>(c.z() + (1 << 20));
-  };
   std::unordered_map<uint64_t, std::vector<int>> cells;
-  for (size_t i = 0; i < posts.size(); ++i) cells[key(cell_of(posts[i]))].push_back(static_cast<int>(i));
+  for (size_t i = 0; i < posts.size(); ++i) cells[PackCell(cell_of(posts[i]))].push_back(static_cast<int>(i));
   // Nodes: posts first, then components.
   const int n_posts = static_cast<int>(posts.size());
   std::vector<int> parent(posts.size() + components.count());
@@ -99,7 +96,7 @@ std::vector<int> JoinByPosts(const VoxelMap& map, const std::vector<uint32_t>& v
     for (int dx = -1; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cells.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          const auto it = cells.find(PackCell(c + Eigen::Vector3i(dx, dy, dz)));
           if (it == cells.end()) continue;
           for (int j : it->second) {
             if (j > i && (posts[i] - posts[j]).squaredNorm() <= merge2) join(i, j);

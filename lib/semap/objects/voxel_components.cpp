@@ -3,17 +3,12 @@
 #include <numeric>
 #include <vector>
 
+#include "semap/base/cell_key.hpp"
 #include "semap/base/error.hpp"
 
 namespace semap {
 
 namespace {
-
-uint64_t PackCell(const Eigen::Vector3i& c) {
-  constexpr int64_t kOffset = 1 << 20;  // cells within +-2^20 on each axis
-  return (static_cast<uint64_t>(c.x() + kOffset) << 42) | (static_cast<uint64_t>(c.y() + kOffset) << 21) |
-         static_cast<uint64_t>(c.z() + kOffset);
-}
 
 /// Cell key -> cell index: open addressing with linear probing over a
 /// power-of-two table at most half full (std::unordered_map's nodes cost a
@@ -47,16 +42,14 @@ class CellTable {
   }
 
  private:
-  static constexpr uint64_t kEmpty = ~uint64_t{0};  // no packed cell: its z field would overflow
+  static constexpr uint64_t kEmpty = ~uint64_t{0};  // no packed cell (PackCell keeps bit 63 clear)
   static size_t Capacity(size_t expected) {
     size_t n = 16;
     while (n < 2 * expected) n *= 2;
     return n;
   }
   size_t Slot(uint64_t key) const {
-    key ^= key >> 30, key *= 0xbf58476d1ce4e5b9ULL;  // splitmix64 finalizer
-    key ^= key >> 27, key *= 0x94d049bb133111ebULL;
-    return (key ^ (key >> 31)) & mask_;
+    return MixBits(key) & mask_;
   }
   void Resize(size_t n) {
     std::vector<uint64_t> keys(n, kEmpty);
