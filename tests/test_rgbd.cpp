@@ -60,8 +60,13 @@ TEST(BackProject, ToWorldEqualsCameraCloudTransformedAndBoxesBoth) {
   ASSERT_EQ(world.points_W.size(), 3u);
   Eigen::AlignedBox3f box_C, box_W;
   for (size_t i = 0; i < 3; ++i) {
-    const Eigen::Vector3f p_W = T_W_C * points_C[i].getVector3fMap();
-    EXPECT_TRUE(world.points_W[i].getVector3fMap().isApprox(p_W, 1e-6f));
+    // The same floats as Eigen's R * p_C + t, to the bit.
+    const Eigen::Vector3f p_W = T_W_C.linear() * points_C[i].getVector3fMap() + T_W_C.translation();
+    EXPECT_EQ(world.points_W[i].x, p_W.x());
+    EXPECT_EQ(world.points_W[i].y, p_W.y());
+    EXPECT_EQ(world.points_W[i].z, p_W.z());
+    EXPECT_EQ(world.points_W[i].data[3], 1.0f);  // PCL's homogeneous padding
+    EXPECT_EQ(world.points_W[i].rgba, 0xFFFFFFFFu);  // no color image: white, opaque
     box_C.extend(points_C[i].getVector3fMap());
     box_W.extend(p_W);
   }
@@ -72,6 +77,40 @@ TEST(BackProject, ToWorldEqualsCameraCloudTransformedAndBoxesBoth) {
   BackProjectToWorld(cv::Mat(), cv::Mat(), Small(), BackProjectConfig{}, T_W_C, world);
   EXPECT_TRUE(world.points_W.empty());
   EXPECT_TRUE(world.bounds_W.isEmpty());
+}
+
+TEST(BackProject, ToWorldGivesEigensFloatsToTheBit) {
+  // Many pixels and depths: a different order of the sums changes some bits.
+  const Intrinsics k{525.0, 525.0, 319.5, 239.5, 64, 48, 5000.0};
+  cv::Mat depth(48, 64, CV_16UC1);
+  cv::Mat color(48, 64, CV_8UC3);
+  for (int v = 0; v < 48; ++v) {
+    for (int u = 0; u < 64; ++u) {
+      depth.at<uint16_t>(v, u) = static_cast<uint16_t>(2000 + (u * 7919 + v * 104729) % 20000);
+      color.at<cv::Vec3b>(v, u) = cv::Vec3b(u, v, u + v);
+    }
+  }
+  Eigen::Isometry3f T_W_C = Eigen::Isometry3f::Identity();
+  T_W_C.linear() = Eigen::AngleAxisf(2.1f, Eigen::Vector3f(-3, 1, 2).normalized()).toRotationMatrix();
+  T_W_C.translation() = Eigen::Vector3f(1.3f, 0.7f, -2.9f);
+  ColorCloud points_C;
+  BackProject(depth, color, k, BackProjectConfig{}, points_C);
+  WorldCloud world;
+  BackProjectToWorld(depth, color, k, BackProjectConfig{}, T_W_C, world);
+  ASSERT_EQ(points_C.size(), 64u * 48u);
+  ASSERT_EQ(world.points_W.size(), points_C.size());
+  for (size_t i = 0; i < points_C.size(); ++i) {
+    const Eigen::Vector3f p_W = T_W_C.linear() * points_C[i].getVector3fMap() + T_W_C.translation();
+    ASSERT_EQ(world.points_W[i].getVector3fMap(), p_W) << "point " << i;
+    ASSERT_EQ(world.points_W[i].rgba, points_C[i].rgba) << "point " << i;
+  }
+  const int u = 10, v = 20;  // the point of pixel (u, v), by hand
+  const pcl::PointXYZRGB& p = points_C[static_cast<size_t>(v * 64 + u)];
+  const float z = depth.at<uint16_t>(v, u) / 5000.0f;
+  EXPECT_FLOAT_EQ(p.z, z);
+  EXPECT_FLOAT_EQ(p.x, (u - 319.5f) * z / 525.0f);
+  EXPECT_EQ(p.b, u);
+  EXPECT_EQ(p.r, u + v);
 }
 
 TEST(BackProject, EmptyDepth) {

@@ -123,16 +123,24 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_integrate: %s has no ground-truth poses\n", dir.c_str());
     return 1;
   }
-  // 1. Back-project every frame once (not timed).
+  // 1. Back-project every frame once (timed apart: `semap map` does it on
+  //    the decoding thread, before the integration).
   std::vector<semap::WorldCloud> clouds;
+  std::vector<double> backproject_ms;
   for (const semap::FrameEntry& entry : sequence.frames) {
     if (static_cast<int>(clouds.size()) >= max_frames) break;
     const auto T_W_C = semap::InterpolatePose(*sequence.groundtruth, entry.timestamp);
     if (!T_W_C) continue;
     const semap::RgbdImage frame = semap::LoadRgbd(entry, sequence.intrinsics);
     clouds.emplace_back();
-    semap::BackProjectToWorld(frame.depth, frame.color, sequence.intrinsics, semap::BackProjectConfig{},
-                              T_W_C->cast<float>(), clouds.back());
+    // The clouds of `semap map` come from a pool: the first pass fills this
+    // one's memory, the timed ones reuse it.
+    for (int r = 0; r <= reps; ++r) {
+      const double t0 = ThreadCpuMs();
+      semap::BackProjectToWorld(frame.depth, frame.color, sequence.intrinsics, semap::BackProjectConfig{},
+                                T_W_C->cast<float>(), clouds.back());
+      if (r > 0) backproject_ms.push_back(ThreadCpuMs() - t0);
+    }
   }
   size_t points = 0;
   for (const auto& c : clouds) points += c.points_W.size();
@@ -190,6 +198,8 @@ int main(int argc, char** argv) {
     std::printf("%-24s %6.2f ms/frame  (mean %.2f, of which kernel %.2f: page faults)", name, r.median_ms, r.mean_ms,
                 r.mean_kernel_ms);
   };
+  std::printf("%-24s %6.2f ms/frame  (median of %zu, BackProjectToWorld into a reused cloud)\n",
+              "back-projection", Median(backproject_ms), backproject_ms.size());
   print("semap VoxelMap::Insert", semap_result);
   std::printf("  (map of %zu voxels at the end, %.1f MB)\n", semap_result.final_size, map_bytes / 1e6);
   if (!baselines) return 0;

@@ -51,39 +51,12 @@ void Validate(const BackProjectConfig& c) {
 
 namespace {
 
-/// The pixel loop of both back-projections; `emit(p_C, pixel_color)`.
-template <typename Emit>
-void ForEachDepthPixel(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
-                       const BackProjectConfig& config, Emit&& emit) {
-  const bool has_color = !color.empty() && color.size == depth.size && color.type() == CV_8UC3;
-  const float inv_scale = static_cast<float>(1.0 / k.depth_scale);
-  const float fx_inv = static_cast<float>(1.0 / k.fx), fy_inv = static_cast<float>(1.0 / k.fy);
-  const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
-  // Depth range as raw units, so the inner loop compares integers.
-  const double lo = std::max(1.0, std::ceil(config.min_depth_m * k.depth_scale));
-  const double hi = std::min(65535.0, std::floor(config.max_depth_m * k.depth_scale));
-  const uint16_t min_raw = static_cast<uint16_t>(lo), max_raw = static_cast<uint16_t>(std::max(lo, hi));
-  const int stride = std::max(1, config.stride);
-  static const cv::Vec3b kWhite(255, 255, 255);
-  for (int v = 0; v < depth.rows; v += stride) {
-    const uint16_t* d_row = depth.ptr<uint16_t>(v);
-    const cv::Vec3b* c_row = has_color ? color.ptr<cv::Vec3b>(v) : nullptr;
-    const float y_over_z = (v - cy) * fy_inv;
-    for (int u = 0; u < depth.cols; u += stride) {
-      const uint16_t d = d_row[u];
-      if (d < min_raw || d > max_raw) continue;
-      const float z = d * inv_scale;
-      emit(Eigen::Vector3f((u - cx) * fx_inv * z, y_over_z * z, z), c_row ? c_row[u] : kWhite);
-    }
-  }
-}
+// Lanes of a point (x, y, z, 1) in the compiler's vector extensions (SSE2 on
+// x86-64, NEON on ARM; no instruction-set flag needed).
+using Float4 = float __attribute__((vector_size(16)));
 
-pcl::PointXYZRGB MakePoint(const Eigen::Vector3f& p, const cv::Vec3b& bgr) {
-  pcl::PointXYZRGB q;
-  q.x = p.x(), q.y = p.y(), q.z = p.z();
-  q.b = bgr[0], q.g = bgr[1], q.r = bgr[2], q.a = 255;
-  return q;
-}
+inline Float4 Min(Float4 a, Float4 b) { return a < b ? a : b; }
+inline Float4 Max(Float4 a, Float4 b) { return a > b ? a : b; }
 
 void Finish(ColorCloud& cloud) {
   cloud.width = static_cast<uint32_t>(cloud.size());
@@ -93,40 +66,74 @@ void Finish(ColorCloud& cloud) {
 
 }  // namespace
 
-void BackProject(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
-                 const BackProjectConfig& config, ColorCloud& points_C) {
-  points_C.clear();
-  if (depth.empty()) return;
-  const int stride = std::max(1, config.stride);
-  points_C.reserve(static_cast<size_t>(depth.rows / stride + 1) * (depth.cols / stride + 1));
-  ForEachDepthPixel(depth, color, k, config,
-                    [&](const Eigen::Vector3f& p_C, const cv::Vec3b& bgr) { points_C.push_back(MakePoint(p_C, bgr)); });
-  Finish(points_C);
-}
-
 void BackProjectToWorld(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
                         const BackProjectConfig& config, const Eigen::Isometry3f& T_W_C, WorldCloud& cloud) {
   cloud.points_W.clear();
   cloud.bounds_C.setEmpty();
   cloud.bounds_W.setEmpty();
   if (depth.empty()) return;
+  const bool has_color = !color.empty() && color.size == depth.size && color.type() == CV_8UC3;
+  const float inv_scale = static_cast<float>(1.0 / k.depth_scale);
+  const float fx_inv = static_cast<float>(1.0 / k.fx), fy_inv = static_cast<float>(1.0 / k.fy);
+  const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
+  const double lo = std::max(1.0, std::ceil(config.min_depth_m * k.depth_scale));
+  const double hi = std::min(65535.0, std::floor(config.max_depth_m * k.depth_scale));
+  const uint16_t min_raw = static_cast<uint16_t>(lo), max_raw = static_cast<uint16_t>(std::max(lo, hi));
   const int stride = std::max(1, config.stride);
-  cloud.points_W.reserve(static_cast<size_t>(depth.rows / stride + 1) * (depth.cols / stride + 1));
+  // The points of a row are written in place: each row first makes room for
+  // all its pixels (the buffer keeps its memory from frame to frame), then
+  // gives back what its invalid pixels left.
+  auto& points = cloud.points_W.points;
+  const size_t row_pixels = static_cast<size_t>((depth.cols + stride - 1) / stride);
+  points.reserve(static_cast<size_t>((depth.rows + stride - 1) / stride) * row_pixels);
   const Eigen::Matrix3f R = T_W_C.linear();
   const Eigen::Vector3f t = T_W_C.translation();
-  Eigen::Vector3f lo_C = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi_C = -lo_C;
-  Eigen::Vector3f lo_W = lo_C, hi_W = hi_C;
-  ForEachDepthPixel(depth, color, k, config, [&](const Eigen::Vector3f& p_C, const cv::Vec3b& bgr) {
-    const Eigen::Vector3f p_W = R * p_C + t;
-    lo_C = lo_C.cwiseMin(p_C), hi_C = hi_C.cwiseMax(p_C);
-    lo_W = lo_W.cwiseMin(p_W), hi_W = hi_W.cwiseMax(p_W);
-    cloud.points_W.push_back(MakePoint(p_W, bgr));
-  });
-  Finish(cloud.points_W);
-  if (!cloud.points_W.empty()) {
-    cloud.bounds_C = Eigen::AlignedBox3f(lo_C, hi_C);
-    cloud.bounds_W = Eigen::AlignedBox3f(lo_W, hi_W);
+  const Float4 r0 = {R(0, 0), R(1, 0), R(2, 0), 0.0f}, r1 = {R(0, 1), R(1, 1), R(2, 1), 0.0f},
+               r2 = {R(0, 2), R(1, 2), R(2, 2), 0.0f}, t_W = {t.x(), t.y(), t.z(), 1.0f};
+  constexpr float kBig = std::numeric_limits<float>::max();
+  Float4 lo_C = {kBig, kBig, kBig, kBig}, hi_C = -lo_C, lo_W = lo_C, hi_W = hi_C;
+  static const uint8_t kWhite[3] = {255, 255, 255};
+  for (int v = 0; v < depth.rows; v += stride) {
+    const uint16_t* d_row = depth.ptr<uint16_t>(v);
+    const uint8_t* c_row = has_color ? color.ptr<uint8_t>(v) : nullptr;
+    const float y_over_z = (static_cast<float>(v) - cy) * fy_inv;
+    const size_t before = points.size();
+    points.resize(before + row_pixels);
+    pcl::PointXYZRGB* const out = points.data() + before;
+    size_t written = 0;
+    for (int u = 0; u < depth.cols; u += stride) {
+      const uint16_t d = d_row[u];
+      if (d < min_raw || d > max_raw) continue;
+      const float z = static_cast<float>(d) * inv_scale;
+      const float x = (static_cast<float>(u) - cx) * fx_inv * z, y = y_over_z * z;
+      const Float4 p_C = {x, y, z, 0.0f};
+      // Summed as Eigen sums R * p_C (x + (y + z)): the same points to the bit.
+      const Float4 p_W = r0 * x + (r1 * y + r2 * z) + t_W;  // lane 3 is 1, PCL's padding
+      lo_C = Min(lo_C, p_C), hi_C = Max(hi_C, p_C);
+      lo_W = Min(lo_W, p_W), hi_W = Max(hi_W, p_W);
+      pcl::PointXYZRGB& q = out[written++];
+      std::memcpy(q.data, &p_W, sizeof(p_W));
+      const uint8_t* bgr = c_row ? c_row + 3 * u : kWhite;
+      q.b = bgr[0], q.g = bgr[1], q.r = bgr[2], q.a = 255;
+    }
+    points.resize(before + written);
   }
+  Finish(cloud.points_W);
+  if (!points.empty()) {
+    cloud.bounds_C = Eigen::AlignedBox3f(Eigen::Vector3f(lo_C[0], lo_C[1], lo_C[2]),
+                                         Eigen::Vector3f(hi_C[0], hi_C[1], hi_C[2]));
+    cloud.bounds_W = Eigen::AlignedBox3f(Eigen::Vector3f(lo_W[0], lo_W[1], lo_W[2]),
+                                         Eigen::Vector3f(hi_W[0], hi_W[1], hi_W[2]));
+  }
+}
+
+void BackProject(const cv::Mat& depth, const cv::Mat& color, const Intrinsics& k,
+                 const BackProjectConfig& config, ColorCloud& points_C) {
+  // The identity leaves every coordinate exact (1 x + 0 y + 0 z + 0 = x).
+  WorldCloud cloud;
+  cloud.points_W.swap(points_C);  // keeps the caller's memory
+  BackProjectToWorld(depth, color, k, config, Eigen::Isometry3f::Identity(), cloud);
+  points_C.swap(cloud.points_W);
 }
 
 }  // namespace semap
