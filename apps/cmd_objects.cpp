@@ -98,7 +98,7 @@ int RunObjects(int argc, char** argv) {
     PrintNote("the labels of " + map_dir + " were refined by its run already; they are refined again");
   }
 
-  if (!saved.samples.empty()) {
+  if (saved.has_sample_counts) {
     config.objects.centroid_min_samples = MinVoxelSamples(saved.min_voxel_samples, saved.intrinsics);
   } else if (!quiet) {
     PrintNote(map_dir + "/cloud.pcd has no depth samples per voxel (a result of an older semap): object centroids "
@@ -112,14 +112,14 @@ int RunObjects(int argc, char** argv) {
   for (const StampedPose& p : saved.poses) poses_T_W_C.push_back(p.T_W_C);
   const ObjectsStepResult r = RunObjectsStep(saved.map, saved.label_names, saved.clouds, saved.support, poses_T_W_C,
                                              saved.intrinsics, config, saved.footprints ? &*saved.footprints : nullptr,
-                                             nullptr, &saved.samples);
+                                             nullptr);
   const LabelClouds& labels = r.refined_clouds ? *r.refined_clouds : saved.clouds;
 
   const auto write_start = std::chrono::steady_clock::now();
   size_t merged_points = 0;
   const nlohmann::json labels_json = WriteLabelFiles(out, saved.map, saved.label_names, labels, &merged_points);
   WriteObjectFiles(out, saved.map, r.objects, saved.label_names);
-  WriteMapCloud(out, saved.map, &saved.samples);
+  WriteMapCloud(out, saved.map);
   WriteTumTrajectory(out.Path("poses.txt"), saved.poses);
   for (const char* name : {"posts.csv", "beam_ends.csv"}) {
     const fs::path from = fs::path(map_dir) / name;

@@ -42,6 +42,54 @@ TEST(VoxelMap, InsertMeansAndTouched) {
   EXPECT_THROW(VoxelMap(0.0), UsageError);
 }
 
+TEST(VoxelMap, FromVoxelsGivesBackEachMeanAndCountExactly) {
+  // A map's voxels written out and read back (cloud.pcd): every mean, colour,
+  // key, count and extent as they were, in the same order.
+  VoxelMap map(0.01);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-0.3f, 0.3f);
+  for (int frame = 0; frame < 3; ++frame) {
+    ColorCloud cloud;
+    for (int i = 0; i < 2000; ++i) {
+      pcl::PointXYZRGB q;
+      q.x = u(rng), q.y = u(rng), q.z = 0.02f * static_cast<float>(i % 5);
+      q.r = static_cast<uint8_t>(i % 251), q.g = static_cast<uint8_t>(frame * 40), q.b = 7;
+      cloud.push_back(q);
+    }
+    map.Insert(cloud);
+  }
+  ColorCloud means;
+  std::vector<uint32_t> samples;
+  for (uint32_t v = 0; v < map.size(); ++v) means.push_back(map.Point(v)), samples.push_back(map.Count(v));
+  const VoxelMap restored = VoxelMap::FromVoxels(map.voxel_m(), means, samples);
+  ASSERT_EQ(restored.size(), map.size());
+  for (uint32_t v = 0; v < map.size(); ++v) {
+    ASSERT_EQ(restored.Position(v), means[v].getVector3fMap()) << v;
+    ASSERT_EQ(restored.Point(v).rgba, means[v].rgba) << v;
+    ASSERT_EQ(restored.Count(v), map.Count(v)) << v;
+    ASSERT_EQ(restored.Key(v), map.Key(v)) << v;
+    ASSERT_EQ(restored.Find(map.Key(v)), v) << v;
+  }
+  EXPECT_EQ(restored.min_key(), map.min_key());
+  EXPECT_EQ(restored.max_key(), map.max_key());
+  ASSERT_EQ(restored.ranges(), map.ranges());
+  EXPECT_EQ(restored.range_lo(0), map.range_lo(0));
+  // It takes no more points; counts must match the voxels.
+  EXPECT_THROW(const_cast<VoxelMap&>(restored).Insert(means), Error);
+  EXPECT_THROW(VoxelMap::FromVoxels(0.01, means, std::vector<uint32_t>(3, 1)), Error);
+}
+
+TEST(VoxelMap, FromVoxelsKeepsTwoMeansOfOneVoxelApartAndCountsUnknownAsZero) {
+  // Rounding can put a mean on its voxel's border, into the next voxel: both
+  // stay voxels of their own, the first found by its key.
+  const ColorCloud means = Cloud({{0.015f, 0.0f, 0.0f}, {0.5f, 0.5f, 0.5f}, {0.0151f, 0.0f, 0.0f}});
+  const VoxelMap map = VoxelMap::FromVoxels(0.01, means, {});
+  ASSERT_EQ(map.size(), 3u);
+  EXPECT_EQ(map.Find(map.KeyOf(means[2].getVector3fMap())), 0);
+  EXPECT_EQ(map.Position(2), means[2].getVector3fMap());
+  for (uint32_t v = 0; v < 3; ++v) EXPECT_EQ(map.Count(v), 0u);  // a cloud without counts
+}
+
 TEST(VoxelMap, ManyVoxelsAcrossBlocksAndNegativeKeys) {
   VoxelMap map(0.01);
   std::vector<Eigen::Vector3f> points;

@@ -203,16 +203,20 @@ TEST(Objects, TheCentroidLeavesOutVoxelsOfTooFewDepthSamples) {
   // The boxes still hold every voxel.
   EXPECT_EQ(surface[0].aabb_min_W, all[0].aabb_min_W);
   EXPECT_NEAR(surface[0].aabb_min_W.x(), 0.465f, 1e-4);
-  // Counts given with the map (a map read back from cloud.pcd) replace its own.
-  std::vector<uint32_t> samples(map.size(), 1);
-  const std::vector<MapObject> none_enough =
-      ExtractObjects(map, AllInOneLabel(map), {"box"}, {}, config, nullptr, nullptr, &samples);
-  ASSERT_EQ(none_enough.size(), 1u);
-  EXPECT_EQ(none_enough[0].centroid_W, all[0].centroid_W);  // fewer than 10 qualify: every voxel counts
-  for (uint32_t v = 0; v < map.size(); ++v) samples[v] = map.Count(v);
-  const std::vector<MapObject> given =
-      ExtractObjects(map, AllInOneLabel(map), {"box"}, {}, config, nullptr, nullptr, &samples);
+  // The map read back from its voxels (cloud.pcd), with their counts: the
+  // same centroid; with one sample each, fewer than 10 qualify and every
+  // voxel counts.
+  ColorCloud means;
+  std::vector<uint32_t> samples;
+  for (uint32_t v = 0; v < map.size(); ++v) means.push_back(map.Point(v)), samples.push_back(map.Count(v));
+  const VoxelMap restored = VoxelMap::FromVoxels(map.voxel_m(), means, samples);
+  const std::vector<MapObject> given = ExtractObjects(restored, AllInOneLabel(restored), {"box"}, {}, config);
+  ASSERT_EQ(given.size(), 1u);
   EXPECT_EQ(given[0].centroid_W, surface[0].centroid_W);
+  const VoxelMap ones = VoxelMap::FromVoxels(map.voxel_m(), means, std::vector<uint32_t>(map.size(), 1));
+  const std::vector<MapObject> none_enough = ExtractObjects(ones, AllInOneLabel(ones), {"box"}, {}, config);
+  ASSERT_EQ(none_enough.size(), 1u);
+  EXPECT_EQ(none_enough[0].centroid_W, all[0].centroid_W);
 }
 
 TEST(Objects, KMeansWithAGivenCountSplitsTwoTouchingBoxes) {

@@ -82,13 +82,13 @@ nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const 
   return labels_json;
 }
 
-void WriteMapCloud(const OutputDir& out, const VoxelMap& map, const std::vector<uint32_t>* samples) {
+void WriteMapCloud(const OutputDir& out, const VoxelMap& map) {
   SaveCountedPcd(out.Path("cloud.pcd"), map.size(), [&](size_t first, size_t count, pcl::PointXYZRGBL* p) {
     for (size_t i = 0; i < count; ++i) {
       const auto v = static_cast<uint32_t>(first + i);
       const pcl::PointXYZRGB q = map.Point(v);
       p[i].x = q.x, p[i].y = q.y, p[i].z = q.z, p[i].rgba = q.rgba;
-      p[i].label = samples ? (v < samples->size() ? (*samples)[v] : 0) : map.Count(v);
+      p[i].label = map.Count(v);
     }
   });
 }

@@ -32,9 +32,8 @@ nlohmann::json WriteLabelFiles(const OutputDir& out, const VoxelMap& map, const 
 
 /// cloud.pcd: the whole registered map (every voxel at its mean position
 /// and colour, labeled or not, and as "count" the depth samples that fell
-/// into it), written straight from the voxels. `samples`: the counts when
-/// they are not the map's own (a map read back from its cloud.pcd).
-void WriteMapCloud(const OutputDir& out, const VoxelMap& map, const std::vector<uint32_t>* samples = nullptr);
+/// into it: map.Count), written straight from the voxels.
+void WriteMapCloud(const OutputDir& out, const VoxelMap& map);
 
 /// Times of the files WriteRunFiles wrote [ms].
 struct RunFileTimes {

@@ -144,22 +144,18 @@ SavedMap ReadSavedMap(const std::string& dir) {
   m.dir = dir;
   ReadSummary((d / "summary.json").string(), m);
   pcl::PointCloud<pcl::PointXYZRGBL> counted;
-  const bool has_counts = LoadCountedCloud((d / "cloud.pcd").string(), counted);
-  ColorCloud cloud;
-  cloud.reserve(counted.size());
+  m.has_sample_counts = LoadCountedCloud((d / "cloud.pcd").string(), counted);
+  ColorCloud means;
+  means.reserve(counted.size());
+  std::vector<uint32_t> samples;
+  if (m.has_sample_counts) samples.reserve(counted.size());
   for (const auto& p : counted) {
     pcl::PointXYZRGB q;
     q.x = p.x, q.y = p.y, q.z = p.z, q.rgba = p.rgba;
-    cloud.push_back(q);
+    means.push_back(q);
+    if (m.has_sample_counts) samples.push_back(p.label);
   }
-  m.map.Insert(cloud);
-  if (has_counts) {
-    m.samples.assign(m.map.size(), 0);
-    for (const auto& p : counted) {
-      const int64_t v = m.map.Find(m.map.KeyOf(p.getVector3fMap()));
-      if (v >= 0) m.samples[v] = static_cast<uint32_t>(std::min<uint64_t>(UINT32_MAX, uint64_t{m.samples[v]} + p.label));
-    }
-  }
+  m.map = VoxelMap::FromVoxels(m.map.voxel_m(), means, std::move(samples));
   ReadLabels(d, m);
   m.poses = ReadTumTrajectory((d / "poses.txt").string());
   if (fs::exists(d / "posts.csv")) ReadSupport((d / "posts.csv").string(), m);

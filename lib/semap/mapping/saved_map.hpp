@@ -27,9 +27,9 @@ struct SavedMap {
   std::string poses_source, initial_pose;  ///< summary.json's config: where the poses came from
   Intrinsics intrinsics;
   VoxelMap map{0.01};
-  /// Per voxel of `map`, the depth samples that fell into it (cloud.pcd's
-  /// "count"); empty for a cloud.pcd of an older semap, which has none.
-  std::vector<uint32_t> samples;
+  /// cloud.pcd gave each voxel's depth samples ("count"; map.Count()); a
+  /// cloud.pcd of an older semap has none, and every voxel's Count() is 0.
+  bool has_sample_counts = false;
   /// summary.json's config "min-voxel-samples" (0 when absent) [samples at 640x480]
   double min_voxel_samples = 0;
   std::vector<std::string> label_names;   ///< labels/index.csv order (label l = index l)

@@ -288,8 +288,47 @@ void VoxelMap::SearchAlongRays(const ColorCloud& points_W, const SensorView& vie
   for (const auto& part : search_moved_) moved_.insert(moved_.end(), part.begin(), part.end());
 }
 
+uint32_t VoxelMap::AddVoxel(const Voxel& voxel) {
+  min_key_ = min_key_.cwiseMin(voxel.key);
+  max_key_ = max_key_.cwiseMax(voxel.key);
+  const size_t index = voxels_.Append(1, voxel);
+  const size_t range = index >> kRangeBits;
+  if (range == range_lo_.size()) {
+    range_lo_.push_back(voxel.key);
+    range_hi_.push_back(voxel.key);
+  } else {
+    range_lo_[range] = range_lo_[range].cwiseMin(voxel.key);
+    range_hi_[range] = range_hi_[range].cwiseMax(voxel.key);
+  }
+  return static_cast<uint32_t>(index);
+}
+
+VoxelMap VoxelMap::FromVoxels(double voxel_m, const ColorCloud& means, std::vector<uint32_t> samples) {
+  if (!samples.empty() && samples.size() != means.size()) {
+    throw Error("VoxelMap::FromVoxels: " + std::to_string(samples.size()) + " sample counts for " +
+                std::to_string(means.size()) + " voxels");
+  }
+  VoxelMap map(voxel_m);
+  const Float4 inv_voxel = {map.inv_voxel_, map.inv_voxel_, map.inv_voxel_, 0.0f};
+  for (const pcl::PointXYZRGB& p : means.points) {
+    // A mean of one point: its position and colour are those of the mean.
+    Voxel voxel;
+    voxel.sum = p.getVector3fMap();
+    const Uint4 color_and_one = ColorAndOne(p);
+    std::memcpy(voxel.bgr_count, &color_and_one, sizeof(voxel.bgr_count));
+    voxel.key = KeyOfPoint(p, inv_voxel);
+    const uint32_t index = map.AddVoxel(voxel);
+    int32_t& slot = map.FindOrAddBlock(BlockOf(voxel.key, kBlockBits))[LocalOf(voxel.key, kBlockBits)];
+    if (slot < 0) slot = static_cast<int32_t>(index);
+  }
+  map.restored_counts_ = samples.empty() ? std::vector<uint32_t>(means.size(), 0) : std::move(samples);
+  map.restored_ = true;
+  return map;
+}
+
 void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched, const SensorView* view,
                       int threads) {
+  if (restored_) throw Error("VoxelMap::Insert: a map made from its voxels (FromVoxels) takes no more points");
   if (touched) touched->clear();
   ++insert_stamp_;
   const size_t n = points_W.size();
@@ -348,17 +387,7 @@ void VoxelMap::Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched
     if (slot < 0) {
       Voxel fresh;
       fresh.key = KeyOfPoint(points[first], inv_voxel);
-      min_key_ = min_key_.cwiseMin(fresh.key);
-      max_key_ = max_key_.cwiseMax(fresh.key);
-      slot = static_cast<int32_t>(voxels_.Append(1, fresh));
-      const size_t range = static_cast<size_t>(slot) >> kRangeBits;
-      if (range == range_lo_.size()) {
-        range_lo_.push_back(fresh.key);
-        range_hi_.push_back(fresh.key);
-      } else {
-        range_lo_[range] = range_lo_[range].cwiseMin(fresh.key);
-        range_hi_[range] = range_hi_[range].cwiseMax(fresh.key);
-      }
+      slot = static_cast<int32_t>(AddVoxel(fresh));
     }
     Voxel& voxel = voxels_[static_cast<size_t>(slot)];
     // A per-voxel stamp marks voxels already reported in this call, so the

@@ -60,6 +60,15 @@ class VoxelMap {
   void Insert(const ColorCloud& points_W, std::vector<uint32_t>* touched = nullptr,
               const SensorView* view = nullptr, int threads = 1);
 
+  /// A map of given voxels, as a map reads back the voxels it wrote
+  /// (cloud.pcd): voxel i has exactly the mean position and colour of
+  /// means[i], and samples[i] depth samples (Count(); 0, unknown, for every
+  /// voxel when `samples` is empty). Two means in one voxel (rounding put a
+  /// mean on its voxel's border) stay two voxels; Find() gives the first.
+  /// Such a map takes no more points: Insert() throws Error. Throws Error
+  /// when samples is neither empty nor of means.size().
+  static VoxelMap FromVoxels(double voxel_m, const ColorCloud& means, std::vector<uint32_t> samples);
+
   /// Index of the voxel or -1.
   int64_t Find(const VoxelKey& key) const;
   bool Occupied(const VoxelKey& key) const { return Find(key) >= 0; }
@@ -67,7 +76,10 @@ class VoxelMap {
   /// Mean position [m], mean color and number of points of voxel `index`.
   Eigen::Vector3f Position(uint32_t index) const;
   pcl::PointXYZRGB Point(uint32_t index) const;
-  uint32_t Count(uint32_t index) const { return voxels_[index].bgr_count[3]; }
+  /// The depth samples that fell into voxel `index`.
+  uint32_t Count(uint32_t index) const {
+    return restored_counts_.empty() ? voxels_[index].bgr_count[3] : restored_counts_[index];
+  }
   const VoxelKey& Key(uint32_t index) const { return voxels_[index].key; }
   /// The smallest and largest key on each axis over all voxels (the map's
   /// extent); undefined while the map is empty.
@@ -100,6 +112,9 @@ class VoxelMap {
   };
 
   int32_t* FindOrAddBlock(const VoxelKey& block);
+  /// Appends `voxel` (the map's extent and the key boxes of its runs take in
+  /// voxel.key); returns its index. The caller points its slot at it.
+  uint32_t AddVoxel(const Voxel& voxel);
   const int32_t* FindBlock(const VoxelKey& block) const;
   struct CachedBlock {
     VoxelKey block;
@@ -132,6 +147,9 @@ class VoxelMap {
   Chunked<int32_t, 20, true> block_voxels_;  ///< block * 512 + local -> voxel or -1
   Chunked<Voxel, 17, true> voxels_;  // 2^17 x 44 B = 5.8 MB: 4 % lost to 2 MB pages
   uint32_t insert_stamp_ = 0;
+  /// Count() of a map made by FromVoxels (empty otherwise).
+  std::vector<uint32_t> restored_counts_;
+  bool restored_ = false;
   VoxelKey min_key_ = VoxelKey::Constant(INT32_MAX), max_key_ = VoxelKey::Constant(INT32_MIN);
   std::vector<VoxelKey> range_lo_, range_hi_;  ///< key box of each run of 2^kRangeBits voxels
   /// Insert() scratch: the points in order as runs of consecutive points in

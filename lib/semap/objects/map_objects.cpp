@@ -247,7 +247,7 @@ namespace {
 std::vector<MapObject> LabelObjects(const VoxelMap& map, const std::vector<uint32_t>& voxels, int l,
                                     const std::vector<Eigen::Vector3f>& support, int expected,
                                     const ObjectConfig& config, const DetectionFootprints* footprints,
-                                    BoxJoinReport& boxes, const VoxelSamples& samples) {
+                                    BoxJoinReport& boxes) {
   std::vector<MapObject> objects;
   if (voxels.empty()) return objects;
   std::vector<std::vector<uint32_t>> groups;
@@ -284,7 +284,7 @@ std::vector<MapObject> LabelObjects(const VoxelMap& map, const std::vector<uint3
     MapObject o;
     o.label = l;
     o.voxels = std::move(g);
-    SetGeometry(map, o, config.centroid_min_samples, samples);
+    SetGeometry(map, o, config.centroid_min_samples);
     objects.push_back(std::move(o));
   }
   return objects;
@@ -295,10 +295,8 @@ std::vector<MapObject> LabelObjects(const VoxelMap& map, const std::vector<uint3
 std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
                                       const std::vector<std::string>& label_names,
                                       const std::vector<SupportPoint>& support, const ObjectConfig& config,
-                                      const DetectionFootprints* footprints, BoxJoinReport* report,
-                                      const std::vector<uint32_t>* samples_read) {
+                                      const DetectionFootprints* footprints, BoxJoinReport* report) {
   BoxJoinReport boxes;
-  const VoxelSamples samples{map, samples_read};
   Validate(config);
   if (static_cast<int>(label_names.size()) != clouds.num_labels()) {
     throw Error("ExtractObjects: label names do not match the label clouds");
@@ -327,7 +325,7 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
       const auto expected = config.expect.find(label_names[l]);
       per_label[l] = LabelObjects(map, members[l], l, by_label_support[l],
                                   expected == config.expect.end() ? 0 : expected->second, config, footprints,
-                                  per_label_boxes[l], samples);
+                                  per_label_boxes[l]);
     }
   };
   std::vector<std::future<void>> helpers;
@@ -348,7 +346,7 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
   }
   // Objects seen under look-alike labels are one (box_instances.hpp).
   if (footprints) {
-    for (size_t o : MergeLookAlikes(map, objects, *footprints, config)) SetGeometry(map, objects[o], config.centroid_min_samples, samples);
+    for (size_t o : MergeLookAlikes(map, objects, *footprints, config)) SetGeometry(map, objects[o], config.centroid_min_samples);
     const size_t before = objects.size();
     objects.erase(std::remove_if(objects.begin(), objects.end(), [](const MapObject& o) { return o.voxels.empty(); }),
                   objects.end());

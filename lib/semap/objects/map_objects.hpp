@@ -107,14 +107,11 @@ struct BoxJoinReport {
 /// Support points are assigned to the object that holds their voxel.
 /// `footprints` (label indices of label_names; may be null) join the pieces
 /// that the same boxes reached (ObjectConfig::box_share).
-/// `samples`: the depth samples per voxel when they are not the map's own
-/// counts (a map read back from its cloud.pcd); null = map.Count.
 std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& clouds,
                                       const std::vector<std::string>& label_names,
                                       const std::vector<SupportPoint>& support, const ObjectConfig& config = {},
                                       const DetectionFootprints* footprints = nullptr,
-                                      BoxJoinReport* report = nullptr,
-                                      const std::vector<uint32_t>* samples = nullptr);
+                                      BoxJoinReport* report = nullptr);
 
 /// Sets each object's frames: those whose camera T_W_C (poses[f]) sees its
 /// centroid inside the image, in front and within max_view_depth_m

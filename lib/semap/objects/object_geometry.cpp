@@ -59,12 +59,12 @@ std::vector<float> SurfaceWeights(const VoxelMap& map, const std::vector<Eigen::
 
 }  // namespace
 
-void SetGeometry(const VoxelMap& map, MapObject& o, uint32_t centroid_min_samples, const VoxelSamples& samples) {
+void SetGeometry(const VoxelMap& map, MapObject& o, uint32_t centroid_min_samples) {
   std::vector<Eigen::Vector3f> position(o.voxels.size());  // read from the map once, used four times
   for (size_t i = 0; i < o.voxels.size(); ++i) position[i] = map.Position(o.voxels[i]);
   std::vector<Eigen::Vector3f> surface;
   for (size_t i = 0; centroid_min_samples > 0 && i < o.voxels.size(); ++i) {
-    if (samples(o.voxels[i]) >= centroid_min_samples) surface.push_back(position[i]);
+    if (map.Count(o.voxels[i]) >= centroid_min_samples) surface.push_back(position[i]);
   }
   constexpr size_t kMinSurfaceVoxels = 10;
   if (surface.size() < kMinSurfaceVoxels) surface = position;

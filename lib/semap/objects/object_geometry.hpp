@@ -10,23 +10,15 @@
 
 namespace semap {
 
-/// Depth samples per voxel: the map's own counts, or those read with it
-/// (a map read back from its cloud.pcd).
-struct VoxelSamples {
-  const VoxelMap& map;
-  const std::vector<uint32_t>* read = nullptr;
-  uint32_t operator()(uint32_t v) const { return read ? (v < read->size() ? (*read)[v] : 0) : map.Count(v); }
-};
-
 /// Sets `o`'s centroid, aabb and obb from its voxels. The centroid is that
 /// of its surface: each voxel weighted by 1 / the object's voxels in the
 /// 6 cm cube of 2 cm cells around it (depth noise spreads a surface over
 /// several voxels, more the farther it was seen, so each patch counts by its
 /// area), over the voxels into which at least `centroid_min_samples` depth
-/// samples fell (a noise voxel that the labels of its segment took in does
+/// samples fell (map.Count) (a noise voxel that the labels of its segment took in does
 /// not pull it; all of them when fewer than 10 qualify; 0 = all). The boxes
 /// hold every voxel's mean position: axis-aligned, and oriented along the
 /// principal axes of their covariance (a right-handed frame).
-void SetGeometry(const VoxelMap& map, MapObject& o, uint32_t centroid_min_samples, const VoxelSamples& samples);
+void SetGeometry(const VoxelMap& map, MapObject& o, uint32_t centroid_min_samples);
 
 }  // namespace semap

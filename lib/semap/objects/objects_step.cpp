@@ -67,7 +67,7 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
                                  const LabelClouds& labels, const std::vector<SupportPoint>& support,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
                                  const ObjectsStepConfig& config, const DetectionFootprints* footprints,
-                                 const MapGeometry* geometry, const std::vector<uint32_t>* samples) {
+                                 const MapGeometry* geometry) {
   Validate(config);
   ObjectsStepResult r;
   if (config.skip) return r;
@@ -97,7 +97,7 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::str
   ObjectConfig objects = config.objects;
   if (!config.expect.empty()) objects.expect = ParseExpect(config.expect);
   r.objects = ExtractObjects(map, r.refined_clouds ? *r.refined_clouds : labels, label_names, support, objects,
-                             footprints, &r.boxes, samples);
+                             footprints, &r.boxes);
   // An object merged across look-alike labels takes its voxels' labels
   // along, when the labels are refined (--refine none keeps the labels
   // point by point; the objects are merged all the same).

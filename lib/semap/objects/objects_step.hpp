@@ -69,16 +69,13 @@ ObjectsStepResult RunObjectsStep(const VoxelMap& map, LabelingMethod& method,
 
 /// The same on labels held outside a method (`semap objects` on a saved map):
 /// the refined labels, when refined, are returned in `refined_clouds`.
-/// `samples` (may be null = map.Count): the depth samples per voxel, read
-/// with a saved map (ObjectConfig::centroid_min_samples).
 /// `footprints` (may be null): the boxes' beam ends, which join the pieces
 /// the same boxes reached.
 ObjectsStepResult RunObjectsStep(const VoxelMap& map, const std::vector<std::string>& label_names,
                                  const LabelClouds& labels, const std::vector<SupportPoint>& support,
                                  const std::vector<Eigen::Isometry3d>& poses_T_W_C, const Intrinsics& intrinsics,
                                  const ObjectsStepConfig& config, const DetectionFootprints* footprints = nullptr,
-                                 const MapGeometry* geometry = nullptr,
-                                 const std::vector<uint32_t>* samples = nullptr);
+                                 const MapGeometry* geometry = nullptr);
 
 /// One line of the step's figures for the CLI to print: "5 (3 chair, 2 desk);
 /// 4 dominant planes; labels refined by segments" (or why not refined).
