@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "semap/base/error.hpp"
+#include "semap/base/lanes.hpp"
 #include "semap/base/text.hpp"
 #include "semap/io/image_file.hpp"
 #include "semap/io/io_settings.hpp"
@@ -50,13 +51,6 @@ void Validate(const BackProjectConfig& c) {
 }
 
 namespace {
-
-// Lanes of a point (x, y, z, 1) in the compiler's vector extensions (SSE2 on
-// x86-64, NEON on ARM; no instruction-set flag needed).
-using Float4 = float __attribute__((vector_size(16)));
-
-inline Float4 Min(Float4 a, Float4 b) { return a < b ? a : b; }
-inline Float4 Max(Float4 a, Float4 b) { return a > b ? a : b; }
 
 void Finish(ColorCloud& cloud) {
   cloud.width = static_cast<uint32_t>(cloud.size());

@@ -8,6 +8,7 @@
 
 #include "semap/base/cell_key.hpp"
 #include "semap/base/error.hpp"
+#include "semap/base/lanes.hpp"
 #include "semap/base/parallel_for.hpp"
 
 namespace semap {
@@ -25,13 +26,6 @@ VoxelMap::VoxelMap(double voxel_m) : voxel_m_(voxel_m), inv_voxel_(static_cast<f
 }
 
 namespace {
-
-// Lanes of a point's coordinates, key or color in the compiler's vector
-// extensions (SSE2 on x86-64, NEON on ARM; no instruction-set flag needed).
-using Float4 = float __attribute__((vector_size(16)));
-using Int4 = int32_t __attribute__((vector_size(16)));
-using Uint4 = uint32_t __attribute__((vector_size(16)));
-using Byte4 = uint8_t __attribute__((vector_size(4)));
 
 /// floor(xyz * inv_voxel) of lanes 0-2 (lane 3 of xyz must be finite):
 /// truncated, minus one where truncation rounded up (no libm call: x86-64
