@@ -6,7 +6,9 @@
 // written; bad inputs are named.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "semap/io/cloud_file.hpp"
@@ -204,6 +206,19 @@ TEST_F(CliObjects, BadMapsAndOutputsAreNamed) {
   test::WriteText(dir / "nosize/summary.json", summary.dump());
   EXPECT_EQ(test::RunSemap("objects " + (dir / "nosize") + " --out " + (dir / "z"), nullptr, &err), 1);
   EXPECT_NE(err.find("map.voxel_m"), std::string::npos) << err;
+  // A voxel of cloud.pcd that is not a finite point (a damaged file).
+  fs::copy(dir / "refined", dir / "nan", fs::copy_options::recursive);
+  pcl::PointCloud<pcl::PointXYZRGBL> counted;
+  ASSERT_TRUE(LoadCountedCloud(dir / "nan/cloud.pcd", counted));
+  ASSERT_GT(counted.size(), 8u);
+  counted[7].y = std::numeric_limits<float>::quiet_NaN();
+  SaveCountedPcd(dir / "nan/cloud.pcd", counted.size(),
+                 [&](size_t first, size_t n, pcl::PointXYZRGBL* p) { std::copy_n(&counted[first], n, p); });
+  EXPECT_EQ(test::RunSemap("objects " + (dir / "nan") + " --out " + (dir / "v"), nullptr, &err), 1);
+  EXPECT_NE(err.find("nan/cloud.pcd"), std::string::npos) << err;
+  EXPECT_NE(err.find("point 7 of"), std::string::npos) << err;
+  EXPECT_NE(err.find("not a finite number"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir / "v"));
   EXPECT_FALSE(fs::exists(dir / "y"));
   EXPECT_FALSE(fs::exists(dir / "z"));
   EXPECT_EQ(test::RunSemap("objects " + (dir / "refined") + " --out " + (dir / "w") + " --expect chair=0", nullptr, &err),

@@ -4,6 +4,7 @@
 #include <pcl/io/ply_io.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "semap/io/atomic_file.hpp"
 #include "semap/base/error.hpp"
@@ -169,6 +170,28 @@ TEST(Export, LoadErrorsNameTheFile) {
   }
   EXPECT_THROW(LoadCloud(dir / "missing.pcd", cloud), InputError);
   EXPECT_THROW(LoadCloud(dir / "x.obj", cloud), InputError);
+}
+
+TEST(Export, ANonFinitePointIsAnErrorOrLeftOutOnRequest) {
+  test::TempDir dir("export_nan");
+  // Binary: an ascii "nan" is no number to the reader already.
+  const float xyz[9] = {1, 2, 3, std::numeric_limits<float>::quiet_NaN(), 0, 0,
+                        4, 5, std::numeric_limits<float>::infinity()};
+  std::string bytes = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+                      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA binary\n";
+  bytes.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  test::WriteText(dir / "nan.pcd", bytes);
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  try {
+    LoadCloud(dir / "nan.pcd", cloud);
+    FAIL() << "a NaN point was read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.path(), dir / "nan.pcd");
+    EXPECT_NE(std::string(e.what()).find("point 1 of 3"), std::string::npos) << e.what();
+  }
+  LoadCloud(dir / "nan.pcd", cloud, NonFinitePoints::kSkip);
+  ASSERT_EQ(cloud.size(), 1u);
+  EXPECT_EQ(cloud[0].z, 3.0f);
 }
 
 TEST(AtomicFile, FailedWriteLeavesNoFile) {

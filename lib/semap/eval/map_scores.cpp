@@ -47,8 +47,9 @@ MapScores ScoreMapDirectory(const std::string& map_dir, const std::string& seque
   const std::vector<std::string> pred_classes = ReadClassList((fs::path(map_dir) / "classes.txt").string());
   const std::vector<std::string> gt_classes = ReadClassList((fs::path(sequence_dir) / "gt_classes.txt").string());
   pcl::PointCloud<pcl::PointXYZL> pred, gt;
+  // A ground truth from another tool may mark invalid points with NaN.
   LoadCloud(pred_cloud_path, pred);
-  LoadCloud(gt_cloud_path, gt);
+  LoadCloud(gt_cloud_path, gt, NonFinitePoints::kSkip);
   RequireClasses(pred, pred_classes, pred_cloud_path);
   RequireClasses(gt, gt_classes, gt_cloud_path);
 

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <fstream>
 #include <ostream>
+#include <cmath>
 #include <sstream>
 #include <type_traits>
 #include <vector>
@@ -377,7 +378,8 @@ namespace {
 /// LoadCloud with PointT's label read from the field `label_field`; false
 /// when the file has no such field (the labels are then 0).
 template <typename PointT>
-bool LoadFields(const std::string& path, pcl::PointCloud<PointT>& cloud, const char* label_field) {
+bool LoadFields(const std::string& path, pcl::PointCloud<PointT>& cloud, const char* label_field,
+                NonFinitePoints non_finite) {
   cloud.clear();
   const bool ply = EndsWith(path, ".ply");
   if (!ply && !EndsWith(path, ".pcd")) throw InputError(path, "unknown point cloud format (expected .pcd or .ply)");
@@ -427,6 +429,13 @@ bool LoadFields(const std::string& path, pcl::PointCloud<PointT>& cloud, const c
     }
     PointT p;
     p.x = static_cast<float>(values[ix]), p.y = static_cast<float>(values[iy]), p.z = static_cast<float>(values[iz]);
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+      if (non_finite == NonFinitePoints::kSkip) continue;
+      std::ostringstream text;
+      text << "point " << n << " of " << h.points << " is (" << p.x << ", " << p.y << ", " << p.z
+           << "): a coordinate that is not a finite number";
+      throw InputError(path, text.str());
+    }
     if constexpr (kHasRgb<PointT>) {
       if (irgb >= 0) {
         const Field& f = h.fields[irgb];
@@ -453,12 +462,12 @@ bool LoadFields(const std::string& path, pcl::PointCloud<PointT>& cloud, const c
 }  // namespace
 
 template <typename PointT>
-void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud) {
-  LoadFields(path, cloud, "label");
+void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud, NonFinitePoints non_finite) {
+  LoadFields(path, cloud, "label", non_finite);
 }
 
 bool LoadCountedCloud(const std::string& path, pcl::PointCloud<pcl::PointXYZRGBL>& cloud) {
-  return LoadFields(path, cloud, "count");
+  return LoadFields(path, cloud, "count", NonFinitePoints::kReject);
 }
 
 #define SEMAP_INSTANTIATE(T)                                                 \
@@ -467,7 +476,7 @@ bool LoadCountedCloud(const std::string& path, pcl::PointCloud<pcl::PointXYZRGBL
   template void SavePcd<T>(const std::string&, size_t, const PointBlockFill<T>&); \
   template void SavePly<T>(const std::string&, size_t, const PointBlockFill<T>&); \
   template void SaveClouds<T>(const std::string&, const std::string&, size_t, const PointBlockFill<T>&); \
-  template void LoadCloud<T>(const std::string&, pcl::PointCloud<T>&);
+  template void LoadCloud<T>(const std::string&, pcl::PointCloud<T>&, NonFinitePoints);
 SEMAP_INSTANTIATE(pcl::PointXYZ)
 SEMAP_INSTANTIATE(pcl::PointXYZRGB)
 SEMAP_INSTANTIATE(pcl::PointXYZL)

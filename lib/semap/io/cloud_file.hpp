@@ -50,15 +50,21 @@ template <typename PointT>
 void SaveClouds(const std::string& pcd_path, const std::string& ply_path, size_t points,
                 const PointBlockFill<PointT>& fill);
 
+/// What a load does with a point whose x, y or z is not a finite number:
+/// an InputError naming the point (semap's own files never hold one), or
+/// the point left out (clouds of other tools, which mark invalid pixels so).
+enum class NonFinitePoints { kReject, kSkip };
+
 /// Reads a PCD or PLY file (by extension) into `cloud`; fields missing in the
 /// file are zero. Throws InputError naming the file when it cannot be parsed.
 template <typename PointT>
-void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud);
+void LoadCloud(const std::string& path, pcl::PointCloud<PointT>& cloud,
+               NonFinitePoints non_finite = NonFinitePoints::kReject);
 
 /// A map's voxels as binary PCD with a count per point (x y z rgb count:
 /// PointXYZRGBL with `label` written as the uint field "count"), and read
 /// back the same way; LoadCountedCloud returns false when the file has no
-/// "count" field (the counts are then 0).
+/// "count" field (the counts are then 0). A non-finite point is an InputError.
 void SaveCountedPcd(const std::string& path, size_t points, const PointBlockFill<pcl::PointXYZRGBL>& fill);
 bool LoadCountedCloud(const std::string& path, pcl::PointCloud<pcl::PointXYZRGBL>& cloud);
 
