@@ -111,8 +111,7 @@ int RunObjects(int argc, char** argv) {
   std::vector<Eigen::Isometry3d> poses_T_W_C;
   for (const StampedPose& p : saved.poses) poses_T_W_C.push_back(p.T_W_C);
   const ObjectsStepResult r = RunObjectsStep(saved.map, saved.label_names, saved.clouds, saved.support, poses_T_W_C,
-                                             saved.intrinsics, config, saved.footprints ? &*saved.footprints : nullptr,
-                                             nullptr);
+                                             saved.intrinsics, config, saved.footprints ? &*saved.footprints : nullptr);
   const LabelClouds& labels = r.refined_clouds ? *r.refined_clouds : saved.clouds;
 
   const auto write_start = std::chrono::steady_clock::now();

@@ -346,7 +346,9 @@ std::vector<MapObject> ExtractObjects(const VoxelMap& map, const LabelClouds& cl
   }
   // Objects seen under look-alike labels are one (box_instances.hpp).
   if (footprints) {
-    for (size_t o : MergeLookAlikes(map, objects, *footprints, config)) SetGeometry(map, objects[o], config.centroid_min_samples);
+    for (size_t o : MergeLookAlikes(map, objects, *footprints, config)) {
+      SetGeometry(map, objects[o], config.centroid_min_samples);
+    }
     const size_t before = objects.size();
     objects.erase(std::remove_if(objects.begin(), objects.end(), [](const MapObject& o) { return o.voxels.empty(); }),
                   objects.end());
