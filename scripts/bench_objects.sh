@@ -6,7 +6,7 @@
 # segments, the default). Prints one Markdown table: mean IoU (eval semantic),
 # instance counts and centroid errors (eval objects), the objects step's time
 # and its cost per million map voxels, and the time of `semap query` on the
-# result.
+# result; then the geometry alone (bench_geometry) on two of the maps.
 #   scripts/bench_objects.sh [WORK_DIR]      (default /tmp/semap-objects)
 # Tuned on: the office walk and the open-office walk. Held out: the kitchen
 # walk, the classroom and both spins.
@@ -14,7 +14,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=${1:-/tmp/semap-objects}
-semap=${SEMAP_BUILD:-build}/apps/semap
+build=${SEMAP_BUILD:-build}
+semap=$build/apps/semap
 py=/usr/bin/python3
 mkdir -p "$work"
 source scripts/bench_lib.sh
@@ -53,6 +54,14 @@ print(f"| {name} | {refine} | {iou} | {tot['gt']} / {tot['predicted']} / {tot['m
       f"{t / (voxels / 1e6):.0f} | {query_ms} |")
 PY
   done
+done
+
+# The geometry (the map's cells, dominant planes, segments) on one thread,
+# against the segments' components with their own hash table.
+echo
+for name in classroom-walk open-office-walk; do
+  echo "\$ $build/tests/bench/bench_geometry $work/out-$name-segments --reps 5"
+  "$build/tests/bench/bench_geometry" "$work/out-$name-segments" --reps 5 2> /dev/null | sed 's/^ */# /'
 done
 
 # semap query on the objects of a 10 M-point map: the open-office walk's

@@ -15,18 +15,14 @@
 #include "semap/objects/objects_file.hpp"
 #include "semap/objects/objects_step.hpp"
 #include "semap/objects/voxel_components.hpp"
+#include "test_clouds.hpp"
 
 namespace semap {
 namespace {
 
 constexpr double kVoxelM = 0.01;
 
-void AddPoint(ColorCloud& cloud, double x, double y, double z) {
-  pcl::PointXYZRGB p;
-  p.x = static_cast<float>(x), p.y = static_cast<float>(y), p.z = static_cast<float>(z);
-  p.r = p.g = p.b = 128;
-  cloud.push_back(p);
-}
+using test::AddPoint;
 
 /// The surface of an axis-aligned box [lo, hi] sampled at voxel centres (1 cm).
 void AddBoxSurface(ColorCloud& cloud, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {

@@ -18,6 +18,38 @@ namespace semap {
 
 namespace {
 
+// The k1-th and k2-th smallest of `values` (k1 <= k2), the values
+// std::nth_element would put there: a histogram finds the bins that hold
+// them, and only those bins' values are ordered (a plane's piece has
+// hundreds of thousands of voxels; ordering them all took most of the time).
+std::pair<float, float> TwoRanks(const std::vector<float>& values, size_t k1, size_t k2) {
+  const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+  if (!(*lo < *hi)) return {*lo, *lo};
+  constexpr size_t kBins = 1024;
+  const float low = *lo, scale = static_cast<float>(kBins) / (*hi - *lo);
+  // Monotone in v: a larger value never falls in a lower bin.
+  const auto bin = [&](float v) { return std::min(kBins - 1, static_cast<size_t>((v - low) * scale)); };
+  std::vector<size_t> count(kBins, 0);
+  for (const float v : values) ++count[bin(v)];
+  const auto find = [&](size_t k, size_t* rank_in_bin) {
+    size_t b = 0;
+    for (; k >= count[b]; ++b) k -= count[b];
+    *rank_in_bin = k;
+    return b;
+  };
+  size_t r1 = 0, r2 = 0;
+  const size_t b1 = find(k1, &r1), b2 = find(k2, &r2);
+  std::vector<float> in1, in2;
+  for (const float v : values) {
+    const size_t b = bin(v);
+    if (b == b1) in1.push_back(v);
+    if (b == b2) in2.push_back(v);
+  }
+  std::nth_element(in1.begin(), in1.begin() + static_cast<std::ptrdiff_t>(r1), in1.end());
+  std::nth_element(in2.begin(), in2.begin() + static_cast<std::ptrdiff_t>(r2), in2.end());
+  return {in1[r1], in2[r2]};
+}
+
 // The extent of points along the two principal axes of a plane piece: the
 // 2nd to 98th percentile of the projections, so stray voxels do not count.
 Eigen::Vector2f InPlaneExtent(const std::vector<Eigen::Vector3f>& points) {
@@ -28,16 +60,12 @@ Eigen::Vector2f InPlaneExtent(const std::vector<Eigen::Vector3f>& points) {
   for (const auto& p : points) covariance += (p - mean) * (p - mean).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eigen(covariance);
   Eigen::Vector2f extent;
+  std::vector<float> along(points.size());
   for (int axis = 0; axis < 2; ++axis) {
     const Eigen::Vector3f direction = eigen.eigenvectors().col(2 - axis);  // the two largest
-    std::vector<float> along;
-    along.reserve(points.size());
-    for (const auto& p : points) along.push_back((p - mean).dot(direction));
-    const size_t lo = along.size() / 50, hi = along.size() - 1 - along.size() / 50;
-    std::nth_element(along.begin(), along.begin() + lo, along.end());
-    const float a = along[lo];
-    std::nth_element(along.begin(), along.begin() + hi, along.end());
-    extent[axis] = along[hi] - a;
+    for (size_t i = 0; i < points.size(); ++i) along[i] = (points[i] - mean).dot(direction);
+    const auto [a, b] = TwoRanks(along, along.size() / 50, along.size() - 1 - along.size() / 50);
+    extent[axis] = b - a;
   }
   return extent;
 }
@@ -64,7 +92,25 @@ struct RansacPlane {
   bool may_be_dominant = false;
 };
 
-DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
+// How far each cell's voxels lie from its centre, at most [m]: a plane
+// farther than distance_m + that from the centre has no voxel of the cell
+// near it.
+std::vector<float> CellRadii(const VoxelMap& map, const VoxelCells& cells,
+                             const std::vector<Eigen::Vector3f>& position, std::vector<Eigen::Vector3f>* center_W) {
+  const float cell_m = static_cast<float>(cells.cell_voxels * map.voxel_m());
+  std::vector<float> radius(cells.count(), 0.0f);
+  center_W->resize(cells.count());
+  for (size_t c = 0; c < cells.count(); ++c) {
+    (*center_W)[c] = (cells.cells.col(static_cast<Eigen::Index>(c)).cast<float>().array() + 0.5f) * cell_m;
+  }
+  for (uint32_t i = 0; i < map.size(); ++i) {  // in voxel order: the positions are read once, in order
+    const uint32_t c = cells.cell_of[i];
+    radius[c] = std::max(radius[c], (position[i] - (*center_W)[c]).norm());
+  }
+  return radius;
+}
+
+DominantPlanes FindOnMap(const VoxelMap& map, const VoxelCells& cells, const PlaneConfig& config) {
   DominantPlanes out;
   out.plane_of.assign(map.size(), -1);
   if (map.empty() || config.max_planes == 0) return out;
@@ -120,22 +166,41 @@ DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
   // Every voxel's position once (12 bytes each, read by every round).
   std::vector<Eigen::Vector3f> position(map.size());
   for (uint32_t i = 0; i < map.size(); ++i) position[i] = map.Position(i);
+  std::vector<Eigen::Vector3f> center_W;
+  const std::vector<float> radius = CellRadii(map, cells, position, &center_W);
+  std::vector<uint64_t> candidate(map.size() / 64 + 1, 0);  // a bit per voxel: the scan stays in cache
+  const float distance = static_cast<float>(config.distance_m);
+  constexpr float kMargin = 1e-3f;  // [m], far above the floats' rounding
   while (const std::optional<RansacPlane> round = rounds.Next()) {
     const Eigen::Vector4f& plane = round->plane;
-    // The map's voxels near it that no earlier plane took, in pieces.
+    // The map's voxels near it that no earlier plane took, in pieces: the
+    // voxels of the cells it passes near, each then tested on its own.
     std::vector<uint32_t> near;
-    for (uint32_t i = 0; round->may_be_dominant && i < map.size(); ++i) {
-      if (out.plane_of[i] < 0 &&
-          std::abs(plane.head<3>().dot(position[i]) + plane[3]) <= static_cast<float>(config.distance_m)) {
-        near.push_back(i);
+    if (round->may_be_dominant) {
+      for (size_t c = 0; c < cells.count(); ++c) {
+        if (std::abs(plane.head<3>().dot(center_W[c]) + plane[3]) > distance + radius[c] + kMargin) continue;
+        for (uint32_t j = cells.voxel_begin[c]; j < cells.voxel_begin[c + 1]; ++j) {
+          candidate[cells.voxels[j] >> 6] |= uint64_t{1} << (cells.voxels[j] & 63);
+        }
+      }
+      for (size_t w = 0; w < candidate.size(); ++w) {  // in voxel order
+        for (; candidate[w]; candidate[w] &= candidate[w] - 1) {
+          const auto i = static_cast<uint32_t>(64 * w + __builtin_ctzll(candidate[w]));
+          if (out.plane_of[i] < 0 && std::abs(plane.head<3>().dot(position[i]) + plane[3]) <= distance) {
+            near.push_back(i);
+          }
+        }
       }
     }
-    const VoxelComponents pieces = ConnectedComponents(map, near, config.cell_voxels);
+    const VoxelComponents pieces = ConnectedComponents(cells, near);
     // A piece of min_extent_m x min_extent_m holds at least a tenth of the
     // voxels that would fill it: smaller ones are not measured.
     const double cells = config.min_extent_m / map.voxel_m();
     const size_t min_voxels = static_cast<size_t>(0.1 * cells * cells);
     std::vector<std::vector<Eigen::Vector3f>> points(pieces.count());
+    for (size_t c = 0; c < pieces.count(); ++c) {
+      if (pieces.sizes[c] >= min_voxels) points[c].reserve(pieces.sizes[c]);
+    }
     for (size_t k = 0; k < near.size(); ++k) {
       const int c = pieces.component_of[k];
       if (pieces.sizes[c] >= min_voxels) points[c].push_back(position[near[k]]);
@@ -163,7 +228,16 @@ DominantPlanes FindOnMap(const VoxelMap& map, const PlaneConfig& config) {
 
 DominantPlanes FindDominantPlanes(const VoxelMap& map, const PlaneConfig& config) {
   Validate(config);
-  return FindOnMap(map, config);
+  return FindOnMap(map, FindVoxelCells(map, config.cell_voxels), config);
+}
+
+DominantPlanes FindDominantPlanes(const VoxelMap& map, const VoxelCells& cells, const PlaneConfig& config) {
+  Validate(config);
+  if (cells.cell_voxels != config.cell_voxels || cells.cell_of.size() != map.size()) {
+    throw Error("FindDominantPlanes: the cells are not the map's cells of " + std::to_string(config.cell_voxels) +
+                " voxels");
+  }
+  return FindOnMap(map, cells, config);
 }
 
 }  // namespace semap

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "semap/mapping/voxel_map.hpp"
+#include "semap/objects/voxel_components.hpp"
 
 namespace semap {
 
@@ -42,5 +43,8 @@ struct DominantPlanes {
 
 /// Deterministic (a fixed RANSAC seed). An empty map gives no planes.
 DominantPlanes FindDominantPlanes(const VoxelMap& map, const PlaneConfig& config = {});
+/// The same with the map's cells of config.cell_voxels found beforehand
+/// (FindVoxelCells; throws Error for other cells).
+DominantPlanes FindDominantPlanes(const VoxelMap& map, const VoxelCells& cells, const PlaneConfig& config = {});
 
 }  // namespace semap

@@ -54,11 +54,15 @@ MapGeometry FindMapGeometry(const VoxelMap& map, const ObjectsStepConfig& config
   Validate(config);
   Stopwatch laps;
   MapGeometry g;
-  g.planes = FindDominantPlanes(map, config.planes);
+  // The planes' pieces and the segments take the same cells (by default).
+  const VoxelCells cells = FindVoxelCells(map, config.planes.cell_voxels);
+  g.planes = FindDominantPlanes(map, cells, config.planes);
   g.planes_ms = laps.Lap();
   std::vector<uint8_t> off_planes(map.size());
   for (uint32_t i = 0; i < map.size(); ++i) off_planes[i] = g.planes.plane_of[i] < 0;
-  g.segments = ConnectedComponents(map, off_planes, config.segment_cell_voxels);
+  g.segments = config.segment_cell_voxels == cells.cell_voxels
+                   ? ConnectedComponents(cells, off_planes)
+                   : ConnectedComponents(map, off_planes, config.segment_cell_voxels);
   g.segments_ms = laps.Lap();
   return g;
 }
