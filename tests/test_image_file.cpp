@@ -8,6 +8,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <zlib.h>
 
 #include "semap/base/error.hpp"
 #include "semap/io/image_file.hpp"
@@ -78,13 +79,51 @@ TEST(ImageFile, DecodesWhatOpenCvWritesAsCvImreadDoes) {
   }
 }
 
+// The filter type byte of each row of an 8-bit 3-channel PNG (its IDAT
+// chunks inflated).
+std::vector<int> RowFilters(const std::vector<uint8_t>& png, int rows, int cols) {
+  std::vector<uint8_t> deflated;
+  for (size_t at = 8; at + 12 <= png.size();) {  // chunks after the signature: length, type, data, CRC
+    const uint32_t length = (uint32_t{png[at]} << 24) | (uint32_t{png[at + 1]} << 16) | (uint32_t{png[at + 2]} << 8) | png[at + 3];
+    if (std::string(png.begin() + at + 4, png.begin() + at + 8) == "IDAT") {
+      deflated.insert(deflated.end(), png.begin() + at + 8, png.begin() + at + 8 + length);
+    }
+    at += 12 + length;
+  }
+  const size_t stride = 1 + 3 * static_cast<size_t>(cols);
+  std::vector<uint8_t> raw(stride * rows);
+  uLongf size = raw.size();
+  EXPECT_EQ(uncompress(raw.data(), &size, deflated.data(), deflated.size()), Z_OK);
+  std::vector<int> filters;
+  for (int r = 0; r < rows; ++r) filters.push_back(raw[r * stride]);
+  return filters;
+}
+
+TEST(ImageFile, PicturesAreWrittenWithTheUpFilterAndPhotosWithTheAdaptiveOne) {
+  // A drawn picture: flat areas and a diagonal edge.
+  cv::Mat picture(40, 50, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int r = 0; r < 40; ++r) picture(cv::Rect(0, r, r + 5, 1)).setTo(cv::Scalar(30, 120, 200));
+  const std::vector<uint8_t> up = EncodePng(picture, 1, PngFilter::kUp);
+  EXPECT_EQ(RowFilters(up, 40, 50), std::vector<int>(40, 2));  // 2: the difference from the row above
+  EXPECT_TRUE(Same(DecodeImage(up, ImageRead::kUnchanged, "x.png"), picture));
+  test::TempDir dir("image_file_filter");
+  WritePngAtomic(dir / "p.png", picture);
+  std::ifstream in(dir / "p.png", std::ios::binary);
+  EXPECT_EQ(std::vector<uint8_t>(std::istreambuf_iterator<char>(in), {}), up);  // the pictures' default
+  // Noise: the adaptive choice takes other filters for some rows.
+  const std::vector<int> adaptive = RowFilters(EncodePng(Noise(40, 50, CV_8UC3, 9), 1), 40, 50);
+  EXPECT_NE(adaptive, std::vector<int>(40, 2));
+}
+
 TEST(ImageFile, PngAndPgmRoundTripAndOpenCvReadsThem) {
   for (const cv::Mat& image : {Noise(11, 13, CV_8UC1, 1), Noise(11, 13, CV_8UC3, 2), Noise(11, 13, CV_8UC4, 3),
                                Noise(11, 13, CV_16UC1, 4), Noise(11, 13, CV_16UC3, 5)}) {
     for (int level : {0, 1, 9}) {
-      const std::vector<uint8_t> png = EncodePng(image, level);
-      EXPECT_TRUE(Same(DecodeImage(png, ImageRead::kUnchanged, "x.png"), image)) << image.type();
-      EXPECT_TRUE(Same(cv::imdecode(png, cv::IMREAD_UNCHANGED), image)) << image.type();
+      for (const PngFilter filter : {PngFilter::kAdaptive, PngFilter::kUp}) {
+        const std::vector<uint8_t> png = EncodePng(image, level, filter);
+        EXPECT_TRUE(Same(DecodeImage(png, ImageRead::kUnchanged, "x.png"), image)) << image.type();
+        EXPECT_TRUE(Same(cv::imdecode(png, cv::IMREAD_UNCHANGED), image)) << image.type();
+      }
     }
   }
   // A region of a larger image (rows not contiguous).

@@ -199,7 +199,7 @@ cv::Mat ReadImage(const std::string& path, ImageRead mode, const std::string& wh
   return DecodeImage(bytes, mode, path);
 }
 
-std::vector<uint8_t> EncodePng(const cv::Mat& image, int compression) {
+std::vector<uint8_t> EncodePng(const cv::Mat& image, int compression, PngFilter filter) {
   const int channels = image.channels();
   const bool sixteen = image.depth() == CV_16U;
   if (image.empty() || (image.depth() != CV_8U && !sixteen) || channels == 2 || channels > 4 ||
@@ -214,6 +214,7 @@ std::vector<uint8_t> EncodePng(const cv::Mat& image, int compression) {
   if (!ctx) throw Error("cannot allocate a PNG encoder");
   spng_set_option(ctx.get(), SPNG_ENCODE_TO_BUFFER, 1);
   spng_set_option(ctx.get(), SPNG_IMG_COMPRESSION_LEVEL, compression);
+  if (filter == PngFilter::kUp) spng_set_option(ctx.get(), SPNG_FILTER_CHOICE, SPNG_FILTER_CHOICE_UP);
   spng_ihdr ihdr{};
   ihdr.width = static_cast<uint32_t>(image.cols);
   ihdr.height = static_cast<uint32_t>(image.rows);
@@ -267,9 +268,9 @@ void WriteBytesAtomic(const std::string& path, const std::vector<uint8_t>& bytes
 
 }  // namespace
 
-void WritePngAtomic(const std::string& path, const cv::Mat& image, int compression) {
+void WritePngAtomic(const std::string& path, const cv::Mat& image, int compression, PngFilter filter) {
   if (image.empty()) throw Error(path + ": cannot encode an empty PNG image");
-  WriteBytesAtomic(path, EncodePng(image, compression));
+  WriteBytesAtomic(path, EncodePng(image, compression, filter));
 }
 
 void WritePgmAtomic(const std::string& path, const cv::Mat& image) { WriteBytesAtomic(path, EncodePgm(image)); }

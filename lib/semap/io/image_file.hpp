@@ -30,17 +30,24 @@ cv::Mat DecodeImage(const std::vector<uint8_t>& bytes, ImageRead mode, const std
 /// InputError naming it as `what` when it cannot be read.
 cv::Mat ReadImage(const std::string& path, ImageRead mode, const std::string& what = "image");
 
+/// How a PNG's rows are filtered before compression: libspng's adaptive
+/// choice among the five filters per row (for photographs and depth), or
+/// each row as its difference from the row above (for drawn pictures of flat
+/// colours: topdown.png of a room in 9 ms instead of 63, and a smaller file).
+enum class PngFilter { kAdaptive, kUp };
+
 /// A PNG of `image`: 8-bit with 1, 3 (BGR) or 4 (BGRA) channels, or 16-bit
 /// with 1 or 3; zlib `compression` level 0-9. Throws Error otherwise.
-std::vector<uint8_t> EncodePng(const cv::Mat& image, int compression = 6);
+std::vector<uint8_t> EncodePng(const cv::Mat& image, int compression = 6, PngFilter filter = PngFilter::kAdaptive);
 
 /// A binary PGM (P5) of an 8- or 16-bit single-channel image.
 std::vector<uint8_t> EncodePgm(const cv::Mat& image);
 
-/// EncodePng(image, compression) / EncodePgm(image) written to `path`
-/// atomically. Throws Error with the path. The pictures use level 1, as
-/// cv::imwrite's default: they are written by every run.
-void WritePngAtomic(const std::string& path, const cv::Mat& image, int compression = 1);
+/// EncodePng(image, compression, filter) / EncodePgm(image) written to
+/// `path` atomically. Throws Error with the path. The pictures use level 1,
+/// as cv::imwrite's default, and the up filter: they are written by every run.
+void WritePngAtomic(const std::string& path, const cv::Mat& image, int compression = 1,
+                    PngFilter filter = PngFilter::kUp);
 void WritePgmAtomic(const std::string& path, const cv::Mat& image);
 
 }  // namespace semap

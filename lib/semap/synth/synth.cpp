@@ -191,8 +191,8 @@ SynthReport WriteSynthSequence(const std::string& dir, const SynthConfig& config
   for (int i = 0; i < c.config.frames; ++i) {
     const SynthFrame frame = SimulateFrame(c, i, trajectory[i], surface, report);
     const auto t = std::chrono::steady_clock::now();
-    WritePngAtomic((out / FrameName("rgb", i)).string(), frame.color, config.png_compression);
-    WritePngAtomic((out / FrameName("depth", i)).string(), frame.depth, config.png_compression);
+    WritePngAtomic((out / FrameName("rgb", i)).string(), frame.color, config.png_compression, PngFilter::kAdaptive);
+    WritePngAtomic((out / FrameName("depth", i)).string(), frame.depth, config.png_compression, PngFilter::kAdaptive);
     report.write_ms += Ms(t);
     text.Append(i, trajectory[i].timestamp, frame);
     report.detections += frame.detections.size();
