@@ -286,6 +286,36 @@ TEST(PlotsTopdown, UpAxisEmptyInputAndErrors) {
   EXPECT_THROW(DrawTopdown(TopdownData{}, small), UsageError);
 }
 
+TEST(PlotsTopdown, ThreadsDrawTheSamePicture) {
+  // 60 k points on a 2 x 1 m grid of 1 cm: each cell holds three of them
+  // (k, k + 20000, k + 40000) at one height, of labels 0, 1 and 2, and the
+  // threads split the points between them. The first (label 0) must win
+  // whichever thread took the others.
+  TopdownData data;
+  data.voxel_m = 0.01;
+  for (int k = 0; k < 60000; ++k) {
+    const int cell = k % 20000;
+    data.points_W.emplace_back(0.01f * (cell % 200), 0.01f * (cell / 200), 0.05f * (cell % 2));
+    data.labels.push_back(k / 20000);
+  }
+  data.trajectory_W = {{0, 0, 1}, {2, 1, 1}};
+  const cv::Mat one = DrawTopdown(data);
+  const cv::Rect area = LayoutTopdown(data, {}).map_px;
+  ASSERT_GT(CountColor(one, area, Bgr(LabelColorBgr(0))), 100000);
+  ASSERT_EQ(CountColor(one, area, Bgr(LabelColorBgr(1))) + CountColor(one, area, Bgr(LabelColorBgr(2))), 0);
+  for (const int threads : {2, 3, 8}) {
+    TopdownConfig config;
+    config.threads = threads;
+    const cv::Mat many = DrawTopdown(data, config);
+    cv::Mat diff;
+    cv::absdiff(one, many, diff);
+    EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << threads << " threads";
+  }
+  TopdownConfig none;
+  none.threads = 0;
+  EXPECT_THROW(DrawTopdown(data, none), UsageError);
+}
+
 TEST(PlotsRender, ViewsKeepTheNearestPoint) {
   // A red square at x in [0, 1], a blue one at x in [2, 3], both in z = 0;
   // a green point above the red square's centre.

@@ -124,7 +124,7 @@ void WriteMapOutputs(const OutputDir& out, const MapRun& run, const MapConfig& c
   double plots_ms = 0.0;
   auto plots = [&] {
     Stopwatch watch;
-    if (!config.no_plots) WriteTopdownPlot(out, run, poses, object_boxes);
+    if (!config.no_plots) WriteTopdownPlot(out, run, poses, object_boxes, config.threads);
     plots_ms = watch.Lap();
   };
   std::future<void> plots_done;

@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <numeric>
 
+#include "semap/base/parallel_for.hpp"
 #include "semap/plots/profile_plot.hpp"
 
 namespace semap {
 
 TopdownData TopdownOf(const VoxelMap& map, const std::vector<std::string>& label_names, const LabelClouds& clouds,
-                      const Trajectory& poses, WorldUp up, const std::vector<ObjectBox2D>& boxes) {
+                      const Trajectory& poses, WorldUp up, const std::vector<ObjectBox2D>& boxes, int threads) {
   TopdownData data;
   data.up = up;
   data.title = "Labeled map from above (looking down " + std::string(data.up == WorldUp::kPlusZ ? "-z" : "+y") +
@@ -17,7 +18,9 @@ TopdownData TopdownOf(const VoxelMap& map, const std::vector<std::string>& label
   data.voxel_m = map.voxel_m();
   data.points_W.resize(map.size());
   data.labels.assign(map.size(), -1);
-  for (uint32_t v = 0; v < map.size(); ++v) data.points_W[v] = map.Position(v);
+  ParallelFor(threads, map.size(), [&](int, size_t begin, size_t end) {
+    for (size_t v = begin; v < end; ++v) data.points_W[v] = map.Position(static_cast<uint32_t>(v));
+  });
   // A voxel in several clouds (hysteresis) shows the smallest, most specific
   // one (of equal ones the first): the labels are painted largest first.
   std::vector<int> order(clouds.num_labels());
@@ -36,10 +39,11 @@ TopdownData TopdownOf(const VoxelMap& map, const std::vector<std::string>& label
   return data;
 }
 
-TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::vector<ObjectBox2D>& boxes) {
+TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::vector<ObjectBox2D>& boxes,
+                         int threads) {
   const LabelingMethod& method = run.mapper.method();
   return TopdownOf(run.mapper.map(), method.label_names(), method.label_clouds(), run.result.poses,
-                   WorldUpOfRun(poses.source, poses.initial_pose), boxes);
+                   WorldUpOfRun(poses.source, poses.initial_pose), boxes, threads);
 }
 
 void WriteProfilePlot(const OutputDir& out, const MapRun& run) {
@@ -47,8 +51,10 @@ void WriteProfilePlot(const OutputDir& out, const MapRun& run) {
 }
 
 void WriteTopdownPlot(const OutputDir& out, const MapRun& run, const PoseConfig& poses,
-                      const std::vector<ObjectBox2D>& boxes) {
-  SaveTopdownPng(out.Path("topdown.png"), TopdownOfRun(run, poses, boxes));
+                      const std::vector<ObjectBox2D>& boxes, int threads) {
+  TopdownConfig config;
+  config.threads = threads;
+  SaveTopdownPng(out.Path("topdown.png"), TopdownOfRun(run, poses, boxes, threads), config);
 }
 
 }  // namespace semap

@@ -15,14 +15,18 @@ namespace semap {
 /// The top-down view's input: every map voxel, labeled with the smallest
 /// label cloud that holds it (hysteresis clouds overlap; -1 for none), the
 /// integrated cameras' positions and `boxes` (object boxes; may be empty).
+/// The voxels' positions are found on `threads` threads.
 TopdownData TopdownOf(const VoxelMap& map, const std::vector<std::string>& label_names, const LabelClouds& clouds,
-                      const Trajectory& poses, WorldUp up, const std::vector<ObjectBox2D>& boxes = {});
-TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::vector<ObjectBox2D>& boxes = {});
+                      const Trajectory& poses, WorldUp up, const std::vector<ObjectBox2D>& boxes = {},
+                      int threads = 1);
+TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::vector<ObjectBox2D>& boxes = {},
+                         int threads = 1);
 
 /// Writes profile.png (the method's profile) into `out`, atomically.
 void WriteProfilePlot(const OutputDir& out, const MapRun& run);
-/// Writes topdown.png (the labeled map seen from above with `boxes`) into `out`, atomically.
+/// Writes topdown.png (the labeled map seen from above with `boxes`) into
+/// `out`, atomically; the passes over the voxels on `threads` threads.
 void WriteTopdownPlot(const OutputDir& out, const MapRun& run, const PoseConfig& poses,
-                      const std::vector<ObjectBox2D>& boxes);
+                      const std::vector<ObjectBox2D>& boxes, int threads = 1);
 
 }  // namespace semap

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "semap/base/error.hpp"
+#include "semap/base/parallel_for.hpp"
 #include "semap/io/image_file.hpp"
 #include "semap/plots/canvas.hpp"
 
@@ -84,26 +85,38 @@ struct HighestPoints {
 /// over a height buffer would, in O(points + pixels x r): each point goes
 /// into its own pixel, then a maximum over the square in two passes (rows,
 /// then columns).
-void PaintHighest(const TopdownData& data, const TopdownLayout& layout, int r, cv::Mat map) {
+void PaintHighest(const TopdownData& data, const TopdownLayout& layout, int r, int threads, cv::Mat map) {
   const cv::Rect& area = layout.map_px;
   // Pixels of the points, with an r-pixel border around the area: a point
   // just outside still covers pixels inside.
   const int w = area.width + 2 * r, hgt = area.height + 2 * r;
-  HighestPoints own(w, hgt);
-  // ToPixel() in scalars (the same arithmetic, kept in registers).
+  // ToPixel() in scalars (the same arithmetic, kept in registers). Each
+  // thread takes a contiguous part of the points into a grid of its own;
+  // the grids then merge by the same order (Take), so the picture does not
+  // depend on the threads.
   const Eigen::Vector3f& right = layout.axes.right_W;
   const Eigen::Vector3f& forward = layout.axes.forward_W;
   const double x0 = layout.map_px.x, y0 = layout.map_px.y + layout.map_px.height, ppm = layout.px_per_m;
   const double min_x = layout.min_m.x(), min_y = layout.min_m.y();
-  for (size_t i = 0; i < data.points_W.size(); ++i) {
-    const Eigen::Vector3f& p = data.points_W[i];
-    const double px = x0 + (static_cast<double>(right.dot(p)) - min_x) * ppm;
-    const double py = y0 - (static_cast<double>(forward.dot(p)) - min_y) * ppm;
-    const int u = static_cast<int>(std::floor(px)) - area.x + r, v = static_cast<int>(std::floor(py)) - area.y + r;
-    if (u < 0 || v < 0 || u >= w || v >= hgt) continue;
-    const float h = layout.axes.up_W.dot(data.points_W[i]);
-    const size_t cell = static_cast<size_t>(v) * w + u;
-    if (h > own.h[cell]) own.h[cell] = h, own.index[cell] = static_cast<uint32_t>(i);
+  std::vector<HighestPoints> parts(static_cast<size_t>(threads), HighestPoints(0, 0));
+  ParallelFor(threads, data.points_W.size(), [&](int part, size_t begin, size_t end) {
+    HighestPoints& own = parts[static_cast<size_t>(part)];
+    own.Reset(w, hgt);
+    for (size_t i = begin; i < end; ++i) {
+      const Eigen::Vector3f& p = data.points_W[i];
+      const double px = x0 + (static_cast<double>(right.dot(p)) - min_x) * ppm;
+      const double py = y0 - (static_cast<double>(forward.dot(p)) - min_y) * ppm;
+      const int u = static_cast<int>(std::floor(px)) - area.x + r, v = static_cast<int>(std::floor(py)) - area.y + r;
+      if (u < 0 || v < 0 || u >= w || v >= hgt) continue;
+      const float h = layout.axes.up_W.dot(data.points_W[i]);
+      const size_t cell = static_cast<size_t>(v) * w + u;
+      if (h > own.h[cell]) own.h[cell] = h, own.index[cell] = static_cast<uint32_t>(i);
+    }
+  });
+  HighestPoints& own = parts[0];  // part 0 always runs
+  for (size_t t = 1; t < parts.size(); ++t) {
+    if (parts[t].h.empty()) continue;
+    for (size_t cell = 0; cell < own.h.size(); ++cell) own.Take(cell, parts[t], cell);
   }
   HighestPoints rows(area.width, hgt);  // over [x - r, x + r] of each row
   for (int v = 0; v < hgt; ++v) {
@@ -145,6 +158,7 @@ void Validate(const TopdownConfig& config) {
   if (config.point_radius_px < 0 || config.point_radius_px > 10) {
     throw UsageError("point_radius_px", "must be in [0, 10]");
   }
+  if (config.threads < 1) throw UsageError("threads", "must be >= 1");
 }
 
 cv::Point2d TopdownLayout::ToPixel(const Eigen::Vector3f& p_W) const {
@@ -162,14 +176,24 @@ TopdownLayout LayoutTopdown(const TopdownData& data, const TopdownConfig& config
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
   };
-  // The points' extent in scalars (the same arithmetic as extend, in registers).
-  double lo_x = lo.x(), lo_y = lo.y(), hi_x = hi.x(), hi_y = hi.y();
-  for (const auto& p : data.points_W) {
-    const double x = layout.axes.right_W.dot(p), y = layout.axes.forward_W.dot(p);
-    lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
-    lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+  // The points' extent in scalars (the same arithmetic as extend, in
+  // registers), over contiguous parts of the points.
+  std::vector<Eigen::Vector4d> part_box(static_cast<size_t>(config.threads), {lo.x(), lo.y(), hi.x(), hi.y()});
+  ParallelFor(config.threads, data.points_W.size(), [&](int part, size_t begin, size_t end) {
+    Eigen::Vector4d& box = part_box[static_cast<size_t>(part)];
+    double lo_x = box[0], lo_y = box[1], hi_x = box[2], hi_y = box[3];
+    for (size_t i = begin; i < end; ++i) {
+      const Eigen::Vector3f& p = data.points_W[i];
+      const double x = layout.axes.right_W.dot(p), y = layout.axes.forward_W.dot(p);
+      lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
+      lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+    }
+    box = {lo_x, lo_y, hi_x, hi_y};
+  });
+  for (const Eigen::Vector4d& box : part_box) {
+    lo = lo.cwiseMin(box.head<2>());
+    hi = hi.cwiseMax(box.tail<2>());
   }
-  lo = {lo_x, lo_y}, hi = {hi_x, hi_y};
   for (const auto& p : data.trajectory_W) extend(p);
   for (const auto& b : data.boxes)
     for (const auto& c : Corners(b)) extend(c);
@@ -211,7 +235,7 @@ cv::Mat DrawTopdown(const TopdownData& data, const TopdownConfig& config) {
   // Points: the highest one of each pixel wins (of equal ones the first), and
   // a point covers at least its voxel's square, (2r + 1)^2 pixels.
   const int r = std::max(config.point_radius_px, static_cast<int>(std::ceil(data.voxel_m * layout.px_per_m / 2 - 0.5)));
-  PaintHighest(data, layout, r, image(area));
+  PaintHighest(data, layout, r, config.threads, image(area));
 
   // Object boxes with their ids.
   for (const ObjectBox2D& box : data.boxes) {

@@ -37,6 +37,7 @@ struct TopdownData {
 struct TopdownConfig {
   int long_side_px = 1200;   ///< the picture's longer side [px], >= 800
   int point_radius_px = 1;   ///< a point covers at least a (2r+1)^2 square [px], 0..10
+  int threads = 1;           ///< threads for the passes over the points [-], >= 1 (the same picture)
 };
 
 /// Throws UsageError naming the field.
