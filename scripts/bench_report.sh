@@ -19,7 +19,8 @@
 #   instances           bench_instances.sh (how pieces are joined into instances, ten settings on sixteen rooms; 8 min)
 #   voxel-samples       bench_voxel_samples.sh (--min-voxel-samples 0..8 on five rooms; 15 min)
 #   noise-merge         bench_noise_merge.sh (--noise-merge and --segment-post-share on eleven rooms; 6 min)
-#   run                 bench_run.sh (the whole semap map command on spins and the recordings, 3 reps; 4 min)
+#   run                 bench_run.sh (the whole semap map command on spins and the recordings, 3 reps
+#                       or REPS=N; 4 min)
 #   write               bench_cloud_write (PCD/PLY writers against PCL's on a 5 M-point cloud; 1 min)
 #   map                 bench_map.sh (spins of 63..1000 frames)
 #   integrate           bench_integrate (a 63-frame office spin into the voxel map, against a flat hash and PCL's VoxelGrid; 2 min)
@@ -229,7 +230,7 @@ section_voxel-samples() {
 
 section_run() {
   local w=$work/run
-  cmd scripts/bench_run.sh "$w"
+  if [ -n "${REPS:-}" ]; then echo "command: \`REPS=$REPS scripts/bench_run.sh $w\`  "; else cmd scripts/bench_run.sh "$w"; fi
   echo "measured: $(measured_line)"
   echo
   scripts/bench_run.sh "$w" 2> "$w.log"
