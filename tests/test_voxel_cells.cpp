@@ -1,11 +1,15 @@
-// The cells of a whole map (FindVoxelCells), found once for the components
-// of many subsets: the same components as the cells each subset hashes on
-// its own, for maps numbered through the occupancy bitmap (a room) and
-// through the hash table (voxels far apart); and the dominant planes' piece
+// Connected components of a map's voxels: of a subset on its own cells and
+// on the cells of the whole map (FindVoxelCells, found once), both equal to
+// the components by their definition, whether the cells are numbered
+// through an occupancy bitmap (a room; a dense subset) or a hash table
+// (voxels far apart; a sparse subset); and the dominant planes' piece
 // extents, the 2nd to 98th percentile, to the voxel.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <numeric>
 #include <random>
+#include <tuple>
 
 #include "semap/base/error.hpp"
 #include "semap/objects/dominant_planes.hpp"
@@ -35,7 +39,48 @@ VoxelMap ClumpedMap(unsigned seed, int far, double far_m) {
   return map;
 }
 
-void ExpectSameComponentsAsHashed(const VoxelMap& map, int cell_voxels, unsigned seed) {
+/// The components by definition: selected voxels whose cells (keys /
+/// cell_voxels, floored) are equal or 26-neighbours are joined; numbered by
+/// first voxel. std::map and a plain union-find, nothing of the library's.
+VoxelComponents ReferenceComponents(const VoxelMap& map, const std::vector<uint8_t>& selected, int cell_voxels) {
+  using Cell = std::tuple<int, int, int>;
+  const auto floor_div = [&](int a) { return static_cast<int>(std::floor(static_cast<double>(a) / cell_voxels)); };
+  std::map<Cell, int> first_voxel;  // cell -> a voxel in it
+  std::vector<int> parent(map.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i];
+    return i;
+  };
+  for (uint32_t i = 0; i < map.size(); ++i) {
+    if (selected[i]) first_voxel.emplace(Cell{floor_div(map.Key(i).x()), floor_div(map.Key(i).y()), floor_div(map.Key(i).z())}, i);
+  }
+  for (uint32_t i = 0; i < map.size(); ++i) {
+    if (!selected[i]) continue;
+    const Cell c{floor_div(map.Key(i).x()), floor_div(map.Key(i).y()), floor_div(map.Key(i).z())};
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = first_voxel.find({std::get<0>(c) + dx, std::get<1>(c) + dy, std::get<2>(c) + dz});
+          if (it != first_voxel.end()) parent[root(static_cast<int>(i))] = root(it->second);
+        }
+      }
+    }
+  }
+  VoxelComponents out;
+  out.component_of.assign(map.size(), -1);
+  std::map<int, int> number;  // root -> component
+  for (uint32_t i = 0; i < map.size(); ++i) {
+    if (!selected[i]) continue;
+    const auto [it, added] = number.emplace(root(static_cast<int>(i)), static_cast<int>(out.sizes.size()));
+    if (added) out.sizes.push_back(0);
+    out.component_of[i] = it->second;
+    ++out.sizes[it->second];
+  }
+  return out;
+}
+
+void ExpectComponentsOfTheDefinition(const VoxelMap& map, int cell_voxels, unsigned seed) {
   const VoxelCells cells = FindVoxelCells(map, cell_voxels);
   ASSERT_EQ(cells.cell_of.size(), map.size());
   ASSERT_EQ(cells.voxels.size(), map.size());
@@ -58,27 +103,30 @@ void ExpectSameComponentsAsHashed(const VoxelMap& map, int cell_voxels, unsigned
     std::bernoulli_distribution pick(share);
     std::vector<uint8_t> selected(map.size());
     for (auto& s : selected) s = pick(random);
-    const VoxelComponents hashed = ConnectedComponents(map, selected, cell_voxels);
+    const VoxelComponents reference = ReferenceComponents(map, selected, cell_voxels);
+    const VoxelComponents own = ConnectedComponents(map, selected, cell_voxels);
     const VoxelComponents shared = ConnectedComponents(cells, selected);
-    EXPECT_GT(hashed.count(), 0u);
-    EXPECT_EQ(shared.sizes, hashed.sizes) << "share " << share;
-    EXPECT_EQ(shared.component_of, hashed.component_of) << "share " << share;
+    EXPECT_GT(reference.count(), 0u);
+    EXPECT_EQ(own.sizes, reference.sizes) << "share " << share;
+    EXPECT_EQ(own.component_of, reference.component_of) << "share " << share;
+    EXPECT_EQ(shared.sizes, reference.sizes) << "share " << share;
+    EXPECT_EQ(shared.component_of, reference.component_of) << "share " << share;
   }
 }
 
-TEST(VoxelCells, ARoomsCellsGiveTheComponentsOfTheirOwnHashedCells) {
+TEST(VoxelCells, ARoomsComponentsAreThoseOfTheirDefinition) {
   const VoxelMap map = ClumpedMap(1, 0, 0.0);
   ASSERT_GT(map.size(), 5000u);
   // Cells of 3 and 7 voxels: the box of cells takes fewer than 64 bits per
   // voxel (numbered through the bitmap); of 1 voxel more (the hash table).
-  for (const int cell_voxels : {1, 3, 7}) ExpectSameComponentsAsHashed(map, cell_voxels, 10 + cell_voxels);
+  for (const int cell_voxels : {1, 3, 7}) ExpectComponentsOfTheDefinition(map, cell_voxels, 10 + cell_voxels);
 }
 
-TEST(VoxelCells, VoxelsFarApartGiveTheSameComponentsThroughTheHashTable) {
+TEST(VoxelCells, VoxelsFarApartGiveTheComponentsOfTheirDefinitionThroughTheHashTable) {
   // 40 voxels 300 m away: the box of cells holds far more than 64 bits per
   // voxel, so the cells are numbered through the hash table.
   const VoxelMap map = ClumpedMap(2, 40, 300.0);
-  ExpectSameComponentsAsHashed(map, 3, 7);
+  ExpectComponentsOfTheDefinition(map, 3, 7);
   const VoxelCells cells = FindVoxelCells(map, 3);
   const VoxelComponents all = ConnectedComponents(cells, std::vector<uint8_t>(map.size(), 1));
   EXPECT_EQ(all.sizes.back(), 40u);  // the far row (2 cm apart: touching cells) is one component

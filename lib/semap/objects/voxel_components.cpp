@@ -72,8 +72,8 @@ class CellTable {
 
 int FloorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
-// The cells of a whole map, numbered. Where the box of its cells takes at
-// most kBitsPerVoxel bits per voxel (a room's map), an occupancy bitmap over
+// The cells of a map's voxels (all, or a list), numbered. Where the box of
+// their cells takes at most kBitsPerVoxel bits per voxel (a room), an occupancy bitmap over
 // the box numbers the occupied cells in the box's order (x, then y, then z:
 // a cell's number is the count of occupied cells before it, from a prefix
 // count per 64-bit word), and a cell's neighbours are near it in the bitmap,
@@ -82,17 +82,30 @@ int FloorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 // ms with the hash table alone; the numbering changes no component.
 class CellNumbers {
  public:
-  CellNumbers(const VoxelMap& map, int cell_voxels)
+  /// For the voxels `voxels` of `map` (every voxel when null). Throws Error
+  /// for an index beyond the map.
+  CellNumbers(const VoxelMap& map, const std::vector<uint32_t>* voxels, int cell_voxels)
       : cell_voxels_(cell_voxels),
         reciprocal_(((uint64_t{1} << kShift) + static_cast<uint64_t>(cell_voxels) - 1) / static_cast<uint64_t>(cell_voxels)),
         table_(16) {
-    if (map.empty()) return;
-    lo_ = CellOf(map.min_key());
-    size_ = (CellOf(map.max_key()) - lo_).array() + 1;
+    VoxelKey lo_key = map.min_key(), hi_key = map.max_key();
+    size_t n = map.size();
+    if (voxels) {
+      lo_key = VoxelKey::Constant(INT_MAX), hi_key = VoxelKey::Constant(INT_MIN);
+      for (const uint32_t v : *voxels) {
+        if (v >= map.size()) throw Error("ConnectedComponents: voxel index beyond the map");
+        lo_key = lo_key.cwiseMin(map.Key(v)), hi_key = hi_key.cwiseMax(map.Key(v));
+      }
+      n = voxels->size();
+    }
+    if (n == 0) return;
+    lo_ = CellOf(lo_key);
+    size_ = (CellOf(hi_key) - lo_).array() + 1;
     const double bits = size_.cast<double>().prod();
-    const bool near = ((map.max_key() - lo_ * cell_voxels).array() < (1 << kRelativeBits)).all();
-    dense_ = near && bits <= kBitsPerVoxel * static_cast<double>(map.size()) && bits < 4e9;
+    const bool near = ((hi_key - lo_ * cell_voxels).array() < (1 << kRelativeBits)).all();
+    dense_ = near && bits <= kBitsPerVoxel * static_cast<double>(n) && bits < 4e9;
     if (dense_) words_.assign(static_cast<size_t>(bits / 64) + 1, 0);
+    if (!dense_) table_ = CellTable(n / 8 + 16);
   }
 
   Eigen::Vector3i CellOf(const VoxelKey& key) const {
@@ -100,9 +113,15 @@ class CellNumbers {
                            FloorDiv(key.z(), cell_voxels_));
   }
 
-  /// Numbers the cells of every voxel: out->cell_of and out->cells.
-  void Number(const VoxelMap& map, VoxelCells* out) {
-    out->cell_of.resize(map.size());
+  /// Numbers the cells of the voxels (as given to the constructor): the
+  /// cell of each (in their order) and each cell's coordinates.
+  void Number(const VoxelMap& map, const std::vector<uint32_t>* voxels, std::vector<uint32_t>* cell_of,
+              Eigen::Matrix3Xi* cells_out) {
+    const size_t n = voxels ? voxels->size() : map.size();
+    const auto key = [&](size_t k) -> const VoxelKey& {
+      return map.Key(voxels ? (*voxels)[k] : static_cast<uint32_t>(k));
+    };
+    cell_of->resize(n);
     std::vector<Eigen::Vector3i> cells;
     if (dense_) {
       // First the bit of each voxel's cell. Keys relative to the box are
@@ -110,12 +129,11 @@ class CellNumbers {
       // exactly, where three divisions per voxel cost more than the rest.
       const VoxelKey origin = lo_ * cell_voxels_;
       const auto size_y = static_cast<uint32_t>(size_.y()), size_z = static_cast<uint32_t>(size_.z());
-      for (uint32_t i = 0; i < map.size(); ++i) {
-        const VoxelKey r = map.Key(i) - origin;
-        const uint32_t bit =
-            (Divide(r.x()) * size_y + Divide(r.y())) * size_z + Divide(r.z());
+      for (size_t k = 0; k < n; ++k) {
+        const VoxelKey r = key(k) - origin;
+        const uint32_t bit = (Divide(r.x()) * size_y + Divide(r.y())) * size_z + Divide(r.z());
         words_[bit >> 6] |= uint64_t{1} << (bit & 63);
-        out->cell_of[i] = bit;
+        (*cell_of)[k] = bit;
       }
       prefix_.resize(words_.size());
       uint32_t before = 0;
@@ -124,23 +142,23 @@ class CellNumbers {
         for (uint64_t word = words_[w]; word; word &= word - 1) cells.push_back(CellAt(64 * w + __builtin_ctzll(word)));
         before += PopCount(words_[w]);
       }
-      for (uint32_t& c : out->cell_of) c = Rank(c);
+      for (uint32_t& c : *cell_of) c = Rank(c);
     } else {
       Eigen::Vector3i last_cell(INT_MIN, INT_MIN, INT_MIN);  // voxels come in runs of one cell: hash once per run
       int last_index = -1;
-      for (uint32_t i = 0; i < map.size(); ++i) {
-        const Eigen::Vector3i c = CellOf(map.Key(i));
+      for (size_t k = 0; k < n; ++k) {
+        const Eigen::Vector3i c = CellOf(key(k));
         if (c != last_cell) {
           bool added = false;
           last_index = table_.FindOrAdd(PackCell(c), static_cast<int>(cells.size()), &added);
           if (added) cells.push_back(c);
           last_cell = c;
         }
-        out->cell_of[i] = static_cast<uint32_t>(last_index);
+        (*cell_of)[k] = static_cast<uint32_t>(last_index);
       }
     }
-    out->cells.resize(3, static_cast<Eigen::Index>(cells.size()));
-    for (size_t c = 0; c < cells.size(); ++c) out->cells.col(static_cast<Eigen::Index>(c)) = cells[c];
+    cells_out->resize(3, static_cast<Eigen::Index>(cells.size()));
+    for (size_t c = 0; c < cells.size(); ++c) cells_out->col(static_cast<Eigen::Index>(c)) = cells[c];
   }
 
   /// The number of cell c, or -1 when no voxel is in it (after Number).
@@ -197,6 +215,21 @@ class CellNumbers {
   CellTable table_;               ///< packed cell -> number (not dense)
 };
 
+// Calls f(number) for each occupied cell among the 13 neighbours of `cell`
+// in the half dx*9 + dy*3 + dz > 0 (the other half have `cell` among theirs).
+template <typename F>
+void ForEachLaterNeighbour(const Eigen::Vector3i& cell, const CellNumbers& numbers, F&& f) {
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dz = -1; dz <= 1; ++dz) {
+        if (dx * 9 + dy * 3 + dz <= 0) continue;
+        const int neighbour = numbers.Find(cell + Eigen::Vector3i(dx, dy, dz));
+        if (neighbour >= 0) f(neighbour);
+      }
+    }
+  }
+}
+
 // Union-find with path halving and union by index (the smaller root wins:
 // the component of the first voxel keeps the smallest root).
 int Root(std::vector<int>& parent, int i) {
@@ -249,41 +282,17 @@ std::vector<uint32_t> SelectedVoxels(const std::vector<uint8_t>& selected) {
 
 VoxelComponents ConnectedComponents(const VoxelMap& map, const std::vector<uint32_t>& voxels, int cell_voxels) {
   if (cell_voxels < 1) throw Error("ConnectedComponents: cell_voxels must be >= 1");
-  // The cells that hold a listed voxel, numbered in order of first voxel.
-  CellTable cell_index(voxels.size() / 8 + 16);
-  std::vector<Eigen::Vector3i> cells;
-  std::vector<int> cell_of(voxels.size());
-  uint64_t last_cell = ~uint64_t{0};  // voxels come in runs of one cell (the map's order): hash once per run
-  int last_index = -1;
-  for (size_t k = 0; k < voxels.size(); ++k) {
-    if (voxels[k] >= map.size()) throw Error("ConnectedComponents: voxel index beyond the map");
-    const VoxelKey& key = map.Key(voxels[k]);
-    const Eigen::Vector3i c(FloorDiv(key.x(), cell_voxels), FloorDiv(key.y(), cell_voxels),
-                            FloorDiv(key.z(), cell_voxels));
-    const uint64_t packed = PackCell(c);
-    if (packed != last_cell) {
-      bool added = false;
-      last_index = cell_index.FindOrAdd(packed, static_cast<int>(cells.size()), &added);
-      if (added) cells.push_back(c);
-      last_cell = packed;
-    }
-    cell_of[k] = last_index;
-  }
-  std::vector<int> parent(cells.size());
+  // The cells that hold a listed voxel, and their neighbours among them.
+  CellNumbers numbers(map, &voxels, cell_voxels);
+  std::vector<uint32_t> cell_of;
+  Eigen::Matrix3Xi cells;
+  numbers.Number(map, &voxels, &cell_of, &cells);
+  std::vector<int> parent(static_cast<size_t>(cells.cols()));
   std::iota(parent.begin(), parent.end(), 0);
-  for (size_t c = 0; c < cells.size(); ++c) {
-    // Half of the 26 neighbours suffice: the other half see this cell.
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          if (dx * 9 + dy * 3 + dz <= 0) continue;
-          const int neighbour = cell_index.Find(PackCell(cells[c] + Eigen::Vector3i(dx, dy, dz)));
-          if (neighbour >= 0) Join(parent, static_cast<int>(c), neighbour);
-        }
-      }
-    }
+  for (Eigen::Index c = 0; c < cells.cols(); ++c) {
+    ForEachLaterNeighbour(cells.col(c), numbers, [&](int neighbour) { Join(parent, static_cast<int>(c), neighbour); });
   }
-  return Number(parent, cell_of);
+  return Number(parent, std::vector<int>(cell_of.begin(), cell_of.end()));
 }
 
 VoxelComponents ConnectedComponents(const VoxelMap& map, const std::vector<uint8_t>& selected, int cell_voxels) {
@@ -296,8 +305,8 @@ VoxelCells FindVoxelCells(const VoxelMap& map, int cell_voxels) {
   if (cell_voxels < 1) throw Error("FindVoxelCells: cell_voxels must be >= 1");
   VoxelCells out;
   out.cell_voxels = cell_voxels;
-  CellNumbers numbers(map, cell_voxels);
-  numbers.Number(map, &out);
+  CellNumbers numbers(map, nullptr, cell_voxels);
+  numbers.Number(map, nullptr, &out.cell_of, &out.cells);
   const auto n_cells = static_cast<size_t>(out.cells.cols());
   // Each cell's voxels (a counting sort keeps them increasing).
   out.voxel_begin.assign(n_cells + 1, 0);
@@ -310,16 +319,8 @@ VoxelCells FindVoxelCells(const VoxelMap& map, int cell_voxels) {
   out.neighbour_begin.reserve(n_cells + 1);
   out.neighbour_begin.push_back(0);
   for (size_t c = 0; c < n_cells; ++c) {
-    const Eigen::Vector3i cell = out.cells.col(static_cast<Eigen::Index>(c));
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          if (dx * 9 + dy * 3 + dz <= 0) continue;
-          const int neighbour = numbers.Find(cell + Eigen::Vector3i(dx, dy, dz));
-          if (neighbour >= 0) out.neighbours.push_back(static_cast<uint32_t>(neighbour));
-        }
-      }
-    }
+    ForEachLaterNeighbour(out.cells.col(static_cast<Eigen::Index>(c)), numbers,
+                          [&](int neighbour) { out.neighbours.push_back(static_cast<uint32_t>(neighbour)); });
     out.neighbour_begin.push_back(static_cast<uint32_t>(out.neighbours.size()));
   }
   return out;
