@@ -195,8 +195,8 @@ DominantPlanes FindOnMap(const VoxelMap& map, const VoxelCells& cells, const Pla
     const VoxelComponents pieces = ConnectedComponents(cells, near);
     // A piece of min_extent_m x min_extent_m holds at least a tenth of the
     // voxels that would fill it: smaller ones are not measured.
-    const double cells = config.min_extent_m / map.voxel_m();
-    const size_t min_voxels = static_cast<size_t>(0.1 * cells * cells);
+    const double side_voxels = config.min_extent_m / map.voxel_m();
+    const size_t min_voxels = static_cast<size_t>(0.1 * side_voxels * side_voxels);
     std::vector<std::vector<Eigen::Vector3f>> points(pieces.count());
     for (size_t c = 0; c < pieces.count(); ++c) {
       if (pieces.sizes[c] >= min_voxels) points[c].reserve(pieces.sizes[c]);

@@ -38,7 +38,7 @@ void Validate(const ObjectsStepConfig& config);
 struct MapGeometry {
   DominantPlanes planes;
   VoxelComponents segments;
-  double planes_ms = 0, segments_ms = 0;
+  double planes_ms = 0, segments_ms = 0;  ///< [ms]; planes_ms includes finding the map's cells
 };
 
 /// Whether the step refines labels by geometry for the method `method_name`

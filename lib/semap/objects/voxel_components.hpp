@@ -22,8 +22,10 @@ struct VoxelComponents {
   size_t count() const { return sizes.size(); }
 };
 
-/// A map's voxels in cells of cell_voxels^3 voxels, cells numbered in the
-/// order of their first voxel, with each cell's occupied neighbours.
+/// A map's voxels in cells of cell_voxels^3 voxels, with each cell's
+/// occupied neighbours. The cells' numbers follow the box of cells (or their
+/// first voxels, when the box is too sparse for a bitmap); no component
+/// depends on them.
 struct VoxelCells {
   int cell_voxels = 1;
   std::vector<uint32_t> cell_of;      ///< per map voxel: its cell
