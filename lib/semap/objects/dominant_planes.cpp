@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numeric>
 #include <optional>
+#include <string>
 
 #include "semap/base/async_stage.hpp"
 #include "semap/base/error.hpp"
