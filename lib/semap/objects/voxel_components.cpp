@@ -245,12 +245,12 @@ void Join(std::vector<int>& parent, int a, int b) {
 
 // The components of the listed voxels (cell_of[k]: voxel k's cell in
 // `parent`), numbered in the order of their first voxel.
-VoxelComponents Number(std::vector<int>& parent, const std::vector<int>& cell_of) {
+VoxelComponents NumberComponents(std::vector<int>& parent, const std::vector<uint32_t>& cell_of) {
   VoxelComponents out;
   out.component_of.assign(cell_of.size(), -1);
   std::vector<int> number(parent.size(), -1);
   for (size_t k = 0; k < cell_of.size(); ++k) {
-    const int root = Root(parent, cell_of[k]);
+    const int root = Root(parent, static_cast<int>(cell_of[k]));
     if (number[root] < 0) {
       number[root] = static_cast<int>(out.sizes.size());
       out.sizes.push_back(0);
@@ -292,7 +292,7 @@ VoxelComponents ConnectedComponents(const VoxelMap& map, const std::vector<uint3
   for (Eigen::Index c = 0; c < cells.cols(); ++c) {
     ForEachLaterNeighbour(cells.col(c), numbers, [&](int neighbour) { Join(parent, static_cast<int>(c), neighbour); });
   }
-  return Number(parent, std::vector<int>(cell_of.begin(), cell_of.end()));
+  return NumberComponents(parent, cell_of);
 }
 
 VoxelComponents ConnectedComponents(const VoxelMap& map, const std::vector<uint8_t>& selected, int cell_voxels) {
@@ -330,12 +330,12 @@ VoxelComponents ConnectedComponents(const VoxelCells& cells, const std::vector<u
   // The listed voxels' cells, numbered in order of first voxel (local).
   std::vector<int> local(cells.count(), -1);
   std::vector<uint32_t> used;  // local -> cell
-  std::vector<int> cell_of(voxels.size());
+  std::vector<uint32_t> cell_of(voxels.size());
   for (size_t k = 0; k < voxels.size(); ++k) {
     if (voxels[k] >= cells.cell_of.size()) throw Error("ConnectedComponents: voxel index beyond the map");
     const uint32_t c = cells.cell_of[voxels[k]];
     if (local[c] < 0) local[c] = static_cast<int>(used.size()), used.push_back(c);
-    cell_of[k] = local[c];
+    cell_of[k] = static_cast<uint32_t>(local[c]);
   }
   std::vector<int> parent(used.size());
   std::iota(parent.begin(), parent.end(), 0);
@@ -346,7 +346,7 @@ VoxelComponents ConnectedComponents(const VoxelCells& cells, const std::vector<u
       if (neighbour >= 0) Join(parent, static_cast<int>(l), neighbour);
     }
   }
-  return Number(parent, cell_of);
+  return NumberComponents(parent, cell_of);
 }
 
 VoxelComponents ConnectedComponents(const VoxelCells& cells, const std::vector<uint8_t>& selected) {
