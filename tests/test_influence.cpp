@@ -325,5 +325,93 @@ TEST(Influence, SparseIndexOverAHugeBoxEqualsBruteForce) {
   }
 }
 
+// A map of voxels with 1 to 4 depth samples, around posts in one corner of it
+// and far from any: LabelVoxels gives each voxel of enough samples the label
+// LabelPoints gives its mean position, through either index and on one or two
+// threads; the posts' cell neighbourhood leaves out only voxels no post
+// reaches.
+TEST(Influence, VoxelsAreLabeledAsTheirMeanPositions) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  VoxelMap map(0.01);
+  ColorCloud cloud;
+  for (int i = 0; i < 20000; ++i) {
+    pcl::PointXYZRGB p;
+    p.x = 1.5f * u(rng), p.y = 1.5f * u(rng), p.z = 0.4f * u(rng);
+    p.r = p.g = p.b = 100;
+    const int samples = 1 + static_cast<int>(rng() % 4);
+    for (int k = 0; k < samples; ++k) {
+      pcl::PointXYZRGB q = p;
+      q.x += 0.002f * k;  // the same voxel, another mean
+      cloud.push_back(q);
+    }
+  }
+  map.Insert(cloud);
+  InfluencePosts posts;
+  for (int i = 0; i < 300; ++i) {
+    posts.positions_W.push_back({0.5f * u(rng), 0.5f * u(rng), 0.4f * u(rng)});
+    posts.labels.push_back(static_cast<int32_t>(rng() % 4));
+    posts.weights.push_back(0.5f + u(rng));
+  }
+  const uint32_t min_samples = 2;
+  std::vector<uint32_t> sampled;
+  std::vector<Eigen::Vector3f> positions;
+  for (uint32_t v = 0; v < map.size(); ++v) {
+    if (map.Count(v) < min_samples) continue;
+    sampled.push_back(v);
+    positions.push_back(map.Position(v));
+  }
+  ASSERT_GT(sampled.size(), 5000u);
+  ASSERT_LT(sampled.size(), map.size());
+  for (const double radius : {0.05, 0.1}) {
+    for (const PostIndexKind index : {PostIndexKind::kCells, PostIndexKind::kKdTree}) {
+      for (const int threads : {1, 2}) {
+        InfluenceConfig config;
+        config.radius_m = radius;
+        config.index = index;
+        config.threads = threads;
+        const Labeling expected = LabelPoints(positions, posts, config);
+        size_t few = 0;
+        const Labeling voxels = LabelVoxels(map, min_samples, posts, config, &few);
+        ASSERT_EQ(voxels.labels.size(), map.size());
+        EXPECT_EQ(few, map.size() - sampled.size());
+        EXPECT_EQ(voxels.labeled, expected.labeled);
+        EXPECT_GT(expected.labeled, 1000u);  // the data exercise labeling
+        std::vector<int32_t> labels(map.size(), -1);
+        std::vector<float> influence(map.size(), 0.0f);
+        for (size_t i = 0; i < sampled.size(); ++i) {
+          labels[sampled[i]] = expected.labels[i];
+          influence[sampled[i]] = expected.influence[i];
+        }
+        EXPECT_EQ(voxels.labels, labels) << "radius " << radius << ", threads " << threads;
+        EXPECT_EQ(voxels.influence, influence);
+      }
+    }
+  }
+  size_t few = 0;
+  EXPECT_EQ(LabelVoxels(map, 1, InfluencePosts{}, InfluenceConfig{}, &few).labeled, 0u);
+  EXPECT_EQ(few, 0u);
+}
+
+TEST(Influence, CellsNearPostsAreTheNonEmptyCellsGrownByTheReach) {
+  InfluencePosts posts;
+  posts.positions_W = {{0.05f, 0.05f, 0.05f}, {0.95f, 0.05f, 0.05f}};
+  posts.labels = {0, 1};
+  const PostIndex index(posts, 0.1);
+  for (const int64_t reach : {1, 2}) {
+    const std::vector<uint8_t> near = index.CellsNearPosts(reach);
+    ASSERT_FALSE(near.empty());
+    const float step = 0.1f;
+    for (int x = -4; x < 14; ++x) {
+      // Along the row of the two posts' cells (0 and 9), and one row off.
+      for (const int y : {0, 1, 3}) {
+        const Eigen::Vector3f p(x * step + 0.05f, y * step + 0.05f, 0.05f);
+        const bool within = (std::abs(x) <= reach || std::abs(x - 9) <= reach) && y <= reach;
+        EXPECT_EQ(index.NearPosts(p, reach, near), within) << "x " << x << ", y " << y << ", reach " << reach;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace semap

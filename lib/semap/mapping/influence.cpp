@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <thread>
 
+#include "semap/base/parallel_for.hpp"
 #include "semap/mapping/post_kdtree.hpp"
 
 namespace semap {
@@ -86,6 +88,57 @@ Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const Influen
   Validate(config);
   if (config.index == PostIndexKind::kKdTree) return LabelPoints(points_W, PostKdTree(posts), config);
   return LabelPoints(points_W, PostIndex(posts, config.radius_m), config);
+}
+
+Labeling LabelVoxels(const VoxelMap& map, uint32_t min_samples, const InfluencePosts& posts,
+                     const InfluenceConfig& config, size_t* few_samples) {
+  Validate(config);
+  const bool cells = config.index == PostIndexKind::kCells;
+  std::optional<PostIndex> index;
+  std::optional<PostKdTree> tree;
+  int64_t reach = 0;
+  std::vector<uint8_t> near;
+  if (cells) {
+    index.emplace(posts, config.radius_m);
+    reach = static_cast<int64_t>(std::ceil(config.radius_m / index->cell_m() - 1e-9));
+    near = index->CellsNearPosts(reach);
+  } else {
+    tree.emplace(posts);
+  }
+  // The voxels to search and their positions, in voxel order: each thread
+  // collects a contiguous part.
+  const int parts = std::max(1, config.threads);
+  std::vector<std::vector<uint32_t>> part_voxels(parts);
+  std::vector<std::vector<Eigen::Vector3f>> part_points(parts);
+  std::vector<size_t> part_few(parts, 0);
+  ParallelFor(parts, map.size(), [&](int t, size_t b, size_t e) {
+    for (size_t v = b; v < e; ++v) {
+      if (map.Count(static_cast<uint32_t>(v)) < min_samples) {
+        ++part_few[t];
+        continue;
+      }
+      const Eigen::Vector3f p = map.Position(static_cast<uint32_t>(v));
+      if (cells && !index->NearPosts(p, reach, near)) continue;
+      part_voxels[t].push_back(static_cast<uint32_t>(v));
+      part_points[t].push_back(p);
+    }
+  });
+  std::vector<uint32_t> voxels;
+  std::vector<Eigen::Vector3f> points;
+  *few_samples = 0;
+  for (int t = 0; t < parts; ++t) {
+    voxels.insert(voxels.end(), part_voxels[t].begin(), part_voxels[t].end());
+    points.insert(points.end(), part_points[t].begin(), part_points[t].end());
+    *few_samples += part_few[t];
+  }
+  const Labeling found = cells ? LabelPoints(points, *index, config) : LabelPoints(points, *tree, config);
+  Labeling out = Labeling::Unlabeled(map.size());
+  for (size_t i = 0; i < voxels.size(); ++i) {
+    out.labels[voxels[i]] = found.labels[i];
+    out.influence[voxels[i]] = found.influence[i];
+  }
+  out.labeled = found.labeled;
+  return out;
 }
 
 Labeling LabelPointsBruteForce(const std::vector<Eigen::Vector3f>& points_W, const InfluencePosts& posts,

@@ -18,6 +18,7 @@
 
 #include "semap/mapping/influence_formula.hpp"
 #include "semap/mapping/post_index.hpp"
+#include "semap/mapping/voxel_map.hpp"
 
 namespace semap {
 
@@ -42,6 +43,15 @@ Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const PostInd
 /// PostIndex of cell D (cells) or a PostKdTree (kdtree).
 Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const InfluencePosts& posts,
                      const InfluenceConfig& config);
+
+/// LabelPoints over the voxels of `map` at their mean positions, through the
+/// index config.index names: labels[v] is voxel v's, -1 (influence 0) for
+/// the voxels of fewer than `min_samples` depth samples, which
+/// `few_samples` counts. With the cell list, only the voxels whose cell has
+/// a non-empty cell within reach are searched (the others have no post
+/// within D), so the cost follows the posts' surroundings, not the map.
+Labeling LabelVoxels(const VoxelMap& map, uint32_t min_samples, const InfluencePosts& posts,
+                     const InfluenceConfig& config, size_t* few_samples);
 
 /// Same result by testing every post (O(points x posts); for benchmarks).
 Labeling LabelPointsBruteForce(const std::vector<Eigen::Vector3f>& points_W, const InfluencePosts& posts,

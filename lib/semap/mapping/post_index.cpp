@@ -110,6 +110,34 @@ std::vector<uint32_t> PostIndex::SortByCell(const std::vector<Eigen::Vector3f>& 
   return order;
 }
 
+std::vector<uint8_t> PostIndex::CellsNearPosts(int64_t reach) const {
+  if (!dense_ || empty()) return {};
+  const Cell dims = dims_ + Cell::Constant(2 * reach);
+  std::vector<uint8_t> near(static_cast<size_t>(dims.prod()), 0);
+  for (int64_t z = 0; z < dims_.z(); ++z)
+    for (int64_t y = 0; y < dims_.y(); ++y)
+      for (int64_t x = 0; x < dims_.x(); ++x) {
+        const size_t cell = LinearKey(Cell(x, y, z), dims_);
+        if (cell_start_[cell + 1] == cell_start_[cell]) continue;
+        // In the grown box the cell is at (x, y, z) + reach: its
+        // neighbourhood starts at (x, y, z).
+        for (int64_t dz = 0; dz <= 2 * reach; ++dz)
+          for (int64_t dy = 0; dy <= 2 * reach; ++dy) {
+            uint8_t* row = &near[LinearKey(Cell(x, y + dy, z + dz), dims)];
+            std::fill(row, row + 2 * reach + 1, uint8_t{1});
+          }
+      }
+  return near;
+}
+
+bool PostIndex::NearPosts(const Eigen::Vector3f& x_W, int64_t reach, const std::vector<uint8_t>& near) const {
+  if (empty() || !x_W.allFinite()) return false;
+  const Cell dims = dims_ + Cell::Constant(2 * reach);
+  const Cell d = CellAt(x_W.x(), x_W.y(), x_W.z(), inv_cell_) - (min_cell_ - Cell::Constant(reach));
+  if ((d.array() < 0).any() || (d.array() >= dims.array()).any()) return false;
+  return near.empty() || near[LinearKey(d, dims)] != 0;
+}
+
 void PostIndex::GatherNearCell(const Cell& c, int64_t reach, double radius_m, GatheredPosts* out) const {
   const float r2 = static_cast<float>(radius_m * radius_m);
   const float cell = static_cast<float>(cell_m_);

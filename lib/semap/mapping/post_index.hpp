@@ -59,6 +59,14 @@ class PostIndex {
   /// non-finite points are left out. `sorted_W` receives the points in order.
   std::vector<uint32_t> SortByCell(const std::vector<Eigen::Vector3f>& points_W, int64_t reach, int threads,
                                    std::vector<Eigen::Vector3f>* sorted_W) const;
+  /// Whether a post may lie within `reach` cells of each cell: one byte per
+  /// cell of the index's box grown by `reach` (the cells within reach of a
+  /// non-empty cell), for NearPosts. Empty for a sparse index, whose box may
+  /// be too large to hold it.
+  std::vector<uint8_t> CellsNearPosts(int64_t reach) const;
+  /// False when no post lies within `reach` cells of x_W's cell, as
+  /// `near` (CellsNearPosts(reach), or empty: the grown box alone) tells.
+  bool NearPosts(const Eigen::Vector3f& x_W, int64_t reach, const std::vector<uint8_t>& near) const;
   /// Posts within radius_m of the box of `cell` (searched within `reach`
   /// cells of it), grouped by label into `out`.
   void GatherNearCell(const Cell& cell, int64_t reach, double radius_m, GatheredPosts* out) const;

@@ -31,26 +31,18 @@ void PostsMethod::Finish(const VoxelMap& map) {
   // Every map point takes the label of strongest post influence (Sec. IV-C),
   // but for the voxels of too few depth samples: far depth noise.
   const uint32_t min_samples = MinVoxelSamples(config_.min_voxel_samples, intrinsics_);
-  std::vector<uint32_t> voxels;
-  std::vector<Eigen::Vector3f> points_W;
-  voxels.reserve(map.size());
-  points_W.reserve(map.size());
-  for (uint32_t v = 0; v < map.size(); ++v) {
-    if (map.Count(v) < min_samples) continue;
-    voxels.push_back(v);
-    points_W.push_back(map.Position(v));
-  }
-  const Labeling labeling = LabelPoints(points_W, posts_, config_.influence);
+  size_t few_samples = 0;
+  const Labeling labeling = LabelVoxels(map, min_samples, ToInfluencePosts(posts_), config_.influence, &few_samples);
   names_ = posts_.labels();
   clouds_ = LabelClouds(static_cast<int>(names_.size()));
   std::vector<std::vector<uint32_t>> members(names_.size());
-  for (size_t i = 0; i < labeling.labels.size(); ++i) {
-    if (labeling.labels[i] >= 0) members[labeling.labels[i]].push_back(voxels[i]);
+  for (uint32_t v = 0; v < labeling.labels.size(); ++v) {
+    if (labeling.labels[v] >= 0) members[labeling.labels[v]].push_back(v);
   }
   for (size_t l = 0; l < members.size(); ++l) clouds_.Add(static_cast<int>(l), members[l], map);
   points_labeled_ = labeling.labeled;
   points_unlabeled_ = map.size() - labeling.labeled;
-  points_few_samples_ = map.size() - voxels.size();
+  points_few_samples_ = few_samples;
 }
 
 std::vector<SupportPoint> PostsMethod::Support() const {
