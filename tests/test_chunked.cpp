@@ -9,11 +9,11 @@
 namespace semap {
 namespace {
 
-// Chunks of 2^10 elements; with huge pages each is 2 MB aligned, and the
-// next one is allocated and touched on a helper thread.
-template <bool kHuge>
+// Chunks of 2^10 elements; touched ahead, each is 2 MB aligned, and the next
+// one is allocated and touched on a helper thread.
+template <bool kAhead>
 void AppendAcrossChunks() {
-  Chunked<uint32_t, 10, kHuge> array;
+  Chunked<uint32_t, 10, kAhead> array;
   std::vector<const uint32_t*> where;
   for (uint32_t i = 0; i < 5000; ++i) {
     array.push_back(i * 3);
@@ -26,11 +26,11 @@ void AppendAcrossChunks() {
     ASSERT_EQ(&array[i], where[i]) << "element " << i << " moved";
   }
   // The chunk touched ahead counts in the memory, not in the capacity.
-  const size_t chunk_bytes = kHuge ? size_t{2} << 20 : 1024 * sizeof(uint32_t);
-  EXPECT_GE(array.MemoryBytes(), (kHuge ? 6 : 5) * chunk_bytes);
-  EXPECT_LT(array.MemoryBytes(), (kHuge ? 7 : 6) * chunk_bytes);
+  const size_t chunk_bytes = kAhead ? size_t{2} << 20 : 1024 * sizeof(uint32_t);
+  EXPECT_GE(array.MemoryBytes(), (kAhead ? 6 : 5) * chunk_bytes);
+  EXPECT_LT(array.MemoryBytes(), (kAhead ? 7 : 6) * chunk_bytes);
   // Moved, the elements stay where they were; the source is empty.
-  Chunked<uint32_t, 10, kHuge> moved = std::move(array);
+  Chunked<uint32_t, 10, kAhead> moved = std::move(array);
   EXPECT_EQ(moved.size(), 5000u);
   EXPECT_EQ(&moved[4321], where[4321]);
   EXPECT_EQ(moved[4321], 4321u * 3);
@@ -41,7 +41,7 @@ void AppendAcrossChunks() {
 
 TEST(Chunked, ElementsNeverMoveAcrossChunks) { AppendAcrossChunks<false>(); }
 
-TEST(Chunked, HugePageChunksComeFromTheHelperAndNeverMove) { AppendAcrossChunks<true>(); }
+TEST(Chunked, ChunksTouchedAheadComeFromTheHelperAndNeverMove) { AppendAcrossChunks<true>(); }
 
 TEST(Chunked, DestroyedWhileTheHelperTouchesTheNextChunk) {
   // The helper may still be touching when the array goes: it is waited for

@@ -14,17 +14,18 @@
 
 namespace semap {
 
-/// madvise(MADV_HUGEPAGE) where available; no effect otherwise.
-void AdviseHugePages(void* p, size_t bytes);
-
-/// kHugePages: chunks are 2 MB aligned and advised as transparent huge pages
-/// (first-touch page faults were a fifth of integration time), and the next
-/// chunk is allocated and its pages touched on a helper thread while the
-/// current one fills, so the kernel's zeroing of fresh pages (half of voxel
-/// integration on a virtual machine that backs its memory lazily) is not
-/// paid by the thread that appends; choose the chunk so its bytes are close
-/// to a multiple of 2 MB.
-template <typename T, int kChunkBits, bool kHugePages = false>
+/// kTouchAhead: the next chunk is allocated and its pages touched on a
+/// helper thread while the current one fills, so the kernel's zeroing of
+/// fresh pages (half of voxel integration on a virtual machine that backs
+/// its memory lazily) is not paid by the thread that appends. Chunks are
+/// 2 MB aligned (choose the chunk so its bytes are close to a multiple of
+/// 2 MB) but not advised as transparent huge pages: on this project's
+/// virtual machine, whose guest hands freed memory back to the host, a huge
+/// page touched after that costs 3.0-3.6 ms a MB against 0.4-0.6 for small
+/// pages, and the whole posts command took 1.63 s against 1.95 with huge
+/// pages (medians of 5, each run after a pause); the system's THP policy
+/// still decides.
+template <typename T, int kChunkBits, bool kTouchAhead = false>
 class Chunked {
  public:
   size_t size() const { return size_; }
@@ -61,19 +62,18 @@ class Chunked {
  private:
   static_assert(std::is_trivially_destructible_v<T>, "chunks are freed without destructors");
   static constexpr size_t kMask = (size_t{1} << kChunkBits) - 1;
-  static constexpr size_t kHuge = size_t{2} << 20;
+  static constexpr size_t kAlign = size_t{2} << 20;
   struct Free {
     void operator()(T* p) const { std::free(p); }
   };
   static constexpr size_t ChunkBytes() {
     const size_t bytes = (kMask + 1) * sizeof(T);
-    return kHugePages ? (bytes + kHuge - 1) / kHuge * kHuge : bytes;
+    return kTouchAhead ? (bytes + kAlign - 1) / kAlign * kAlign : bytes;
   }
   using ChunkPtr = std::unique_ptr<T[], Free>;
   static ChunkPtr AllocateChunk() {
-    void* p = kHugePages ? std::aligned_alloc(kHuge, ChunkBytes()) : std::malloc(ChunkBytes());
+    void* p = kTouchAhead ? std::aligned_alloc(kAlign, ChunkBytes()) : std::malloc(ChunkBytes());
     if (!p) throw std::bad_alloc();
-    if (kHugePages) AdviseHugePages(p, ChunkBytes());
     return ChunkPtr(static_cast<T*>(p));
   }
   /// A chunk whose pages are all mapped: one byte written per 4 KB page.
@@ -83,18 +83,18 @@ class Chunked {
     for (size_t b = 0; b < ChunkBytes(); b += 4096) bytes[b] = 0;
     return chunk;
   }
-  /// The chunk to append into next; with kHugePages the one touched ahead
+  /// The chunk to append into next; with kTouchAhead the one touched ahead
   /// (an allocation failure there is rethrown here), and the one after it is
   /// started.
   ChunkPtr NextChunk() {
-    if (!kHugePages) return AllocateChunk();
+    if (!kTouchAhead) return AllocateChunk();
     ChunkPtr chunk = ahead_.valid() ? ahead_.get() : AllocateChunk();
     ahead_ = std::async(std::launch::async, &AllocateTouchedChunk);
     return chunk;
   }
 
   std::vector<ChunkPtr> chunks_;
-  /// kHugePages: the next chunk, being touched (its future's destructor waits
+  /// kTouchAhead: the next chunk, being touched (its future's destructor waits
   /// for the helper and frees the chunk).
   std::future<ChunkPtr> ahead_;
   size_t size_ = 0;

@@ -145,7 +145,7 @@ class VoxelMap {
   std::vector<uint64_t> slots_key_;
   std::vector<uint32_t> slots_block_;
   Chunked<int32_t, 20, true> block_voxels_;  ///< block * 512 + local -> voxel or -1
-  Chunked<Voxel, 17, true> voxels_;  // 2^17 x 44 B = 5.8 MB: 4 % lost to 2 MB pages
+  Chunked<Voxel, 17, true> voxels_;  // 2^17 x 44 B = 5.8 MB: 4 % lost to 2 MB alignment
   uint32_t insert_stamp_ = 0;
   /// Count() of a map made by FromVoxels (empty otherwise).
   std::vector<uint32_t> restored_counts_;
