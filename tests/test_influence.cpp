@@ -363,28 +363,38 @@ TEST(Influence, VoxelsAreLabeledAsTheirMeanPositions) {
   }
   ASSERT_GT(sampled.size(), 5000u);
   ASSERT_LT(sampled.size(), map.size());
+  // The same posts and one 5 km away: a sparse cell list, which tells no
+  // cell's neighbourhood (only its box).
+  InfluencePosts with_far = posts;
+  with_far.positions_W.push_back({5000, 5000, 5000});
+  with_far.labels.push_back(0);
+  with_far.weights.push_back(1.0f);
+  ASSERT_TRUE(PostIndex(posts, 0.1).dense());
+  ASSERT_FALSE(PostIndex(with_far, 0.1).dense());
   for (const double radius : {0.05, 0.1}) {
     for (const PostIndexKind index : {PostIndexKind::kCells, PostIndexKind::kKdTree}) {
       for (const int threads : {1, 2}) {
-        InfluenceConfig config;
-        config.radius_m = radius;
-        config.index = index;
-        config.threads = threads;
-        const Labeling expected = LabelPoints(positions, posts, config);
-        size_t few = 0;
-        const Labeling voxels = LabelVoxels(map, min_samples, posts, config, &few);
-        ASSERT_EQ(voxels.labels.size(), map.size());
-        EXPECT_EQ(few, map.size() - sampled.size());
-        EXPECT_EQ(voxels.labeled, expected.labeled);
-        EXPECT_GT(expected.labeled, 1000u);  // the data exercise labeling
-        std::vector<int32_t> labels(map.size(), -1);
-        std::vector<float> influence(map.size(), 0.0f);
-        for (size_t i = 0; i < sampled.size(); ++i) {
-          labels[sampled[i]] = expected.labels[i];
-          influence[sampled[i]] = expected.influence[i];
+        for (const InfluencePosts* set : {&posts, &with_far}) {
+          InfluenceConfig config;
+          config.radius_m = radius;
+          config.index = index;
+          config.threads = threads;
+          const Labeling expected = LabelPoints(positions, *set, config);
+          size_t few = 0;
+          const Labeling voxels = LabelVoxels(map, min_samples, *set, config, &few);
+          ASSERT_EQ(voxels.labels.size(), map.size());
+          EXPECT_EQ(few, map.size() - sampled.size());
+          EXPECT_EQ(voxels.labeled, expected.labeled);
+          EXPECT_GT(expected.labeled, 1000u);  // the data exercise labeling
+          std::vector<int32_t> labels(map.size(), -1);
+          std::vector<float> influence(map.size(), 0.0f);
+          for (size_t i = 0; i < sampled.size(); ++i) {
+            labels[sampled[i]] = expected.labels[i];
+            influence[sampled[i]] = expected.influence[i];
+          }
+          EXPECT_EQ(voxels.labels, labels) << "radius " << radius << ", threads " << threads;
+          EXPECT_EQ(voxels.influence, influence);
         }
-        EXPECT_EQ(voxels.labels, labels) << "radius " << radius << ", threads " << threads;
-        EXPECT_EQ(voxels.influence, influence);
       }
     }
   }
