@@ -9,7 +9,8 @@
 // PostIndex is built in O(N) with a radix sort and a full pass labels millions
 // of points per second on two cores (see tests/bench/bench_influence.cpp), so
 // relabeling the whole map once at the end costs less than bookkeeping which
-// neighbourhoods changed after every frame.
+// neighbourhoods changed after every frame. LabelVoxels searches only the
+// voxels near a non-empty cell of the index.
 #pragma once
 
 #include <Eigen/Core>
