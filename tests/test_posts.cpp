@@ -621,7 +621,7 @@ TEST(Posts, LabelsPointsAndWritesFilesReadBack) {
   const uint16_t cup = posts.LabelIndex("cup"), bowl = posts.LabelIndex("bowl"), book = posts.LabelIndex("book");
   posts.AddPost({0, 0, 0}, cup, 0.5f, 0, {{bowl, 0.25f}});
   posts.AddPost({1, 0, 0}, book, 1.0f, 0);
-  const Labeling labeling = LabelPoints({{0.05f, 0, 0}, {1, 0.02f, 0}, {0.5f, 0, 0}}, posts, InfluenceConfig{});
+  const Labeling labeling = LabelPoints({{0.05f, 0, 0}, {1, 0.02f, 0}, {0.5f, 0, 0}}, ToInfluencePosts(posts), InfluenceConfig{});
   EXPECT_EQ(labeling.labels, (std::vector<int32_t>{0, 2, -1}));  // cup, book, none
 
   const test::TempDir dir("posts_files");

@@ -298,9 +298,4 @@ InfluencePosts ToInfluencePosts(const PostMap& posts) {
   return out;
 }
 
-Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const PostMap& posts,
-                     const InfluenceConfig& config) {
-  return LabelPoints(points_W, ToInfluencePosts(posts), config);
-}
-
 }  // namespace semap

@@ -146,8 +146,4 @@ class PostMap {
 /// Posts as influence sources: weight = mean score x strength.
 InfluencePosts ToInfluencePosts(const PostMap& posts);
 
-/// Labels map points by post influence (Sec. IV-C); labels index posts.labels().
-Labeling LabelPoints(const std::vector<Eigen::Vector3f>& points_W, const PostMap& posts,
-                     const InfluenceConfig& config);
-
 }  // namespace semap
