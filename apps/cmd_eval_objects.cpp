@@ -86,6 +86,8 @@ int RunEvalObjects(int argc, char** argv) {
   if (!(max_dt_s > 0.0)) throw UsageError("--max-dt", "must be positive");
   const AlignMode align_mode = ParseAlignMode(align);
 
+  // The --json file is checked before the work: semap replaces only its own outputs.
+  if (!json_path.empty()) RequireReplaceableFile(json_path, "eval objects", "--json");
   namespace fs = std::filesystem;
   std::vector<ObjectRecord> predicted = ReadObjectsJson((fs::path(pred_dir) / "objects.json").string());
   const GroundTruthObjects gt = ReadGroundTruthObjectsJson((fs::path(gt_dir) / "gt_objects.json").string());
@@ -142,7 +144,7 @@ int RunEvalObjects(int argc, char** argv) {
                       {"associated_poses", alignment.associated},
                       {"offset_max_m", alignment.offset_max_m}, {"ate_rmse_m", alignment.ate_rmse_m},
                       {"T_gt_map", {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}}};
-    WriteTextAtomic(json_path, j.dump(2) + "\n");
+    WriteOwnedFile(json_path, "eval objects", j.dump(2) + "\n", "--json");
   }
   return kOk;
 }

@@ -40,6 +40,8 @@ int RunEvalSemantic(int argc, char** argv) {
   Validate(config);
   config.align = ParseAlignMode(align);
 
+  // The --json file is checked before the work: semap replaces only its own outputs.
+  if (!json_path.empty()) RequireReplaceableFile(json_path, "eval semantic", "--json");
   const MapScores result = ScoreMapDirectory(pred_dir, gt_dir, config);
   const SemanticScores& scores = result.scores;
   const MapAlignment& alignment = result.alignment;
@@ -87,7 +89,7 @@ int RunEvalSemantic(int argc, char** argv) {
                               {"recall", s.recall},
                               {"iou", s.iou}});
     }
-    WriteTextAtomic(json_path, j.dump(2) + "\n");
+    WriteOwnedFile(json_path, "eval semantic", j.dump(2) + "\n", "--json");
   }
   return kOk;
 }

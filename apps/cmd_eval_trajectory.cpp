@@ -79,6 +79,8 @@ int RunEvalTrajectory(int argc, char** argv) {
       ("json", po::value(&json_path)->value_name("FILE"), "also write the figures as JSON");
   po::variables_map vm;
   if (!Parse(command, options, {}, argc, argv, vm)) return kOk;
+  // The --json file is checked before the work: semap replaces only its own outputs.
+  if (!json_path.empty()) RequireReplaceableFile(json_path, "eval trajectory", "--json");
   Validate(config);
 
   const Trajectory est = ReadTumTrajectory(est_path);
@@ -86,7 +88,8 @@ int RunEvalTrajectory(int argc, char** argv) {
   const TrajectoryEvaluation result = EvaluateTrajectory(est, gt, config);
   PrintTable(result, config);
   if (!json_path.empty()) {
-    WriteTextAtomic(json_path, ToJson(result, config, est_path, gt_path).dump(2) + "\n");
+    const std::string text = ToJson(result, config, est_path, gt_path).dump(2) + "\n";
+    WriteOwnedFile(json_path, "eval trajectory", text, "--json");
   }
   return kOk;
 }

@@ -11,6 +11,7 @@
 #include "cli.hpp"
 #include "semap/base/error.hpp"
 #include "semap/eval/semantic_eval.hpp"
+#include "semap/io/atomic_file.hpp"
 #include "semap/io/cloud_file.hpp"
 #include "semap/io/image_file.hpp"
 #include "semap/plots/canvas.hpp"
@@ -94,6 +95,7 @@ int RunRender(int argc, char** argv) {
   }
   const fs::path classes_path = fs::path(dir) / "classes.txt";
   CheckOutPath(out_path, dir, {map_path, classes_path, fs::path(dir) / "summary.json"});
+  RequireReplaceableFile(out_path, "render", "--out");  // before the work: semap replaces only its own outputs
   if (up_text == "auto") config.up = UpOfOutput(dir);
   pcl::PointCloud<pcl::PointXYZRGBL> map;
   LoadCloud(map_path.string(), map);
@@ -125,7 +127,8 @@ int RunRender(int argc, char** argv) {
     legend.push_back({l < static_cast<int>(classes.size()) ? classes[l] : std::to_string(l), LabelColorBgr(l)});
   }
   DrawLegend(image, legend, {8, TitleHeight() + 8});
-  WritePngAtomic(out_path, image);
+  const std::vector<uint8_t> png = EncodePng(image, 1, PngFilter::kUp);
+  WriteOwnedFile(out_path, "render", std::string(png.begin(), png.end()), "--out");
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   if (!vm["quiet"].as<bool>()) {
     std::printf("rendered %zu points of %s (%s view, up %s) to %s: %d x %d px in %.0f ms\n", map.size(),

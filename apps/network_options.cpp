@@ -75,9 +75,7 @@ Sequence StartNetworkRun(NetworkRun& run, const std::string& command, const std:
   if (run.threads < 1 || run.threads > 256) throw UsageError("--threads", "must be in [1, 256]");
   if (run.out_path.empty()) run.out_path = (std::filesystem::path(run.sequence_dir) / default_file).string();
   Sequence sequence = OpenSequence(run.sequence_dir, {});
-  if (const std::string why = WhyNotReplaceableFile(run.out_path, command); !why.empty()) {
-    throw UsageError("--out", why + "; semap replaces only its own outputs: remove it or choose another file");
-  }
+  RequireReplaceableFile(run.out_path, command, "--out");
   cv::setNumThreads(run.threads);
   return sequence;
 }

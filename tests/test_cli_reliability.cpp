@@ -131,6 +131,32 @@ TEST(CliReliability, EveryBadInputFailsCleanlyAndTouchesNothing) {
          return "synth " + root + "/mine --frames 2 --size 32x24 -q";
        },
        2, "mine", "refusing to replace"},
+      {"render --out over the user's picture",
+       [](auto& seq, auto& root) {
+         EXPECT_EQ(test::RunSemap(Map(seq, root)), 0);
+         test::WriteText(root + "/figure.png", "the user's figure");
+         return "render " + root + "/out --out " + root + "/figure.png -q";
+       },
+       2, "figure.png", "semap render did not write it"},
+      {"eval trajectory --json over the user's file",
+       [](auto& seq, auto& root) {
+         test::WriteText(root + "/ate.json", "{\"mine\": 1}\n");
+         return "eval trajectory --est " + seq + "/groundtruth.txt --gt " + seq + "/groundtruth.txt --json " + root +
+                "/ate.json";
+       },
+       2, "ate.json", "semap eval trajectory did not write it"},
+      {"eval semantic --json over the user's file (refused before any work)",
+       [](auto& seq, auto& root) {
+         test::WriteText(root + "/iou.json", "{\"mine\": 1}\n");
+         return "eval semantic --pred " + root + "/nothing --gt " + seq + " --json " + root + "/iou.json";
+       },
+       2, "iou.json", "semap eval semantic did not write it"},
+      {"eval objects --json over the user's file (refused before any work)",
+       [](auto& seq, auto& root) {
+         test::WriteText(root + "/objects.json", "{\"mine\": 1}\n");
+         return "eval objects --pred " + root + "/nothing --gt " + seq + " --json " + root + "/objects.json";
+       },
+       2, "objects.json", "semap eval objects did not write it"},
       {"a live run writes the same --out",
        [](auto& seq, auto& root) {
          // A staging directory whose flock is held: what a running semap has.
@@ -291,6 +317,38 @@ TEST(CliReliability, EveryBadInputFailsCleanlyAndTouchesNothing) {
     EXPECT_EQ(Snapshot(root), before) << "an input or a user's file was touched";
     EXPECT_FALSE(HasStaging(root) && lock_fd < 0) << "a staging directory was left";
   }
+}
+
+// A single output file (render's picture, eval's --json) is written with a
+// marker beside it: the same command may replace it, as long as it still
+// holds what semap wrote; another command, or an edited file, is refused.
+TEST(CliReliability, SingleOutputFilesAreReplacedOnlyWhileSemapWroteThem) {
+  test::TempDir dir("cli_reliability_owned");
+  const std::string root = dir.path().string(), seq = root + "/seq";
+  test::WriteTinySequence(seq, 6);
+  ASSERT_EQ(test::RunSemap(Map(seq, root)), 0);
+  const std::string render = "render " + root + "/out -q --out " + root + "/top.png";
+  ASSERT_EQ(test::RunSemap(render), 0);
+  EXPECT_FALSE(cv::imread(root + "/top.png").empty());
+  EXPECT_TRUE(fs::exists(root + "/.top.png.semap-output"));
+  EXPECT_EQ(test::RunSemap(render + " --view front"), 0);  // its own picture: replaced
+  const std::string eval = "eval trajectory --est " + seq + "/groundtruth.txt --gt " + seq + "/groundtruth.txt --json ";
+  ASSERT_EQ(test::RunSemap(eval + root + "/ate.json"), 0);
+  EXPECT_EQ(nlohmann::json::parse(test::ReadText(root + "/ate.json"))["associated"], 6);
+  EXPECT_EQ(test::RunSemap(eval + root + "/ate.json"), 0);
+  std::string err;
+  // Another command's file: refused, kept.
+  const std::string ate = test::ReadText(root + "/ate.json");
+  EXPECT_EQ(test::RunSemap("eval semantic --pred " + root + "/out --gt " + seq + " --json " + root + "/ate.json",
+                           nullptr, &err), 2);
+  EXPECT_NE(err.find("was written by semap eval trajectory, not semap eval semantic"), std::string::npos) << err;
+  EXPECT_EQ(test::ReadText(root + "/ate.json"), ate);
+  // Edited by the user since: refused, kept.
+  test::WriteText(root + "/top.png", test::ReadText(root + "/top.png") + "a note");
+  const std::string edited = test::ReadText(root + "/top.png");
+  EXPECT_EQ(test::RunSemap(render, nullptr, &err), 2);
+  EXPECT_NE(err.find("was changed since semap render wrote it"), std::string::npos) << err;
+  EXPECT_EQ(test::ReadText(root + "/top.png"), edited);
 }
 
 // --max-range 1e5 (100 km) costs no more than the map's extent.

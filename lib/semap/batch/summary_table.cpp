@@ -112,9 +112,7 @@ std::string WhyNotWritable(const std::string& path) {
 }
 
 void WriteSummary(const std::string& path, const SummaryTable& table) {
-  if (const std::string why = WhyNotWritable(path); !why.empty()) {
-    throw UsageError("--summary", why + "; semap replaces only its own outputs: remove it or choose another file");
-  }
+  for (const std::string& file : {path, MarkdownPath(path)}) RequireReplaceableFile(file, kOwner, "--summary");
   WriteOwnedFile(path, kOwner, SummaryCsv(table), "--summary");
   WriteOwnedFile(MarkdownPath(path), kOwner, SummaryMarkdown(table), "--summary");
 }

@@ -124,11 +124,15 @@ std::string WhyNotReplaceableFile(const std::string& path, const std::string& co
   return path + " was changed since semap " + command + " wrote it";
 }
 
-void WriteOwnedFile(const std::string& path, const std::string& command, const std::string& text,
-                    const std::string& flag) {
+void RequireReplaceableFile(const std::string& path, const std::string& command, const std::string& flag) {
   if (const std::string why = WhyNotReplaceableFile(path, command); !why.empty()) {
     throw UsageError(flag, why + "; semap replaces only its own outputs: remove it or choose another file");
   }
+}
+
+void WriteOwnedFile(const std::string& path, const std::string& command, const std::string& text,
+                    const std::string& flag) {
+  RequireReplaceableFile(path, command, flag);
   WriteTextAtomic(path, text);
   WriteTextAtomic(FileMarkerPath(path), FileMarkerText(command, text));
 }

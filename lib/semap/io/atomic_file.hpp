@@ -32,8 +32,14 @@ void WriteViaTempFile(const std::string& path, const std::function<void(const st
 /// exist, or its marker vouches for it).
 std::string WhyNotReplaceableFile(const std::string& path, const std::string& command);
 
-/// Writes `text` to `path` and its marker. Throws UsageError(flag) when
-/// WhyNotReplaceableFile says no, Error on a failed write.
+/// Throws UsageError(flag) naming `path` and why, unless `command` may
+/// replace it (WhyNotReplaceableFile): a command checks its output files with
+/// this before its work, so a refused file costs nothing.
+void RequireReplaceableFile(const std::string& path, const std::string& command, const std::string& flag);
+
+/// Writes `text` (any bytes) to `path` and its marker. Throws
+/// UsageError(flag) when WhyNotReplaceableFile says no, Error on a failed
+/// write.
 void WriteOwnedFile(const std::string& path, const std::string& command, const std::string& text,
                     const std::string& flag = "--out");
 
