@@ -198,6 +198,13 @@ TEST(CliReliability, EveryBadInputFailsCleanlyAndTouchesNothing) {
          return Map(seq, root, "--labels " + root + "/fifo.csv");
        },
        1, "fifo.csv", "not a regular file"},
+      {"a FIFO as the objects.json semap query reads",
+       [](auto&, auto& root) {
+         fs::create_directories(root + "/q");
+         EXPECT_EQ(::mkfifo((root + "/q/objects.json").c_str(), 0644), 0);
+         return "query " + root + "/q";
+       },
+       1, "q/objects.json", "not a regular file (a FIFO or device?), not an objects file"},
       {"grid at 1e-6 m per cell",
        [](auto& seq, auto& root) {
          EXPECT_EQ(test::RunSemap(Map(seq, root)), 0);

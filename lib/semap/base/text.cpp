@@ -59,6 +59,16 @@ void SkipByteOrderMark(std::istream& in, const std::string& path) {
   }
 }
 
+namespace {
+
+/// "a trajectory", "an objects file".
+std::string WithArticle(const std::string& what) {
+  const bool vowel = !what.empty() && std::string("aeiou").find(what[0]) != std::string::npos;
+  return (vowel ? "an " : "a ") + what;
+}
+
+}  // namespace
+
 void RequireRegularFile(const std::string& path, const std::string& what) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
@@ -66,8 +76,8 @@ void RequireRegularFile(const std::string& path, const std::string& what) {
     throw InputError(path, err == ENOENT ? what + " is missing"
                                          : "cannot open " + what + ": " + std::strerror(err));
   }
-  if (S_ISDIR(st.st_mode)) throw InputError(path, "is a directory, not a " + what);
-  if (!S_ISREG(st.st_mode)) throw InputError(path, "is not a regular file (a FIFO or device?), not a " + what);
+  if (S_ISDIR(st.st_mode)) throw InputError(path, "is a directory, not " + WithArticle(what));
+  if (!S_ISREG(st.st_mode)) throw InputError(path, "is not a regular file (a FIFO or device?), not " + WithArticle(what));
 }
 
 std::ifstream OpenText(const std::string& path, const std::string& what) {
