@@ -155,6 +155,38 @@ TEST(ImageFile, PngAndPgmRoundTripAndOpenCvReadsThem) {
   EXPECT_FALSE(fs::exists(dir / "b.pgm"));
 }
 
+/// The error DecodeImage throws ("" when it decodes).
+std::string DecodeError(const std::vector<uint8_t>& bytes, const cv::Size& expected) {
+  try {
+    DecodeImage(bytes, ImageRead::kUnchanged, "frame", expected);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A frame of the wrong size is refused on its header: a PNG that declares
+// 16384 x 16384 pixels (805 MB decoded) but holds 2 KB fails on its size,
+// not after its pixels were allocated and inflated.
+TEST(ImageFile, AnotherSizeThanTheCamerasIsRefusedOnTheHeader) {
+  std::vector<uint8_t> png = Encode(".png", Noise(40, 50, CV_16UC1, 3));
+  ASSERT_EQ(std::string(png.begin() + 12, png.begin() + 16), "IHDR");
+  for (int at : {16, 20}) png[at] = 0, png[at + 1] = 0, png[at + 2] = 0x40, png[at + 3] = 0;  // 16384
+  const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), png.data() + 12, 17));
+  for (int i = 0; i < 4; ++i) png[29 + i] = static_cast<uint8_t>(crc >> (24 - 8 * i));
+  EXPECT_NE(DecodeError(png, {}).find("cannot decode the image"), std::string::npos) << DecodeError(png, {});
+  EXPECT_NE(DecodeError(png, {50, 40}).find("image is 16384x16384 but the camera is 50x40"), std::string::npos)
+      << DecodeError(png, {50, 40});
+  const std::vector<uint8_t> jpg = Encode(".jpg", Noise(40, 50, CV_8UC3, 4));
+  EXPECT_EQ(DecodeError(jpg, {50, 40}), "");
+  EXPECT_NE(DecodeError(jpg, {64, 48}).find("image is 50x40 but the camera is 64x48"), std::string::npos);
+  const std::string pgm = "P5\n16000 12000\n255\n";  // no samples
+  const std::vector<uint8_t> header(pgm.begin(), pgm.end());
+  EXPECT_NE(DecodeError(header, {}).find("truncated"), std::string::npos);
+  EXPECT_NE(DecodeError(header, {640, 480}).find("image is 16000x12000 but the camera is 640x480"),
+            std::string::npos);
+}
+
 TEST(ImageFile, DamageGetsOneErrorNamingTheFile) {
   const std::vector<uint8_t> png = Encode(".png", Noise(40, 50, CV_16UC1, 1));
   const std::vector<uint8_t> jpg = Encode(".jpg", Noise(40, 50, CV_8UC3, 2));

@@ -71,7 +71,16 @@ std::string PngDamage(const std::vector<uint8_t>& png) {
   return "truncated (no IEND chunk)";
 }
 
-cv::Mat DecodePng(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path) {
+/// Throws InputError unless the header's size is `expected` (any when empty):
+/// checked before the pixels are allocated.
+void CheckDeclaredSize(int cols, int rows, const cv::Size& expected, const std::string& path) {
+  if (expected.empty() || (cols == expected.width && rows == expected.height)) return;
+  throw InputError(path, "image is " + std::to_string(cols) + "x" + std::to_string(rows) + " but the camera is " +
+                             std::to_string(expected.width) + "x" + std::to_string(expected.height));
+}
+
+cv::Mat DecodePng(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path,
+                  const cv::Size& expected) {
   if (const std::string damage = PngDamage(bytes); !damage.empty()) {
     throw InputError(path, "cannot decode the image: PNG file is " + damage);
   }
@@ -85,6 +94,7 @@ cv::Mat DecodePng(const std::vector<uint8_t>& bytes, ImageRead mode, const std::
   spng_ihdr ihdr{};
   if (int e = spng_get_ihdr(ctx.get(), &ihdr)) throw fail(e);
   const int rows = static_cast<int>(ihdr.height), cols = static_cast<int>(ihdr.width);
+  CheckDeclaredSize(cols, rows, expected, path);
   const bool sixteen = ihdr.bit_depth == 16;
   int format = SPNG_FMT_RGB8, type = CV_8UC3;
   if (ihdr.color_type == SPNG_COLOR_TYPE_GRAYSCALE) {
@@ -107,7 +117,8 @@ cv::Mat DecodePng(const std::vector<uint8_t>& bytes, ImageRead mode, const std::
   return AsMode(image, mode);
 }
 
-cv::Mat DecodeJpeg(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path) {
+cv::Mat DecodeJpeg(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path,
+                   const cv::Size& expected) {
   const std::unique_ptr<void, int (*)(tjhandle)> tj(tjInitDecompress(), tjDestroy);
   if (!tj) throw Error("cannot allocate a JPEG decoder");
   const auto fail = [&] {
@@ -121,6 +132,7 @@ cv::Mat DecodeJpeg(const std::vector<uint8_t>& bytes, ImageRead mode, const std:
     throw InputError(path, "cannot decode the image: a JPEG of " + std::to_string(cols) + " x " + std::to_string(rows) +
                                " pixels (at most 16384 on a side)");
   }
+  CheckDeclaredSize(cols, rows, expected, path);
   const bool gray = mode == ImageRead::kGray || (mode == ImageRead::kUnchanged && colorspace == TJCS_GRAY);
   cv::Mat image(rows, cols, gray ? CV_8UC1 : CV_8UC3);
   // The default (accurate) DCT and smooth upsampling, as cv::imread decodes.
@@ -151,7 +163,8 @@ long PnmField(const std::vector<uint8_t>& bytes, size_t& at) {
   return at == start ? -1 : value;
 }
 
-cv::Mat DecodePnm(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path) {
+cv::Mat DecodePnm(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path,
+                  const cv::Size& expected) {
   const int channels = bytes[1] == '5' ? 1 : 3;
   size_t at = 2;
   const long cols = PnmField(bytes, at), rows = PnmField(bytes, at), max = PnmField(bytes, at);
@@ -159,6 +172,7 @@ cv::Mat DecodePnm(const std::vector<uint8_t>& bytes, ImageRead mode, const std::
     throw InputError(path, "cannot decode the image: malformed PGM/PPM header (width, height, maximum value)");
   }
   if (cols > kMaxSide || rows > kMaxSide) throw InputError(path, "cannot decode the image: a PGM/PPM larger than 16384 on a side");
+  CheckDeclaredSize(static_cast<int>(cols), static_cast<int>(rows), expected, path);
   ++at;  // the single whitespace before the samples
   const int sample_bytes = max > 255 ? 2 : 1;
   const size_t need = static_cast<size_t>(cols) * rows * channels * sample_bytes;
@@ -178,14 +192,15 @@ cv::Mat DecodePnm(const std::vector<uint8_t>& bytes, ImageRead mode, const std::
 
 }  // namespace
 
-cv::Mat DecodeImage(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path) {
-  if (StartsWith(bytes, "\x89PNG\r\n\x1a\n", 8)) return DecodePng(bytes, mode, path);
-  if (StartsWith(bytes, "\xff\xd8\xff", 3)) return DecodeJpeg(bytes, mode, path);
-  if (StartsWith(bytes, "P5", 2) || StartsWith(bytes, "P6", 2)) return DecodePnm(bytes, mode, path);
+cv::Mat DecodeImage(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path,
+                    const cv::Size& expected) {
+  if (StartsWith(bytes, "\x89PNG\r\n\x1a\n", 8)) return DecodePng(bytes, mode, path, expected);
+  if (StartsWith(bytes, "\xff\xd8\xff", 3)) return DecodeJpeg(bytes, mode, path, expected);
+  if (StartsWith(bytes, "P5", 2) || StartsWith(bytes, "P6", 2)) return DecodePnm(bytes, mode, path, expected);
   throw InputError(path, "cannot decode the image: not a PNG, JPEG or binary PGM/PPM file (the formats semap reads)");
 }
 
-cv::Mat ReadImage(const std::string& path, ImageRead mode, const std::string& what) {
+cv::Mat ReadImage(const std::string& path, ImageRead mode, const std::string& what, const cv::Size& expected) {
   RequireRegularFile(path, what);
   std::ifstream in(path, std::ios::binary);
   in.seekg(0, std::ios::end);
@@ -196,7 +211,7 @@ cv::Mat ReadImage(const std::string& path, ImageRead mode, const std::string& wh
   in.seekg(0);
   in.read(reinterpret_cast<char*>(bytes.data()), size);
   if (in.gcount() != size) throw InputError(path, "cannot read " + what);
-  return DecodeImage(bytes, mode, path);
+  return DecodeImage(bytes, mode, path, expected);
 }
 
 std::vector<uint8_t> EncodePng(const cv::Mat& image, int compression, PngFilter filter) {

@@ -23,12 +23,16 @@ enum class ImageRead {
 /// PNG (its chunks and CRCs checked first), JPEG or binary PGM/PPM (P5/P6)
 /// of at most 16384 x 16384 pixels.
 /// Throws InputError(path, reason) for a damaged, truncated or unsupported
-/// file; never returns an empty image.
-cv::Mat DecodeImage(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path);
+/// file; never returns an empty image. With an `expected` size (a camera's),
+/// an image whose header declares another size is refused before its pixels
+/// are allocated ("image is 16384x16384 but the camera is 640x480").
+cv::Mat DecodeImage(const std::vector<uint8_t>& bytes, ImageRead mode, const std::string& path,
+                    const cv::Size& expected = cv::Size());
 
 /// DecodeImage() of the file's contents (a regular file of at most 1 GB);
 /// InputError naming it as `what` when it cannot be read.
-cv::Mat ReadImage(const std::string& path, ImageRead mode, const std::string& what = "image");
+cv::Mat ReadImage(const std::string& path, ImageRead mode, const std::string& what = "image",
+                  const cv::Size& expected = cv::Size());
 
 /// How a PNG's rows are filtered before compression: libspng's adaptive
 /// choice among the five filters per row (for photographs and depth), or

@@ -15,30 +15,18 @@
 
 namespace semap {
 
-namespace {
-
-void CheckSize(const cv::Mat& image, const Intrinsics& k, const std::string& path) {
-  if (image.cols != k.width || image.rows != k.height) {
-    throw InputError(path, "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                               " but the camera is " + std::to_string(k.width) + "x" +
-                               std::to_string(k.height));
-  }
-}
-
-}  // namespace
-
 RgbdImage LoadRgbd(const FrameEntry& entry, const Intrinsics& intrinsics) {
   RgbdImage frame;
   frame.timestamp = entry.timestamp;
-  frame.depth = ReadImage(entry.depth_path, ImageRead::kUnchanged, "depth image");
+  // The camera's size is checked on each file's header, before its pixels are allocated.
+  const cv::Size camera(intrinsics.width, intrinsics.height);
+  frame.depth = ReadImage(entry.depth_path, ImageRead::kUnchanged, "depth image", camera);
   if (frame.depth.type() != CV_16UC1) {
     throw InputError(entry.depth_path, frame.depth.depth() == CV_8U
                                            ? "depth image is 8-bit; expected 16-bit single channel"
                                            : "depth image is not 16-bit single channel");
   }
-  CheckSize(frame.depth, intrinsics, entry.depth_path);
-  frame.color = ReadImage(entry.color_path, ImageRead::kColor, "color image");
-  CheckSize(frame.color, intrinsics, entry.color_path);
+  frame.color = ReadImage(entry.color_path, ImageRead::kColor, "color image", camera);
   return frame;
 }
 
