@@ -47,7 +47,7 @@ int RunSynth(int argc, char** argv) {
       ("trajectory", Bound(&config.trajectory),
        "camera path: spin (360 degree turn on the spot) | walk (hand-held 6-DoF loop)")
       ("frames", po::value(&config.frames)->default_value(0),
-       "number of frames (0 = trajectory default: spin 63, walk 300)")
+       "number of frames, at most 100000 (0 = trajectory default: spin 63, walk 300)")
       ("size", Bound(&size), "image size WIDTHxHEIGHT [px]")
       ("rate", Bound(&config.rate_hz),
        "frame rate [Hz]: the walk moves farther per frame at a lower rate; the spin keeps its steps")
@@ -60,7 +60,7 @@ int RunSynth(int argc, char** argv) {
   if (!Parse(command, options, positional, argc, argv, vm)) return kOk;
   ParseSize(size, config.width, config.height);
   if (vm.count("frames") && !vm["frames"].defaulted() && config.frames < 1) {
-    throw UsageError("--frames", "must be at least 1");
+    throw UsageError("--frames", "must be in [1, 100000]");
   }
   Validate(config);
 

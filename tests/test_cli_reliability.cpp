@@ -205,6 +205,8 @@ TEST(CliReliability, EveryBadInputFailsCleanlyAndTouchesNothing) {
          return "query " + root + "/q";
        },
        1, "q/objects.json", "not a regular file (a FIFO or device?), not an objects file"},
+      {"synth --frames 1000000000", [](auto&, auto& root) { return "synth " + root + "/big --frames 1000000000 -q"; },
+       2, "", "--frames: must be in [1, 100000]"},
       {"grid at 1e-6 m per cell",
        [](auto& seq, auto& root) {
          EXPECT_EQ(test::RunSemap(Map(seq, root)), 0);

@@ -42,7 +42,9 @@ void Validate(const SynthConfig& c) {
   if (c.trajectory != "spin" && c.trajectory != "walk") {
     throw UsageError("--trajectory", "unknown trajectory '" + c.trajectory + "' (known: spin, walk)");
   }
-  if (c.frames < 0) throw UsageError("--frames", "must be at least 1");
+  // Bounded before anything is allocated: 100 000 frames of 640x480 are about 90 GB of PNGs.
+  constexpr int kMaxFrames = 100000;
+  if (c.frames < 0 || c.frames > kMaxFrames) throw UsageError("--frames", "must be in [1, 100000]");
   if (c.width < 16 || c.height < 12 || c.width > 4096 || c.height > 4096) {
     throw UsageError("--size", "image size must be between 16x12 and 4096x4096");
   }
