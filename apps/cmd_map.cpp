@@ -18,6 +18,7 @@
 #include "semap/mapping/posts_method.hpp"
 #include "semap/objects/objects_file.hpp"
 #include "semap/objects/objects_settings.hpp"
+#include "semap/plots/world_view.hpp"
 
 namespace semap::cli {
 
@@ -260,6 +261,8 @@ int RunMap(int argc, char** argv) {
   Validate(config);
   Validate(poses);
   objects_config.objects.threads = config.threads;  // one --threads for the run
+  // A map in its first camera's frame has no floor at the lowest z.
+  objects_config.planes.find_floor = WorldUpOfRun(poses.source, poses.initial_pose) == WorldUp::kPlusZ;
   Validate(objects_config);
   if (inputs.labels_path.empty()) inputs.labels_path = (fs::path(sequence_dir) / "labels.csv").string();
   if (inputs.detections_path.empty()) inputs.detections_path = (fs::path(sequence_dir) / "detections.csv").string();

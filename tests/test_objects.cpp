@@ -4,6 +4,9 @@
 // on a wall with a door in it, --expect parsing, and the step's files.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 #include <filesystem>
 #include <fstream>
 
@@ -540,6 +543,7 @@ TEST(Objects, TheStepRelabelsALookAlikesVoxelsOnlyWhenItRefinesTheLabels) {
   const std::vector<std::string>& names = s.names;
   DetectionFootprints fp = s.SeenUnderBothLabels();
   ObjectsStepConfig config;  // segments: the cabinet is one segment, 40 % of it "door": no label takes it whole
+  config.planes.find_floor = false;  // a cabinet in the air: its bottom would be the floor
   const ObjectsStepResult refined = RunObjectsStep(s.map, names, s.clouds, s.posts, {}, Intrinsics{}, config, &fp);
   ASSERT_EQ(refined.objects.size(), 1u);
   ASSERT_TRUE(refined.refined_clouds.has_value());
@@ -708,6 +712,75 @@ TEST(Objects, SegmentVotingKeepsADoorInAWallAndLabelsAWholeBox) {
   const int64_t floor_voxel = map.Find(map.KeyOf(Eigen::Vector3f(2.205f, 2.205f, 0.005f)));
   ASSERT_GE(floor_voxel, 0);
   EXPECT_TRUE(on_floor.Contains(static_cast<uint32_t>(floor_voxel), kBox));
+}
+
+// The floor is the lowest level that holds a share of the map with almost
+// nothing below it: found on heights, so a floor that RANSAC missed (5-10 %
+// of a room's voxels) is found all the same; a table top with chairs' legs
+// under it is none.
+TEST(Objects, TheFloorIsTheLowestLevelWithNothingBelowIt) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0.0f, 0.004f);
+  std::uniform_real_distribution<float> across(0.0f, 4.0f), up(0.0f, 0.7f);
+  std::vector<Eigen::Vector3f> room;
+  for (int i = 0; i < 10000; ++i) room.emplace_back(across(rng), across(rng), 0.75f + noise(rng));  // a table top
+  std::vector<Eigen::Vector3f> with_floor = room;
+  for (int i = 0; i < 1000; ++i) with_floor.emplace_back(across(rng), across(rng), 0.012f + noise(rng));
+  EXPECT_NEAR(FindFloorHeight(with_floor, 0.02f), 0.012f, 0.002f);
+  // Legs under the table: no level of 3 % below it, 9 % of the points under it.
+  std::vector<Eigen::Vector3f> legs = room;
+  for (int i = 0; i < 1000; ++i) legs.emplace_back(across(rng), across(rng), up(rng));
+  EXPECT_TRUE(std::isnan(FindFloorHeight(legs, 0.02f)));
+  EXPECT_TRUE(std::isnan(FindFloorHeight({}, 0.02f)));
+}
+
+// A box's label spread over the floor around it: the floor (1.2 m across,
+// smaller than a dominant plane) is one segment with the box, which the
+// vote gives the box's label whole; near the floor no voxel keeps it.
+TEST(Objects, TheFloorKeepsNoLabelOffItsDominantPiecesEither) {
+  ColorCloud cloud;
+  for (double x = 0.005; x < 1.2; x += kVoxelM) {
+    for (double y = 0.005; y < 1.2; y += kVoxelM) AddPoint(cloud, x, y, 0.005);
+  }
+  AddBoxSurface(cloud, {0.405, 0.405, 0.015}, {0.805, 0.805, 0.505});
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  const int kBox = 0;
+  LabelClouds clouds(1);
+  clouds.Add(kBox, VoxelsIn(map, {0.3f, 0.3f, 0}, {0.9f, 0.9f, 0.51f}), map);  // the box and a ring of floor
+  std::vector<SupportPoint> support;
+  uint32_t id = 0;
+  for (double y = 0.45; y < 0.8; y += 0.05) {
+    for (double z = 0.1; z < 0.5; z += 0.05) support.push_back({Eigen::Vector3f(0.405f, y, z), kBox, 0.8f, id++, 0});
+  }
+  const auto refine = [&](bool find_floor, bool labels_on_floor, RefineReport* report) {
+    PlaneConfig plane_config;
+    plane_config.find_floor = find_floor;
+    const DominantPlanes planes = FindDominantPlanes(map, plane_config);
+    EXPECT_EQ(planes.voxels_on_planes, 0u);  // nothing dominant
+    if (find_floor) EXPECT_NEAR(planes.floor_z_m, 0.0065f, 0.0005f);  // the mean of the floor and the box's bottom row
+    const VoxelComponents segments = ConnectedComponents(map, std::vector<uint8_t>(map.size(), 1), 3);
+    RefineConfig config;
+    config.labels_on_floor = labels_on_floor;
+    return RefineBySegments(map, clouds, planes, segments, support, config, report);
+  };
+  const auto labeled = [&](const LabelClouds& refined, float x, float y, float z) {
+    const int64_t v = map.Find(map.KeyOf(Eigen::Vector3f(x, y, z)));
+    EXPECT_GE(v, 0);
+    return v >= 0 && refined.Contains(static_cast<uint32_t>(v), kBox);
+  };
+  RefineReport report;
+  const LabelClouds refined = refine(true, false, &report);
+  EXPECT_TRUE(labeled(refined, 0.405f, 0.605f, 0.255f));    // the box's side
+  EXPECT_TRUE(labeled(refined, 0.605f, 0.605f, 0.505f));    // and top
+  EXPECT_FALSE(labeled(refined, 0.355f, 0.355f, 0.005f));   // the ring of floor
+  EXPECT_FALSE(labeled(refined, 0.055f, 1.105f, 0.005f));   // the floor the vote gave the box
+  EXPECT_FALSE(labeled(refined, 0.605f, 0.405f, 0.015f));   // the box's bottom row, on the floor
+  EXPECT_EQ(report.floor_voxels_cleared, 120u * 120u + 41u * 41u + 2u * 41u + 2u * 39u);
+  // Without the floor (a map in its first camera's frame), or with labels on
+  // the floor kept, the vote's label stays on the floor.
+  EXPECT_TRUE(labeled(refine(false, false, nullptr), 0.055f, 1.105f, 0.005f));
+  EXPECT_TRUE(labeled(refine(true, true, nullptr), 0.355f, 0.355f, 0.005f));
 }
 
 TEST(Objects, AnObjectOnAnotherWithPostsOfItsOwnKeepsItsLabels) {

@@ -121,10 +121,14 @@ DominantPlanes FindOnMap(const VoxelMap& map, const VoxelCells& cells, const Pla
   // own, a plane or more ahead of the look at the map's voxels near it.
   const size_t step = std::max<size_t>(1, map.size() / config.sample_voxels);
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample(new pcl::PointCloud<pcl::PointXYZ>);
+  std::vector<Eigen::Vector3f> heights_sample;
   for (size_t i = 0; i < map.size(); i += step) {
     const Eigen::Vector3f p = map.Position(static_cast<uint32_t>(i));
     sample->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    heights_sample.push_back(p);
   }
+  out.distance_m = static_cast<float>(config.distance_m);
+  if (config.find_floor) out.floor_z_m = FindFloorHeight(heights_sample, out.distance_m);
   const size_t min_inliers = std::max<size_t>(3, static_cast<size_t>(config.min_share * sample->size()));
   AsyncStage<RansacPlane> rounds([&, round = 0]() mutable -> std::optional<RansacPlane> {
     if (round++ == config.max_planes || sample->size() < min_inliers) return std::nullopt;
@@ -226,6 +230,48 @@ DominantPlanes FindOnMap(const VoxelMap& map, const VoxelCells& cells, const Pla
 }
 
 }  // namespace
+
+float FindFloorHeight(const std::vector<Eigen::Vector3f>& points_W, float distance_m) {
+  constexpr float kNone = std::numeric_limits<float>::quiet_NaN();
+  if (points_W.empty() || !(distance_m > 0)) return kNone;
+  // Heights in bins of distance_m, from the lowest point up to 3 m above it
+  // (a floor lies below the rest of the room), bin 0 empty: a level within
+  // distance_m spans up to three bins.
+  float lowest = std::numeric_limits<float>::infinity();
+  for (const Eigen::Vector3f& p : points_W) lowest = std::min(lowest, p.z());
+  const int bins = static_cast<int>(std::ceil(3.0f / distance_m)) + 3;
+  std::vector<size_t> count(static_cast<size_t>(bins), 0);
+  for (const Eigen::Vector3f& p : points_W) {
+    const float b = 1.0f + (p.z() - lowest) / distance_m;
+    if (b < static_cast<float>(bins)) ++count[static_cast<size_t>(b)];
+  }
+  const double n = static_cast<double>(points_W.size());
+  const int gap = static_cast<int>(std::ceil(kBelowM / distance_m));  // bins of kBelowM
+  size_t below = 0;  // points in the bins at least kBelowM under bin b
+  for (int b = 1; b + 1 < bins; ++b) {
+    below += b - gap >= 0 ? count[static_cast<size_t>(b - gap)] : 0;
+    if (static_cast<double>(below) > kBelowShare * n) break;
+    const size_t level = count[b - 1] + count[b] + count[b + 1];
+    if (static_cast<double>(level) < kFloorShare * n || count[b] < std::max(count[b - 1], count[b + 1])) continue;
+    // The mean height of the points within distance_m of the bin's centre.
+    const float centre = lowest + (static_cast<float>(b) - 0.5f) * distance_m;
+    double sum = 0.0;
+    size_t on = 0;
+    for (const Eigen::Vector3f& p : points_W) {
+      if (std::abs(p.z() - centre) <= distance_m) sum += p.z(), ++on;
+    }
+    return on ? static_cast<float>(sum / static_cast<double>(on)) : kNone;
+  }
+  return kNone;
+}
+
+bool IsHorizontal(const DominantPlane& plane) {
+  return std::abs(plane.coefficients.z()) > std::cos(30.0 * M_PI / 180.0);
+}
+
+bool NearFloor(const DominantPlanes& planes, const Eigen::Vector3f& p_W) {
+  return p_W.z() - planes.floor_z_m <= planes.distance_m;  // false for NaN: no floor
+}
 
 DominantPlanes FindDominantPlanes(const VoxelMap& map, const PlaneConfig& config) {
   Validate(config);

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "semap/mapping/voxel_map.hpp"
@@ -25,6 +26,10 @@ struct PlaneConfig {
   int ransac_iterations = 200;  ///< per plane [-]
   double min_share = 0.02;      ///< a RANSAC plane with fewer sample inliers than this share ends the search [-]
   int cell_voxels = 3;          ///< connectivity of a plane's pieces (voxel_components.hpp) [voxels]
+  /// The map's z is up (ground-truth poses, or ICP from a given first pose),
+  /// so the floor is found on the voxels' heights (DominantPlanes::floor_z_m);
+  /// false for a map in its first camera's frame (z is its viewing axis).
+  bool find_floor = true;
 };
 
 /// Throws UsageError naming the flag.
@@ -39,7 +44,30 @@ struct DominantPlanes {
   std::vector<DominantPlane> planes;
   std::vector<int16_t> plane_of;  ///< per map voxel: index into planes, -1 = on none
   size_t voxels_on_planes = 0;
+  /// The floor: the lowest level z = floor_z_m (the world's z is up) that
+  /// holds at least kFloorShare of the map's voxels within distance_m, with
+  /// at most kBelowShare of them kBelowM or more below it; NaN = none. Found
+  /// on the voxels' heights, not by RANSAC: with a floor of 5-10 % of a
+  /// room's voxels, 200 RANSAC iterations draw three floor voxels together
+  /// with a chance of only 18-55 %, and the floor is then no dominant plane.
+  float floor_z_m = std::numeric_limits<float>::quiet_NaN();
+  float distance_m = 0.0f;  ///< PlaneConfig::distance_m [m]
 };
+
+inline constexpr double kFloorShare = 0.03;  ///< [-]
+inline constexpr double kBelowShare = 0.02;  ///< [-]
+inline constexpr float kBelowM = 0.1f;       ///< [m]
+
+/// A plane whose normal lies within 30 degrees of the world's z axis (the
+/// map's up: a floor, a ceiling, a table top).
+bool IsHorizontal(const DominantPlane& plane);
+
+/// Whether p_W lies within distance_m of the floor (anywhere on it, also off
+/// its dominant pieces: the floor under a desk, between chairs).
+bool NearFloor(const DominantPlanes& planes, const Eigen::Vector3f& p_W);
+
+/// The floor's height among points of a map (DominantPlanes::floor_z_m).
+float FindFloorHeight(const std::vector<Eigen::Vector3f>& points_W, float distance_m);
 
 /// Deterministic (a fixed RANSAC seed). An empty map gives no planes.
 DominantPlanes FindDominantPlanes(const VoxelMap& map, const PlaneConfig& config = {});

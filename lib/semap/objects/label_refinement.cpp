@@ -206,9 +206,7 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
   }
   const SupportGrid planar_grid(planar_support, config.plane_support_m);
   std::vector<uint8_t> horizontal(planes.planes.size());
-  for (size_t p = 0; p < planes.planes.size(); ++p) {
-    horizontal[p] = std::abs(planes.planes[p].coefficients.z()) > std::cos(30.0 * M_PI / 180.0);
-  }
+  for (size_t p = 0; p < planes.planes.size(); ++p) horizontal[p] = IsHorizontal(planes.planes[p]);
   RefineReport r;
   r.segments = segments.count();
   for (uint32_t i = 0; i < map.size(); ++i) {
@@ -233,6 +231,10 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
         ++r.plane_voxels_kept;
       }
     }
+    // The floor keeps no label outside its dominant pieces either: the
+    // floor seen between a desk's legs is a segment of its own, or part of
+    // the desk's, and takes the desk's label with it.
+    if (label >= 0 && !config.labels_on_floor && NearFloor(planes, map.Position(i))) label = -1, ++r.floor_voxels_cleared;
     if (label >= 0) members[label].push_back(i), ++r.voxels_after;
   }
   for (int l = 0; l < labels; ++l) refined.Add(l, members[l], map);

@@ -165,7 +165,8 @@ nlohmann::json ObjectsSummary(const ObjectsStepResult& r, const std::vector<std:
     j["refinement"] = {{"segments", r.refine.segments},
                        {"labeled_voxels_before", r.refine.voxels_before},
                        {"labeled_voxels_after", r.refine.voxels_after},
-                       {"plane_voxels_kept", r.refine.plane_voxels_kept}};
+                       {"plane_voxels_kept", r.refine.plane_voxels_kept},
+                       {"floor_voxels_cleared", r.refine.floor_voxels_cleared}};
   } else {
     j["refinement"] = {{"skipped", r.refine_note}};
   }
