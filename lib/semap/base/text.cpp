@@ -77,7 +77,9 @@ void RequireRegularFile(const std::string& path, const std::string& what) {
                                          : "cannot open " + what + ": " + std::strerror(err));
   }
   if (S_ISDIR(st.st_mode)) throw InputError(path, "is a directory, not " + WithArticle(what));
-  if (!S_ISREG(st.st_mode)) throw InputError(path, "is not a regular file (a FIFO or device?), not " + WithArticle(what));
+  if (!S_ISREG(st.st_mode)) {
+    throw InputError(path, "is not a regular file (a FIFO or device?), not " + WithArticle(what));
+  }
 }
 
 std::ifstream OpenText(const std::string& path, const std::string& what) {

@@ -234,7 +234,10 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
     // The floor keeps no label outside its dominant pieces either: the
     // floor seen between a desk's legs is a segment of its own, or part of
     // the desk's, and takes the desk's label with it.
-    if (label >= 0 && !config.labels_on_floor && NearFloor(planes, map.Position(i))) label = -1, ++r.floor_voxels_cleared;
+    if (label >= 0 && !config.labels_on_floor && NearFloor(planes, map.Position(i))) {
+      label = -1;
+      ++r.floor_voxels_cleared;
+    }
     if (label >= 0) members[label].push_back(i), ++r.voxels_after;
   }
   for (int l = 0; l < labels; ++l) refined.Add(l, members[l], map);
