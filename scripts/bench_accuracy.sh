@@ -28,6 +28,7 @@ for scene in spin walk; do
     out="$work/out-$scene-${name// /-}"
     echo "    semap map $work/$scene --poses groundtruth $flags --out $out" >&2
     $semap map "$work/$scene" --poses groundtruth $flags --out "$out" -q > /dev/null
+    rm -f "$out.eval.json"  # this script's own, maybe from a semap that wrote no marker beside it
     $semap eval semantic --pred "$out" --gt "$work/$scene" --json "$out.eval.json" > /dev/null
     names+=("$name")
   done

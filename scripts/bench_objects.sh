@@ -36,6 +36,7 @@ for seq in "${seqs[@]}"; do
     echo "    semap map $seq --method posts --poses groundtruth --refine $refine --out $out" >&2
     $semap map "$seq" --method posts --poses groundtruth --refine "$refine" --out "$out" -q > /dev/null
     iou=$($semap eval semantic --pred "$out" --gt "$seq" | sed -n 's/^mean IoU \([0-9.]*\).*/\1/p')
+    rm -f "$out.objects.json"  # this script's own, maybe from a semap that wrote no marker beside it
     $semap eval objects --pred "$out" --gt "$seq" --json "$out.objects.json" > /dev/null
     start=$(date +%s.%N)
     $semap query "$out" --label chair > /dev/null

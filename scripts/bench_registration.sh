@@ -31,6 +31,7 @@ for seq in "${seqs[@]}"; do
     start=$(date +%s.%N)
     $semap map "$seq" --icp "$method" --out "$out" -q > /dev/null
     wall=$(python3 -c "print($(date +%s.%N) - $start)")
+    rm -f "$out.ate.json"  # this script's own, maybe from a semap that wrote no marker beside it
     $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out.ate.json" > /dev/null
     python3 - "$name" "$method" "$out" "$wall" <<'PY'
 import csv, json, sys
@@ -51,6 +52,7 @@ done
 # reference's own error is what separates their ATE.
 for name in "${with_gicp[@]}"; do
   a="$work/out-$name-projective"; b="$work/out-$name-gicp"
+  rm -f "$work/$name-projective-vs-gicp.json"
   $semap eval trajectory --est "$a/poses.txt" --gt "$b/poses.txt" --json "$work/$name-projective-vs-gicp.json" > /dev/null
   python3 - "$name" "$work/$name-projective-vs-gicp.json" <<'PY'
 import json, sys

@@ -64,6 +64,7 @@ for seq in "${seqs[@]}"; do
     # shellcheck disable=SC2086
     $semap map "$seq" --method posts $flags --out "$out" -q > /dev/null
     wall=$($py -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)")
+    rm -f "$out.ate.json"  # this script's own, maybe from a semap that wrote no marker beside it
     $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out.ate.json" > /dev/null
     read -r ate failed frames ms fps loops < <($py - "$out" "$wall" <<'PY'
 import csv, json, sys
@@ -91,6 +92,7 @@ PY
       $py -c "import sys; print(float(sys.argv[2]) - float(sys.argv[1]))" "$start" "$(date +%s.%N)" > "$out/wall_s"
     fi
     wall=$(cat "$out/wall_s")
+    rm -f "$out.ate.json"  # this script's own, maybe from a semap that wrote no marker beside it
     $semap eval trajectory --est "$out/poses.txt" --gt "$seq/groundtruth.txt" --json "$out.ate.json" > /dev/null
     read -r ate failed frames ms fps < <($py - "$out" "$wall" <<'PY'
 import json, sys

@@ -8,6 +8,9 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh semap   # the tool only; scripts/test.sh builds the rest
 semap=build/apps/semap
+# The scores of an earlier run of this script (an older semap wrote them
+# without the marker that lets semap replace them).
+rm -f out/sample-eval.json out/sample-posts-eval.json
 $semap map data/sample --poses groundtruth --out out/sample
 $semap eval semantic --pred out/sample --gt data/sample --json out/sample-eval.json
 $semap map data/sample --method posts --poses groundtruth --out out/sample-posts
