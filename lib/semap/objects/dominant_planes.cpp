@@ -232,6 +232,8 @@ DominantPlanes FindOnMap(const VoxelMap& map, const VoxelCells& cells, const Pla
 }  // namespace
 
 float FindFloorHeight(const std::vector<Eigen::Vector3f>& points_W, float distance_m) {
+  constexpr double kFloorShare = 0.03, kBelowShare = 0.02;  // [-] (DominantPlanes::floor_z_m)
+  constexpr float kBelowM = 0.1f;                           // [m]
   constexpr float kNone = std::numeric_limits<float>::quiet_NaN();
   if (points_W.empty() || !(distance_m > 0)) return kNone;
   // Heights in bins of distance_m, from the lowest point up to 3 m above it

@@ -45,8 +45,8 @@ struct DominantPlanes {
   std::vector<int16_t> plane_of;  ///< per map voxel: index into planes, -1 = on none
   size_t voxels_on_planes = 0;
   /// The floor: the lowest level z = floor_z_m (the world's z is up) that
-  /// holds at least kFloorShare of the map's voxels within distance_m, with
-  /// at most kBelowShare of them kBelowM or more below it; NaN = none. Found
+  /// holds at least 3 % of the map's voxels within distance_m, with at most
+  /// 2 % of them 0.1 m or more below it; NaN = none. Found
   /// on the voxels' heights, not by RANSAC: with a floor of 5-10 % of a
   /// room's voxels, 200 RANSAC iterations draw three floor voxels together
   /// with a chance of only 18-55 %, and the floor is then no dominant plane.
@@ -54,16 +54,13 @@ struct DominantPlanes {
   float distance_m = 0.0f;  ///< PlaneConfig::distance_m [m]
 };
 
-inline constexpr double kFloorShare = 0.03;  ///< [-]
-inline constexpr double kBelowShare = 0.02;  ///< [-]
-inline constexpr float kBelowM = 0.1f;       ///< [m]
-
 /// A plane whose normal lies within 30 degrees of the world's z axis (the
 /// map's up: a floor, a ceiling, a table top).
 bool IsHorizontal(const DominantPlane& plane);
 
-/// Whether p_W lies within distance_m of the floor (anywhere on it, also off
-/// its dominant pieces: the floor under a desk, between chairs).
+/// Whether p_W lies at most distance_m above the floor's level, or below it
+/// (anywhere on it, also off its dominant pieces: the floor under a desk,
+/// between chairs; below it, only depth noise); false without a floor.
 bool NearFloor(const DominantPlanes& planes, const Eigen::Vector3f& p_W);
 
 /// The floor's height among points of a map (DominantPlanes::floor_z_m).

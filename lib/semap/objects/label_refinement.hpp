@@ -63,7 +63,7 @@ struct RefineReport {
   size_t voxels_before = 0;     ///< labeled voxels before
   size_t voxels_after = 0;      ///< ... and after
   size_t plane_voxels_kept = 0; ///< plane voxels that kept their label (near a post)
-  size_t floor_voxels_cleared = 0;  ///< voxels near the floor's plane, off its dominant pieces, that lost their label
+  size_t floor_voxels_cleared = 0;  ///< labeled voxels at or below the floor's level (NearFloor) that lost it
 };
 
 /// The refined clouds (one per label of `clouds`). A voxel's own label is
