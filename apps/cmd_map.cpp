@@ -262,7 +262,7 @@ int RunMap(int argc, char** argv) {
   Validate(poses);
   objects_config.objects.threads = config.threads;  // one --threads for the run
   // A map in its first camera's frame has no floor at the lowest z.
-  objects_config.planes.find_floor = WorldUpOfRun(poses.source, poses.initial_pose) == WorldUp::kPlusZ;
+  objects_config.planes.z_up = WorldUpOfRun(poses.source, poses.initial_pose) == WorldUp::kPlusZ;
   Validate(objects_config);
   if (inputs.labels_path.empty()) inputs.labels_path = (fs::path(sequence_dir) / "labels.csv").string();
   if (inputs.detections_path.empty()) inputs.detections_path = (fs::path(sequence_dir) / "detections.csv").string();

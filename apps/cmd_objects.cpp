@@ -92,7 +92,7 @@ int RunObjects(int argc, char** argv) {
   const SavedMap saved = ReadSavedMap(map_dir);
   const double read_ms = MsSince(start);
   // A map in its first camera's frame has no floor at the lowest z.
-  config.planes.find_floor = WorldUpOfRun(saved.poses_source, saved.initial_pose) == WorldUp::kPlusZ;
+  config.planes.z_up = WorldUpOfRun(saved.poses_source, saved.initial_pose) == WorldUp::kPlusZ;
   OutputRules rules{"objects", "--out", {map_dir}, {}};
   if (vm.count("config")) rules.read.push_back(vm["config"].as<std::string>());
   OutputDir out(out_dir, rules);

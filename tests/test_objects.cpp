@@ -543,7 +543,7 @@ TEST(Objects, TheStepRelabelsALookAlikesVoxelsOnlyWhenItRefinesTheLabels) {
   const std::vector<std::string>& names = s.names;
   DetectionFootprints fp = s.SeenUnderBothLabels();
   ObjectsStepConfig config;  // segments: the cabinet is one segment, 40 % of it "door": no label takes it whole
-  config.planes.find_floor = false;  // a cabinet in the air: its bottom would be the floor
+  config.planes.z_up = false;  // a cabinet in the air: its bottom would be the floor
   const ObjectsStepResult refined = RunObjectsStep(s.map, names, s.clouds, s.posts, {}, Intrinsics{}, config, &fp);
   ASSERT_EQ(refined.objects.size(), 1u);
   ASSERT_TRUE(refined.refined_clouds.has_value());
@@ -753,12 +753,12 @@ TEST(Objects, TheFloorKeepsNoLabelOffItsDominantPiecesEither) {
   for (double y = 0.45; y < 0.8; y += 0.05) {
     for (double z = 0.1; z < 0.5; z += 0.05) support.push_back({Eigen::Vector3f(0.405f, y, z), kBox, 0.8f, id++, 0});
   }
-  const auto refine = [&](bool find_floor, bool labels_on_floor, RefineReport* report) {
+  const auto refine = [&](bool z_up, bool labels_on_floor, RefineReport* report) {
     PlaneConfig plane_config;
-    plane_config.find_floor = find_floor;
+    plane_config.z_up = z_up;
     const DominantPlanes planes = FindDominantPlanes(map, plane_config);
     EXPECT_EQ(planes.voxels_on_planes, 0u);  // nothing dominant
-    if (find_floor) EXPECT_NEAR(planes.floor_z_m, 0.0065f, 0.0005f);  // the mean of the floor and the box's bottom row
+    if (z_up) EXPECT_NEAR(planes.floor_z_m, 0.0065f, 0.0005f);  // the mean of the floor and the box's bottom row
     const VoxelComponents segments = ConnectedComponents(map, std::vector<uint8_t>(map.size(), 1), 3);
     RefineConfig config;
     config.labels_on_floor = labels_on_floor;
@@ -781,6 +781,45 @@ TEST(Objects, TheFloorKeepsNoLabelOffItsDominantPiecesEither) {
   // the floor kept, the vote's label stays on the floor.
   EXPECT_TRUE(labeled(refine(false, false, nullptr), 0.055f, 1.105f, 0.005f));
   EXPECT_TRUE(labeled(refine(true, true, nullptr), 0.355f, 0.355f, 0.005f));
+}
+
+TEST(Objects, AWallPartedByATableIsOneWallAndTableTopsStayOffPlanes) {
+  ColorCloud cloud;
+  // A 3 x 2.5 m wall at x = 0, a table top in front of it hiding a 10 cm
+  // band: the piece under it spans 3 x 0.7 m, less than --plane-extent.
+  for (double y = 0.005; y < 3.0; y += kVoxelM) {
+    for (double z = 0.005; z < 2.5; z += kVoxelM) {
+      if (z < 0.7 || z > 0.8) AddPoint(cloud, 0.005, y, z);
+    }
+  }
+  // Two table tops of one height, apart: 1.6 x 1.6 m (dominant) and 0.8 x 0.8 m.
+  for (double x = 0.505; x < 2.1; x += kVoxelM) {
+    for (double y = 0.505; y < 2.1; y += kVoxelM) AddPoint(cloud, x, y, 0.755);
+  }
+  for (double x = 2.505; x < 3.3; x += kVoxelM) {
+    for (double y = 0.505; y < 1.3; y += kVoxelM) AddPoint(cloud, x, y, 0.755);
+  }
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  const auto plane_at = [&](const DominantPlanes& planes, float x, float y, float z) {
+    const int64_t v = map.Find(map.KeyOf(Eigen::Vector3f(x, y, z)));
+    EXPECT_GE(v, 0);
+    return v >= 0 ? planes.plane_of[static_cast<size_t>(v)] : -2;
+  };
+  PlaneConfig config;
+  const DominantPlanes planes = FindDominantPlanes(map, config);
+  const int wall = plane_at(planes, 0.005f, 1.505f, 1.505f);
+  ASSERT_GE(wall, 0);
+  EXPECT_NEAR(std::abs(planes.planes[wall].coefficients.x()), 1.0, 1e-3);
+  EXPECT_EQ(plane_at(planes, 0.005f, 1.505f, 0.305f), wall);  // the wall under the table
+  EXPECT_EQ(planes.planes[wall].voxels, 300u * 240u);
+  EXPECT_GE(plane_at(planes, 1.005f, 1.005f, 0.755f), 0);   // the large top spans --plane-extent
+  EXPECT_EQ(plane_at(planes, 2.805f, 0.805f, 0.755f), -1);  // the small one is a table, not a floor
+  // In a map whose z is not up no plane is known to be a wall.
+  config.z_up = false;
+  const DominantPlanes first_camera = FindDominantPlanes(map, config);
+  EXPECT_GE(plane_at(first_camera, 0.005f, 1.505f, 1.505f), 0);
+  EXPECT_EQ(plane_at(first_camera, 0.005f, 1.505f, 0.305f), -1);
 }
 
 TEST(Objects, AnObjectOnAnotherWithPostsOfItsOwnKeepsItsLabels) {

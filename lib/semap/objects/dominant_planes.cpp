@@ -128,7 +128,7 @@ DominantPlanes FindOnMap(const VoxelMap& map, const VoxelCells& cells, const Pla
     heights_sample.push_back(p);
   }
   out.distance_m = static_cast<float>(config.distance_m);
-  if (config.find_floor) out.floor_z_m = FindFloorHeight(heights_sample, out.distance_m);
+  if (config.z_up) out.floor_z_m = FindFloorHeight(heights_sample, out.distance_m);
   const size_t min_inliers = std::max<size_t>(3, static_cast<size_t>(config.min_share * sample->size()));
   AsyncStage<RansacPlane> rounds([&, round = 0]() mutable -> std::optional<RansacPlane> {
     if (round++ == config.max_planes || sample->size() < min_inliers) return std::nullopt;
@@ -215,6 +215,14 @@ DominantPlanes FindOnMap(const VoxelMap& map, const VoxelCells& cells, const Pla
       if (points[c].size() < std::max<size_t>(3, min_voxels)) continue;
       const Eigen::Vector2f extent = InPlaneExtent(points[c]);
       dominant[c] = extent.minCoeff() >= static_cast<float>(config.min_extent_m);
+    }
+    // A wall's pieces that the objects in front of it part from its
+    // dominant ones (the wall under a table, between two cabinets) are the
+    // wall too. Only walls: desk tops of one height are no floor or ceiling
+    // because a group of them spans min_extent_m.
+    if (config.z_up && !IsHorizontal(DominantPlane{plane, 0}) &&
+        std::find(dominant.begin(), dominant.end(), 1) != dominant.end()) {
+      std::fill(dominant.begin(), dominant.end(), 1);
     }
     DominantPlane found{plane, 0};
     const auto index = static_cast<int16_t>(out.planes.size());

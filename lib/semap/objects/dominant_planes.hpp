@@ -4,7 +4,9 @@
 // voxels, one after another; the voxels near a plane are split into
 // connected pieces, and a piece is
 // dominant when it spans at least min_extent_m along both of its in-plane
-// axes (a desk top, a shelf or a door leaf does not; a wall does). Distances
+// axes (a desk top, a shelf or a door leaf does not; a wall does), or lies
+// in a wall (not horizontal) with a dominant piece: the objects in front of
+// a wall part it into pieces. Distances
 // in metres, in the map's world frame W.
 #pragma once
 
@@ -26,10 +28,11 @@ struct PlaneConfig {
   int ransac_iterations = 200;  ///< per plane [-]
   double min_share = 0.02;      ///< a RANSAC plane with fewer sample inliers than this share ends the search [-]
   int cell_voxels = 3;          ///< connectivity of a plane's pieces (voxel_components.hpp) [voxels]
-  /// The map's z is up (ground-truth poses, or ICP from a given first pose),
-  /// so the floor is found on the voxels' heights (DominantPlanes::floor_z_m);
-  /// false for a map in its first camera's frame (z is its viewing axis).
-  bool find_floor = true;
+  /// The map's z is up (ground-truth poses, or ICP from a given first pose):
+  /// the floor is found on the voxels' heights (DominantPlanes::floor_z_m),
+  /// and every piece of a wall with a dominant piece is dominant; false for
+  /// a map in its first camera's frame (z is its viewing axis).
+  bool z_up = true;
 };
 
 /// Throws UsageError naming the flag.
