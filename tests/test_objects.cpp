@@ -5,10 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
-
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "semap/base/error.hpp"
 #include "semap/io/object_records.hpp"
@@ -820,6 +819,35 @@ TEST(Objects, AWallPartedByATableIsOneWallAndTableTopsStayOffPlanes) {
   const DominantPlanes first_camera = FindDominantPlanes(map, config);
   EXPECT_GE(plane_at(first_camera, 0.005f, 1.505f, 1.505f), 0);
   EXPECT_EQ(plane_at(first_camera, 0.005f, 1.505f, 0.305f), -1);
+}
+
+TEST(Objects, AWallIsVerticalInAMapWhoseZIsUpUnlessItLeans) {
+  // A 3 x 2.5 m wall at x = 1 with depth noise across it (+-1.5 cm), and a
+  // second one leaning 3 degrees (13 cm over its height) at y = 4.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> noise(-0.015, 0.015);
+  ColorCloud cloud;
+  const double lean = std::tan(3.0 * M_PI / 180.0);
+  for (double y = 0.005; y < 3.0; y += kVoxelM) {
+    for (double z = 0.005; z < 2.5; z += kVoxelM) AddPoint(cloud, 1.0 + noise(rng), y, z);
+  }
+  for (double x = 1.505; x < 4.5; x += kVoxelM) {
+    for (double z = 0.005; z < 2.5; z += kVoxelM) AddPoint(cloud, x, 4.0 + lean * z, z);
+  }
+  VoxelMap map(kVoxelM);
+  map.Insert(cloud);
+  const auto normal_at = [&](const DominantPlanes& planes, float x, float y, float z) {
+    const int64_t v = map.Find(map.KeyOf(Eigen::Vector3f(x, y, z)));
+    const int p = v >= 0 ? planes.plane_of[static_cast<size_t>(v)] : -1;
+    EXPECT_GE(p, 0);
+    return p >= 0 ? Eigen::Vector3f(planes.planes[p].coefficients.head<3>()) : Eigen::Vector3f::Zero();
+  };
+  PlaneConfig config;
+  const DominantPlanes planes = FindDominantPlanes(map, config);
+  EXPECT_EQ(normal_at(planes, 1.0f, 1.505f, 1.255f).z(), 0.0f);  // made vertical
+  EXPECT_NEAR(std::abs(normal_at(planes, 3.005f, 4.066f, 1.255f).z()), std::sin(3.0 * M_PI / 180.0), 2e-3);
+  config.z_up = false;  // no up to snap to: the noisy wall as RANSAC found it
+  EXPECT_NE(normal_at(FindDominantPlanes(map, config), 1.0f, 1.505f, 1.255f).z(), 0.0f);
 }
 
 TEST(Objects, AnObjectOnAnotherWithPostsOfItsOwnKeepsItsLabels) {

@@ -93,6 +93,40 @@ struct RansacPlane {
   bool may_be_dominant = false;
 };
 
+// A plane of a map whose z is up, within kSnapDeg of a wall (vertical) or
+// a floor (horizontal), made exactly one, when that keeps at least
+// kSnapKeep of its sample inliers: RANSAC's planes through a noisy wall
+// lean by a degree or two and cut it into slices, a map whose up is off by
+// as much keeps its planes as found. The offset is the inliers' mean.
+constexpr double kSnapDeg = 5.0;
+constexpr double kSnapKeep = 0.95;
+
+Eigen::Vector4f SnapToUp(pcl::SampleConsensusModelPlane<pcl::PointXYZ>& model,
+                         const pcl::PointCloud<pcl::PointXYZ>& sample, const Eigen::Vector4f& plane,
+                         double distance_m) {
+  Eigen::Vector3f n = plane.head<3>().normalized();
+  const double snap = std::sin(kSnapDeg * M_PI / 180.0);
+  if (std::abs(n.z()) < snap) {
+    n.z() = 0.0f;
+  } else if (std::sqrt(n.x() * n.x() + n.y() * n.y()) < snap) {
+    n = Eigen::Vector3f(0, 0, n.z() > 0 ? 1 : -1);
+  } else {
+    return plane;
+  }
+  n.normalize();
+  pcl::Indices before, inliers;
+  model.selectWithinDistance(plane, distance_m, before);
+  Eigen::Vector4f snapped(n.x(), n.y(), n.z(), 0.0f);
+  inliers = before;
+  for (int pass = 0; pass < 3 && !inliers.empty(); ++pass) {  // the offset, then the inliers again
+    double sum = 0.0;
+    for (const auto i : inliers) sum += n.dot(sample[i].getVector3fMap());
+    snapped[3] = static_cast<float>(-sum / static_cast<double>(inliers.size()));
+    model.selectWithinDistance(snapped, distance_m, inliers);
+  }
+  return inliers.size() >= kSnapKeep * static_cast<double>(before.size()) ? snapped : plane;
+}
+
 // How far each cell's voxels lie from its centre, at most [m]: a plane
 // farther than distance_m + that from the centre has no voxel of the cell
 // near it.
@@ -150,6 +184,7 @@ DominantPlanes FindOnMap(const VoxelMap& map, const VoxelCells& cells, const Pla
     Eigen::VectorXf coefficients(4), refined(4);
     ransac.getModelCoefficients(coefficients);
     model->optimizeModelCoefficients(inliers, coefficients, refined);
+    if (config.z_up) refined = SnapToUp(*model, *sample, refined, config.distance_m);
     model->selectWithinDistance(refined, config.distance_m, inliers);
     if (inliers.size() < min_inliers) return std::nullopt;
     RansacPlane found;
