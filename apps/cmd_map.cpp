@@ -261,8 +261,6 @@ int RunMap(int argc, char** argv) {
   Validate(config);
   Validate(poses);
   objects_config.objects.threads = config.threads;  // one --threads for the run
-  // A map in its first camera's frame has no floor at the lowest z.
-  objects_config.planes.z_up = WorldUpOfRun(poses.source, poses.initial_pose) == WorldUp::kPlusZ;
   Validate(objects_config);
   if (inputs.labels_path.empty()) inputs.labels_path = (fs::path(sequence_dir) / "labels.csv").string();
   if (inputs.detections_path.empty()) inputs.detections_path = (fs::path(sequence_dir) / "detections.csv").string();
@@ -271,6 +269,10 @@ int RunMap(int argc, char** argv) {
   sequence_options.max_dt_s = config.max_dt_s;
   CameraFromFlags(vm, sequence_dir, sequence_options);
   const Sequence sequence = OpenSequence(sequence_dir, sequence_options);
+  // A map in its first camera's frame, or in a ground truth's whose +y is
+  // down, has no floor at the lowest z and no walls along z.
+  objects_config.planes.z_up = WorldUpOfRun(poses.source, poses.initial_pose) == WorldUp::kPlusZ &&
+                               (!sequence.groundtruth || CamerasUprightInZ(*sequence.groundtruth));
   if (sequence.intrinsics_defaulted && !vm["quiet"].as<bool>()) {
     PrintNote("intrinsics from " + sequence.intrinsics_source + ": " + Describe(sequence.intrinsics));
   }

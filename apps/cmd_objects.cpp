@@ -91,8 +91,10 @@ int RunObjects(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
   const SavedMap saved = ReadSavedMap(map_dir);
   const double read_ms = MsSince(start);
-  // A map in its first camera's frame has no floor at the lowest z.
-  config.planes.z_up = WorldUpOfRun(saved.poses_source, saved.initial_pose) == WorldUp::kPlusZ;
+  // A map in its first camera's frame, or in a ground truth's whose +y is
+  // down, has no floor at the lowest z and no walls along z.
+  config.planes.z_up = WorldUpOfRun(saved.poses_source, saved.initial_pose) == WorldUp::kPlusZ &&
+                       CamerasUprightInZ(saved.poses);
   OutputRules rules{"objects", "--out", {map_dir}, {}};
   if (vm.count("config")) rules.read.push_back(vm["config"].as<std::string>());
   OutputDir out(out_dir, rules);

@@ -58,3 +58,25 @@ TEST(TumTrajectory, RoundTripAndErrors) {
 
 }  // namespace
 }  // namespace semap
+
+TEST(TumTrajectory, CamerasUprightInZAreTheCamerasWhoseUpIsPlusZ) {
+  // A camera looking along +x with its up (-y) along +z, as semap synth
+  // holds it, turning about z; and the same cameras in their first one's
+  // axes (+y down), as some recordings' ground truth has them.
+  Eigen::Matrix3d level;
+  level.col(0) = Eigen::Vector3d(0, -1, 0);  // right
+  level.col(1) = Eigen::Vector3d(0, 0, -1);  // down
+  level.col(2) = Eigen::Vector3d(1, 0, 0);   // forward
+  semap::Trajectory turning, first_camera;
+  for (int i = 0; i < 8; ++i) {
+    semap::StampedPose p;
+    p.T_W_C.linear() = Eigen::AngleAxisd(i * M_PI / 4, Eigen::Vector3d::UnitZ()) *
+                       Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()) * level;  // tilted 17 degrees
+    turning.push_back(p);
+    p.T_W_C.linear() = level.transpose() * p.T_W_C.linear();
+    first_camera.push_back(p);
+  }
+  EXPECT_TRUE(semap::CamerasUprightInZ(turning));
+  EXPECT_FALSE(semap::CamerasUprightInZ(first_camera));
+  EXPECT_TRUE(semap::CamerasUprightInZ({}));
+}

@@ -45,4 +45,10 @@ void WriteTumTrajectory(const std::string& path, const Trajectory& trajectory);
 std::optional<Eigen::Isometry3d> InterpolatePose(const Trajectory& trajectory, double t,
                                                  double max_gap_s = 0.02);
 
+/// Whether the cameras were held upright in W's +z: their mean up (-y of
+/// the camera) lies within 30 degrees of +z. True for semap's synthetic
+/// world and an empty trajectory; false for a world in the first camera's
+/// axes, as some recordings' ground truth has it (+y down).
+bool CamerasUprightInZ(const Trajectory& trajectory);
+
 }  // namespace semap
