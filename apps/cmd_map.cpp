@@ -271,8 +271,8 @@ int RunMap(int argc, char** argv) {
   const Sequence sequence = OpenSequence(sequence_dir, sequence_options);
   // A map in its first camera's frame, or in a ground truth's whose +y is
   // down, has no floor at the lowest z and no walls along z.
-  objects_config.planes.z_up = WorldUpOfRun(poses.source, poses.initial_pose) == WorldUp::kPlusZ &&
-                               (!sequence.groundtruth || CamerasUprightInZ(*sequence.groundtruth));
+  objects_config.planes.z_up =
+      MapZIsUp(poses.source, poses.initial_pose, sequence.groundtruth ? *sequence.groundtruth : Trajectory{});
   if (sequence.intrinsics_defaulted && !vm["quiet"].as<bool>()) {
     PrintNote("intrinsics from " + sequence.intrinsics_source + ": " + Describe(sequence.intrinsics));
   }

@@ -93,8 +93,7 @@ int RunObjects(int argc, char** argv) {
   const double read_ms = MsSince(start);
   // A map in its first camera's frame, or in a ground truth's whose +y is
   // down, has no floor at the lowest z and no walls along z.
-  config.planes.z_up = WorldUpOfRun(saved.poses_source, saved.initial_pose) == WorldUp::kPlusZ &&
-                       CamerasUprightInZ(saved.poses);
+  config.planes.z_up = MapZIsUp(saved.poses_source, saved.initial_pose, saved.poses);
   OutputRules rules{"objects", "--out", {map_dir}, {}};
   if (vm.count("config")) rules.read.push_back(vm["config"].as<std::string>());
   OutputDir out(out_dir, rules);
@@ -133,7 +132,7 @@ int RunObjects(int argc, char** argv) {
     for (const MapObject& o : r.objects) boxes.push_back({o.id, o.label, o.aabb_min_W, o.aabb_max_W});
     SaveTopdownPng(out.Path("topdown.png"),
                    TopdownOf(saved.map, saved.label_names, labels, saved.poses,
-                             WorldUpOfRun(saved.poses_source, saved.initial_pose), boxes));
+                             WorldUpOfRun(saved.poses_source, saved.initial_pose, saved.poses), boxes));
   }
   nlohmann::json summary = SummaryOf(saved, r, settings, labels_json, merged_points);
   summary["time_ms"]["read"] = read_ms;

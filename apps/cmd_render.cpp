@@ -29,7 +29,8 @@ constexpr const char* kExamples =
     "  semap render out/seq --view front --up -y --out front.png   # a map in its first camera's frame\n";
 
 /// The up axis `auto` resolves to: from the run's poses in summary.json
-/// (ICP with --initial-pose identity: -y), +z without one.
+/// (ICP with --initial-pose identity: -y) and poses.txt (cameras upright
+/// along -y, not +z: -y), +z without them.
 WorldUp UpOfOutput(const fs::path& dir) {
   const fs::path summary = dir / "summary.json";
   if (!fs::exists(summary)) return WorldUp::kPlusZ;
@@ -38,7 +39,9 @@ WorldUp UpOfOutput(const fs::path& dir) {
   if (j.is_discarded()) throw InputError(summary.string(), "not valid JSON");
   const auto config = j.find("config");
   if (config == j.end() || !config->is_object()) return WorldUp::kPlusZ;
-  return WorldUpOfRun(config->value("poses", std::string()), config->value("initial-pose", std::string()));
+  const fs::path poses = dir / "poses.txt";
+  return WorldUpOfRun(config->value("poses", std::string()), config->value("initial-pose", std::string()),
+                      fs::exists(poses) ? ReadTumTrajectory(poses.string()) : Trajectory{});
 }
 
 /// Throws UsageError("--out") unless `out` is a .png outside `dir` (semap

@@ -17,6 +17,7 @@
 #include "semap/plots/point_render.hpp"
 #include "semap/plots/profile_plot.hpp"
 #include "semap/plots/topdown_plot.hpp"
+#include "semap/plots/world_view.hpp"
 #include "test_util.hpp"
 
 namespace semap {
@@ -284,6 +285,20 @@ TEST(PlotsTopdown, UpAxisEmptyInputAndErrors) {
   TopdownConfig small;
   small.long_side_px = 500;
   EXPECT_THROW(DrawTopdown(TopdownData{}, small), UsageError);
+}
+
+TEST(PlotsTopdown, TheUpOfARunFollowsItsPosesAndItsCameras) {
+  // One camera held level, its up along +z (as semap synth holds it), and
+  // the same camera as a world in its own axes has it (up along -y).
+  semap::Trajectory upright(1), own_axes(1);
+  upright[0].T_W_C.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // columns: right -y, down -z, forward +x
+  EXPECT_EQ(WorldUpOfRun("groundtruth", "groundtruth", upright), WorldUp::kPlusZ);
+  EXPECT_EQ(WorldUpOfRun("groundtruth", "groundtruth", own_axes), WorldUp::kMinusY);
+  EXPECT_EQ(WorldUpOfRun("icp", "identity", upright), WorldUp::kMinusY);
+  EXPECT_EQ(WorldUpOfRun("groundtruth", "groundtruth", {}), WorldUp::kPlusZ);
+  EXPECT_TRUE(MapZIsUp("groundtruth", "groundtruth", upright));
+  EXPECT_FALSE(MapZIsUp("groundtruth", "groundtruth", own_axes));
+  EXPECT_FALSE(MapZIsUp("icp", "identity", upright));
 }
 
 TEST(PlotsTopdown, ThreadsDrawTheSamePicture) {

@@ -59,7 +59,7 @@ TEST(TumTrajectory, RoundTripAndErrors) {
 }  // namespace
 }  // namespace semap
 
-TEST(TumTrajectory, CamerasUprightInZAreTheCamerasWhoseUpIsPlusZ) {
+TEST(TumTrajectory, CamerasAreUprightAlongTheirMeanUp) {
   // A camera looking along +x with its up (-y) along +z, as semap synth
   // holds it, turning about z; and the same cameras in their first one's
   // axes (+y down), as some recordings' ground truth has them.
@@ -76,7 +76,9 @@ TEST(TumTrajectory, CamerasUprightInZAreTheCamerasWhoseUpIsPlusZ) {
     p.T_W_C.linear() = level.transpose() * p.T_W_C.linear();
     first_camera.push_back(p);
   }
-  EXPECT_TRUE(semap::CamerasUprightInZ(turning));
-  EXPECT_FALSE(semap::CamerasUprightInZ(first_camera));
-  EXPECT_TRUE(semap::CamerasUprightInZ({}));
+  EXPECT_TRUE(semap::CamerasUpright(turning, Eigen::Vector3d::UnitZ()));
+  EXPECT_FALSE(semap::CamerasUpright(turning, -Eigen::Vector3d::UnitY()));
+  EXPECT_FALSE(semap::CamerasUpright(first_camera, Eigen::Vector3d::UnitZ()));
+  EXPECT_TRUE(semap::CamerasUpright(first_camera, -Eigen::Vector3d::UnitY()));
+  EXPECT_TRUE(semap::CamerasUpright({}, Eigen::Vector3d::UnitZ()));
 }

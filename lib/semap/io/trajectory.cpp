@@ -115,11 +115,11 @@ std::optional<Eigen::Isometry3d> InterpolatePose(const Trajectory& trajectory, d
   return T;
 }
 
-bool CamerasUprightInZ(const Trajectory& trajectory) {
+bool CamerasUpright(const Trajectory& trajectory, const Eigen::Vector3d& up_W) {
   if (trajectory.empty()) return true;
   Eigen::Vector3d up = Eigen::Vector3d::Zero();
   for (const StampedPose& p : trajectory) up -= p.T_W_C.linear().col(1);
-  return up.normalized().z() >= std::cos(30.0 * M_PI / 180.0);
+  return up.normalized().dot(up_W) >= std::cos(30.0 * M_PI / 180.0);
 }
 
 }  // namespace semap

@@ -45,10 +45,11 @@ void WriteTumTrajectory(const std::string& path, const Trajectory& trajectory);
 std::optional<Eigen::Isometry3d> InterpolatePose(const Trajectory& trajectory, double t,
                                                  double max_gap_s = 0.02);
 
-/// Whether the cameras were held upright in W's +z: their mean up (-y of
-/// the camera) lies within 30 degrees of +z. True for semap's synthetic
-/// world and an empty trajectory; false for a world in the first camera's
-/// axes, as some recordings' ground truth has it (+y down).
-bool CamerasUprightInZ(const Trajectory& trajectory);
+/// Whether the cameras were held upright along up_W (a unit vector): their
+/// mean up (-y of the camera) lies within 30 degrees of it. True for an
+/// empty trajectory. semap's synthetic world is upright along +z; a world
+/// in the first camera's axes, as some recordings' ground truth has it,
+/// along -y.
+bool CamerasUpright(const Trajectory& trajectory, const Eigen::Vector3d& up_W);
 
 }  // namespace semap

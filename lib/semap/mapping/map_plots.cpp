@@ -43,7 +43,7 @@ TopdownData TopdownOfRun(const MapRun& run, const PoseConfig& poses, const std::
                          int threads) {
   const LabelingMethod& method = run.mapper.method();
   return TopdownOf(run.mapper.map(), method.label_names(), method.label_clouds(), run.result.poses,
-                   WorldUpOfRun(poses.source, poses.initial_pose), boxes, threads);
+                   WorldUpOfRun(poses.source, poses.initial_pose, run.result.poses), boxes, threads);
 }
 
 void WriteProfilePlot(const OutputDir& out, const MapRun& run) {
