@@ -114,10 +114,10 @@ Eigen::Vector4f SnapToUp(pcl::SampleConsensusModelPlane<pcl::PointXYZ>& model,
     return plane;
   }
   n.normalize();
-  pcl::Indices before, inliers;
+  pcl::Indices before;
   model.selectWithinDistance(plane, distance_m, before);
   Eigen::Vector4f snapped(n.x(), n.y(), n.z(), 0.0f);
-  inliers = before;
+  pcl::Indices inliers = before;
   for (int pass = 0; pass < 3 && !inliers.empty(); ++pass) {  // the offset, then the inliers again
     double sum = 0.0;
     for (const auto i : inliers) sum += n.dot(sample[i].getVector3fMap());
@@ -255,7 +255,7 @@ DominantPlanes FindOnMap(const VoxelMap& map, const VoxelCells& cells, const Pla
     // dominant ones (the wall under a table, between two cabinets) are the
     // wall too. Only walls: desk tops of one height are no floor or ceiling
     // because a group of them spans min_extent_m.
-    if (config.z_up && !IsHorizontal(DominantPlane{plane, 0}) &&
+    if (config.z_up && !IsHorizontal(plane) &&
         std::find(dominant.begin(), dominant.end(), 1) != dominant.end()) {
       std::fill(dominant.begin(), dominant.end(), 1);
     }
@@ -310,8 +310,8 @@ float FindFloorHeight(const std::vector<Eigen::Vector3f>& points_W, float distan
   return kNone;
 }
 
-bool IsHorizontal(const DominantPlane& plane) {
-  return std::abs(plane.coefficients.z()) > std::cos(30.0 * M_PI / 180.0);
+bool IsHorizontal(const Eigen::Vector4f& plane) {
+  return std::abs(plane.z()) > std::cos(30.0 * M_PI / 180.0);
 }
 
 bool NearFloor(const DominantPlanes& planes, const Eigen::Vector3f& p_W) {

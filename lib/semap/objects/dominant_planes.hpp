@@ -57,9 +57,9 @@ struct DominantPlanes {
   float distance_m = 0.0f;  ///< PlaneConfig::distance_m [m]
 };
 
-/// A plane whose normal lies within 30 degrees of the world's z axis (the
-/// map's up: a floor, a ceiling, a table top).
-bool IsHorizontal(const DominantPlane& plane);
+/// A plane (n.x n.y n.z d, |n| = 1) whose normal lies within 30 degrees of
+/// the world's z axis (the map's up: a floor, a ceiling, a table top).
+bool IsHorizontal(const Eigen::Vector4f& plane);
 
 /// Whether p_W lies at most distance_m above the floor's level, or below it
 /// (anywhere on it, also off its dominant pieces: the floor under a desk,

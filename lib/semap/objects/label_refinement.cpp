@@ -206,7 +206,7 @@ LabelClouds RefineBySegments(const VoxelMap& map, const LabelClouds& clouds, con
   }
   const SupportGrid planar_grid(planar_support, config.plane_support_m);
   std::vector<uint8_t> horizontal(planes.planes.size());
-  for (size_t p = 0; p < planes.planes.size(); ++p) horizontal[p] = IsHorizontal(planes.planes[p]);
+  for (size_t p = 0; p < planes.planes.size(); ++p) horizontal[p] = IsHorizontal(planes.planes[p].coefficients);
   RefineReport r;
   r.segments = segments.count();
   for (uint32_t i = 0; i < map.size(); ++i) {
